@@ -1,0 +1,7 @@
+//! One physical component a module, each with the equation it implements
+//! beside the code (MODEL.md section 3). The unit (`crate::unit`) assembles them.
+
+pub mod chamber;
+pub mod floating_piston;
+pub mod gas;
+pub mod orifice;

@@ -1,0 +1,18 @@
+//! hydrogas-core: the physics of hydro-gas suspension units and the stiff
+//! integrator that runs them. No Python here; `hydrogas-py` binds it.
+//!
+//! - [`components`]: one physical component a module (orifice, chamber, floating piston, gas).
+//! - [`unit`]: the components assembled into a model (the paper's, MODEL.md section 3).
+//! - [`excitation`]: what the rig imposes (a sine now).
+//! - [`solver`]: RODAS4, generic over any small stiff system.
+//! - [`simulate`]: a unit, an excitation and solver settings in; named traces out.
+
+pub mod components;
+pub mod error;
+pub mod excitation;
+pub mod params;
+pub mod simulate;
+pub mod solver;
+pub mod unit;
+
+pub use error::Error;

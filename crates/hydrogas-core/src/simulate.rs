@@ -1,0 +1,189 @@
+//! A unit, an excitation and solver settings in; named traces at the sample
+//! times out. Batches run in parallel over the machine's cores (rayon).
+
+use crate::error::Error;
+use crate::excitation::Excitation;
+use crate::solver::{self, SolverOptions, SolverStats};
+use crate::unit::paper::{PaperSystem, PaperUnit, P1, P2, X, XDOT};
+use rayon::prelude::*;
+
+/// Default relative tolerance: it keeps the force within 0.1 % of the
+/// converged loop on the paper's plan (see the README's design section).
+pub const DEFAULT_RTOL: f64 = 1e-6;
+
+/// Solver settings of a run, as a user states them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    pub rtol: f64,
+    /// Absolute tolerance relative to each state's typical size
+    /// (`P_o` for pressures, the floating piston's travel and speed).
+    pub atol: f64,
+    pub step_budget: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_RTOL, step_budget: SolverOptions::default().step_budget }
+    }
+}
+
+impl RunOptions {
+    pub fn validate(&self) -> Result<(), Error> {
+        for (name, v) in [("rtol", self.rtol), ("atol", self.atol)] {
+            if !(v.is_finite() && v > 0.0 && v < 1.0) {
+                return Err(Error::parameter(name, format!("must lie in (0, 1), got {v}")));
+            }
+        }
+        if self.step_budget == 0 {
+            return Err(Error::parameter("step_budget", "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// The traces of one run, one value per sample time, SI units.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    pub time: Vec<f64>,
+    /// `s` (m), extension positive.
+    pub displacement: Vec<f64>,
+    /// `ds/dt` (m/s).
+    pub velocity: Vec<f64>,
+    /// Force (N), tension positive.
+    pub force: Vec<f64>,
+    /// Force minus the static force at the same displacement (N).
+    pub damping_force: Vec<f64>,
+    pub p1: Vec<f64>,
+    pub p2: Vec<f64>,
+    pub p_gas: Vec<f64>,
+    /// Floating-piston travel `X` (m), gas compression positive.
+    pub x_float: Vec<f64>,
+    /// `dX/dt` (m/s).
+    pub v_float: Vec<f64>,
+    /// Orifice flow `Q` (m^3/s), compression to rebound chamber positive.
+    pub flow: Vec<f64>,
+    pub stats: SolverStats,
+}
+
+impl Trace {
+    fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        Trace {
+            time: v(),
+            displacement: v(),
+            velocity: v(),
+            force: v(),
+            damping_force: v(),
+            p1: v(),
+            p2: v(),
+            p_gas: v(),
+            x_float: v(),
+            v_float: v(),
+            flow: v(),
+            stats: SolverStats::default(),
+        }
+    }
+}
+
+/// Absolute tolerances for `[P_1, P_2, X, dX/dt]`: `atol` times `P_o`, and
+/// times the floating piston's travel and speed scale (its quasi-static
+/// ratio `A_r / A_f` to the main piston, at least 1 mm of travel).
+fn absolute_tolerances(unit: &PaperUnit, excitation: &dyn Excitation, atol: f64) -> [f64; 4] {
+    let (lo, hi) = excitation.travel();
+    let travel = lo.abs().max(hi.abs()).max(1e-3);
+    let xs = unit.params.rod_area / unit.float.area * travel;
+    let p = unit.gas.pressure;
+    [atol * p, atol * p, atol * xs, atol * xs * excitation.rate_scale()]
+}
+
+/// Runs `unit` under `excitation` from the static equilibrium at mid-stroke
+/// and samples it at `times` (increasing, from 0).
+pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], opts: &RunOptions) -> Result<Trace, Error> {
+    excitation.validate()?;
+    opts.validate()?;
+    unit.check_travel(excitation)?;
+    if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] < w[0]) || times.first().is_some_and(|t| *t < 0.0) {
+        return Err(Error::excitation("sample times must be finite, increasing and from 0"));
+    }
+    let system = PaperSystem { unit, excitation };
+    let atol = absolute_tolerances(unit, excitation, opts.atol);
+    let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, h_max: f64::INFINITY };
+    let mut trace = Trace::with_capacity(times.len());
+    let stats = solver::solve(&system, 0.0, unit.initial_state(), &atol, times, &solver_opts, |_, t, y| {
+        let k = excitation.kinematics(t);
+        let force = unit.force(y, -k.v, -k.a);
+        trace.time.push(t);
+        trace.displacement.push(k.s);
+        trace.velocity.push(k.v);
+        trace.force.push(force);
+        trace.damping_force.push(force - unit.static_force(k.s));
+        trace.p1.push(y[P1]);
+        trace.p2.push(y[P2]);
+        trace.p_gas.push(unit.gas_pressure(y[X]));
+        trace.x_float.push(y[X]);
+        trace.v_float.push(y[XDOT]);
+        trace.flow.push(unit.flow(y));
+    })?;
+    trace.stats = stats;
+    Ok(trace)
+}
+
+/// One excitation with its sample times.
+pub struct Job<'a> {
+    pub excitation: &'a dyn Excitation,
+    pub times: Vec<f64>,
+}
+
+/// Runs the jobs in parallel over the machine's cores; each keeps its own result.
+pub fn simulate_batch(unit: &PaperUnit, jobs: &[Job<'_>], opts: &RunOptions) -> Vec<Result<Trace, Error>> {
+    jobs.par_iter().map(|job| simulate(unit, job.excitation, &job.times, opts)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excitation::Sine;
+    use crate::params::PaperParameters;
+
+    fn bmr() -> PaperUnit {
+        PaperUnit::new(PaperParameters::bmr())
+    }
+
+    #[test]
+    fn the_headline_case_swings_between_the_published_forces() {
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let trace = simulate(&bmr(), &sine, &sine.sample_times(5, 720), &RunOptions::default()).unwrap();
+        let last = &trace.force[4 * 720..];
+        let (lo, hi) = last.iter().fold((f64::MAX, f64::MIN), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
+        // MODEL.md section 6: about -57.2 kN to -44.4 kN.
+        assert!((lo + 57_200.0).abs() < 100.0 && (hi + 44_400.0).abs() < 100.0, "{lo} {hi}");
+    }
+
+    #[test]
+    fn zero_amplitude_holds_the_static_load() {
+        let sine = Sine { frequency: 2.0, amplitude: 0.0 };
+        let trace = simulate(&bmr(), &sine, &sine.sample_times(3, 100), &RunOptions::default()).unwrap();
+        let expected = -(10e6 + 1.316 * 9.81 / 0.003216) * 0.005026;
+        for f in &trace.force {
+            assert!((f / expected - 1.0).abs() < 1e-9, "{f}");
+        }
+    }
+
+    #[test]
+    fn the_batch_gives_the_same_traces_as_single_runs() {
+        let unit = bmr();
+        let sines = [Sine { frequency: 1.0, amplitude: 0.01 }, Sine { frequency: 5.0, amplitude: 0.05 }];
+        let jobs: Vec<Job> = sines.iter().map(|s| Job { excitation: s, times: s.sample_times(2, 50) }).collect();
+        let batch = simulate_batch(&unit, &jobs, &RunOptions::default());
+        for (s, r) in sines.iter().zip(batch) {
+            assert_eq!(r.unwrap(), simulate(&unit, s, &s.sample_times(2, 50), &RunOptions::default()).unwrap());
+        }
+    }
+
+    #[test]
+    fn travel_past_the_stroke_is_refused_before_any_work() {
+        let sine = Sine { frequency: 1.0, amplitude: 0.25 };
+        let err = simulate(&bmr(), &sine, &sine.sample_times(1, 10), &RunOptions::default()).unwrap_err();
+        assert!(matches!(err, Error::Excitation { .. }), "{err}");
+    }
+}

@@ -1,0 +1,70 @@
+//! The integrator: generic over any small stiff ODE system, it knows
+//! nothing of hydraulics. A model implements [`OdeSystem`]; the solver
+//! returns its state at the requested sample times.
+
+mod linalg;
+mod rodas;
+
+pub use linalg::Lu;
+pub use rodas::solve;
+
+/// A first-order system `dy/dt = f(t, y)` of `N` states with its analytic
+/// Jacobian, as the Rosenbrock stages need it.
+pub trait OdeSystem<const N: usize> {
+    /// `dy/dt = f(t, y)`.
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
+    /// `J[i][j] = d f_i / d y_j`.
+    fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]);
+    /// `d f / d t` at fixed `y` (non-autonomous systems: the imposed motion).
+    fn time_derivative(&self, t: f64, y: &[f64; N], dfdt: &mut [f64; N]);
+    /// Why `y` lies outside the model's domain (a volume at zero, say), if it does.
+    /// A step that lands there is retried smaller; one that cannot avoid it fails.
+    fn domain_error(&self, _t: f64, _y: &[f64; N]) -> Option<String> {
+        None
+    }
+}
+
+/// Error control and budget of one solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance on every state.
+    pub rtol: f64,
+    /// Most steps (accepted and rejected) before the solve gives up.
+    pub step_budget: usize,
+    /// Largest step allowed (s); `f64::INFINITY` for none.
+    pub h_max: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY }
+    }
+}
+
+/// Work counters of one solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    pub accepted_steps: usize,
+    pub rejected_steps: usize,
+    pub rhs_evals: usize,
+    pub jacobian_evals: usize,
+    pub decompositions: usize,
+    pub linear_solves: usize,
+}
+
+/// A solve that could not go on: where it stopped, in what state, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverFailure {
+    pub time: f64,
+    pub state: Vec<f64>,
+    pub reason: String,
+}
+
+impl std::fmt::Display for SolverFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let state: Vec<String> = self.state.iter().map(|v| format!("{v:.6e}")).collect();
+        write!(f, "solver stopped at t = {:.6e} s: {} (state [{}])", self.time, self.reason, state.join(", "))
+    }
+}
+
+impl std::error::Error for SolverFailure {}

@@ -1,0 +1,353 @@
+//! The paper's hydro-gas unit (model "paper", MODEL.md section 3): the
+//! components of `crate::components` assembled into a 4-state system
+//! `y = [P_1, P_2, X, dX/dt]` driven by the imposed main-piston travel `Z(t)`.
+
+use crate::components::chamber::OilChamber;
+use crate::components::floating_piston::FloatingPiston;
+use crate::components::gas::PolytropicGas;
+use crate::components::orifice::Orifice;
+use crate::error::Error;
+use crate::excitation::Excitation;
+use crate::params::PaperParameters;
+use crate::solver::OdeSystem;
+
+pub const P1: usize = 0;
+pub const P2: usize = 1;
+pub const X: usize = 2;
+pub const XDOT: usize = 3;
+
+/// The assembled unit, immutable once built from checked parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperUnit {
+    pub params: PaperParameters,
+    pub orifice: Orifice,
+    pub oil: OilChamber,
+    pub float: FloatingPiston,
+    pub gas: PolytropicGas,
+    /// `A_1 = A_p - A_r`, the rebound chamber's annulus.
+    pub a1: f64,
+    /// `A_2 = A_p`, the compression chamber's full bore.
+    pub a2: f64,
+}
+
+/// The motion of the main piston in the equations' sign, `Z = -s`.
+#[derive(Clone, Copy, Debug)]
+struct Travel {
+    z: f64,
+    zd: f64,
+}
+
+impl PaperUnit {
+    pub fn new(p: PaperParameters) -> Self {
+        PaperUnit {
+            params: p,
+            orifice: Orifice::new(p.orifice_count, p.discharge_coefficient, p.orifice_area, p.oil_density),
+            oil: OilChamber { bulk_modulus: p.bulk_modulus },
+            float: FloatingPiston { area: p.float_area, mass: p.float_mass, friction: p.float_friction },
+            gas: PolytropicGas { pressure: p.gas_pressure, volume: p.gas_volume, index: p.polytropic_index },
+            a1: p.piston_area - p.rod_area,
+            a2: p.piston_area,
+        }
+    }
+
+    /// Oil pressure of the static position: `P_o + m_f g / A_f` in both chambers.
+    pub fn static_pressure(&self) -> f64 {
+        self.float.balancing_pressure(self.gas.pressure, self.params.gravity)
+    }
+
+    /// Mid-stroke, at rest and in equilibrium (MODEL.md section 3).
+    pub fn initial_state(&self) -> [f64; 4] {
+        let p = self.static_pressure();
+        [p, p, 0.0, 0.0]
+    }
+
+    /// Rebound chamber `V_1 + A_1 Z`, compression chamber `V_2 - A_2 Z + A_f X`, gas `V_o - A_f X`.
+    pub fn volumes(&self, z: f64, x: f64) -> [f64; 3] {
+        let p = &self.params;
+        [
+            p.rebound_volume + self.a1 * z,
+            p.compression_volume - self.a2 * z + self.float.area * x,
+            self.gas.volume_after(self.float.area * x),
+        ]
+    }
+
+    /// Gas pressure `P_N` for the floating-piston travel `x`.
+    pub fn gas_pressure(&self, x: f64) -> f64 {
+        self.gas.pressure_at(self.gas.volume_after(self.float.area * x))
+    }
+
+    /// Orifice volume flow `Q` from the compression to the rebound chamber.
+    pub fn flow(&self, y: &[f64; 4]) -> f64 {
+        self.orifice.flow(y[P2] - y[P1])
+    }
+
+    /// Reported force (N, tension positive): `-F_c` with
+    /// `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2` (MODEL.md section 3).
+    pub fn force(&self, y: &[f64; 4], zd: f64, zdd: f64) -> f64 {
+        let p = &self.params;
+        -(y[P2] * self.a2 - y[P1] * self.a1 + p.piston_friction * zd + p.piston_mass * zdd)
+    }
+
+    fn rhs_at(&self, tr: Travel, y: &[f64; 4], dy: &mut [f64; 4]) {
+        let [v1, v2, vn] = self.volumes(tr.z, y[X]);
+        let q = self.flow(y);
+        dy[P1] = self.oil.pressure_rate(v1, q - self.a1 * tr.zd);
+        dy[P2] = self.oil.pressure_rate(v2, self.a2 * tr.zd - q - self.float.area * y[XDOT]);
+        dy[X] = y[XDOT];
+        dy[XDOT] = self.float.acceleration(y[P2], self.gas.pressure_at(vn), y[XDOT], self.params.gravity);
+    }
+
+    fn jacobian_at(&self, tr: Travel, y: &[f64; 4], j: &mut [[f64; 4]; 4]) {
+        let [v1, v2, vn] = self.volumes(tr.z, y[X]);
+        let beta = self.oil.bulk_modulus;
+        let af = self.float.area;
+        let slope = self.orifice.flow_slope(y[P2] - y[P1]);
+        let dp2 = self.oil.pressure_rate(v2, self.a2 * tr.zd - self.flow(y) - af * y[XDOT]);
+        let pn = self.gas.pressure_at(vn);
+        // dP_N/dX = -A_f dP_N/dV_N
+        let dpn_dx = -af * self.gas.pressure_slope(vn, pn);
+        *j = [[0.0; 4]; 4];
+        j[P1][P1] = -beta * slope / v1;
+        j[P1][P2] = beta * slope / v1;
+        j[P2][P1] = beta * slope / v2;
+        j[P2][P2] = -beta * slope / v2;
+        j[P2][X] = -dp2 * af / v2;
+        j[P2][XDOT] = -beta * af / v2;
+        j[X][XDOT] = 1.0;
+        j[XDOT][P2] = af / self.float.mass;
+        j[XDOT][X] = -af * dpn_dx / self.float.mass;
+        j[XDOT][XDOT] = -self.float.friction / self.float.mass;
+    }
+
+    /// `df/dZ` and `df/d(dZ/dt)`: the imposed motion enters only the chambers.
+    fn travel_partials(&self, tr: Travel, y: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let [v1, v2, _] = self.volumes(tr.z, y[X]);
+        let mut dy = [0.0; 4];
+        self.rhs_at(tr, y, &mut dy);
+        let beta = self.oil.bulk_modulus;
+        let by_z = [-dy[P1] * self.a1 / v1, dy[P2] * self.a2 / v2, 0.0, 0.0];
+        let by_zd = [-beta * self.a1 / v1, beta * self.a2 / v2, 0.0, 0.0];
+        (by_z, by_zd)
+    }
+
+    /// The stroke this unit allows, as `(s_min, s_max)` (m, extension positive),
+    /// from the quasi-static kinematics (floating piston follows `A_f X = A_r Z`):
+    /// compression ends where the gas or the compression chamber would empty,
+    /// extension where the rebound chamber would.
+    pub fn stroke(&self) -> (f64, f64) {
+        let p = &self.params;
+        let z_gas = p.gas_volume / p.rod_area;
+        let z_compression = p.compression_volume / self.a1;
+        let z_rebound = p.rebound_volume / self.a1;
+        (-z_gas.min(z_compression), z_rebound)
+    }
+
+    /// Checks that `excitation` stays inside [`Self::stroke`].
+    pub fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
+        let (s_lo, s_hi) = self.stroke();
+        let (lo, hi) = excitation.travel();
+        let p = &self.params;
+        if lo <= s_lo {
+            let what = if p.gas_volume / p.rod_area <= p.compression_volume / self.a1 { "gas volume" } else { "compression chamber" };
+            return Err(Error::excitation(format!(
+                "{}: compression to {lo} m would empty the {what} (the stroke ends at {s_lo:.4} m)",
+                excitation.describe()
+            )));
+        }
+        if hi >= s_hi {
+            return Err(Error::excitation(format!(
+                "{}: extension to {hi} m would empty the rebound chamber (the stroke ends at {s_hi:.4} m)",
+                excitation.describe()
+            )));
+        }
+        Ok(())
+    }
+
+    /// Force (N) of the unit held still at displacement `s` (m, extension
+    /// positive): the gas spring with the oil compressed by the same pressure.
+    ///
+    /// Held still, `P_1 = P_2 = P` and the two continuity equations add to
+    /// `V_oil dP / beta = -dV_oil`, so `V_oil = V_oil,0 exp(-(P - P_0) / beta)`
+    /// with `V_oil = V_1 + V_2 - A_r Z + A_f X` and `P = P_N(X) + m_f g / A_f`;
+    /// Newton's method finds `X`, and the force is `-P A_r`.
+    pub fn static_force(&self, s: f64) -> f64 {
+        -self.static_pressure_at(-s) * self.params.rod_area
+    }
+
+    fn static_pressure_at(&self, z: f64) -> f64 {
+        let p = &self.params;
+        let af = self.float.area;
+        let g = p.gravity;
+        let p0 = self.static_pressure();
+        let v_oil0 = p.rebound_volume + p.compression_volume;
+        let beta = self.oil.bulk_modulus;
+        let mut x = p.rod_area * z / af; // incompressible-oil guess
+        for _ in 0..50 {
+            let vn = self.gas.volume_after(af * x);
+            let pn = self.gas.pressure_at(vn);
+            let pressure = self.float.balancing_pressure(pn, g);
+            let compressed = v_oil0 * (-(pressure - p0) / beta).exp();
+            let residual = compressed - (v_oil0 - p.rod_area * z + af * x);
+            let dp_dx = -af * self.gas.pressure_slope(vn, pn);
+            let slope = -compressed * dp_dx / beta - af;
+            let step = residual / slope;
+            x -= step;
+            if step.abs() <= 1e-15 * (1.0 + x.abs()) {
+                break;
+            }
+        }
+        self.float.balancing_pressure(self.gas_pressure(x), g)
+    }
+}
+
+/// A [`PaperUnit`] driven by an excitation: the ODE system the solver sees.
+pub struct PaperSystem<'a, E: Excitation + ?Sized> {
+    pub unit: &'a PaperUnit,
+    pub excitation: &'a E,
+}
+
+impl<E: Excitation + ?Sized> PaperSystem<'_, E> {
+    fn travel(&self, t: f64) -> (Travel, f64) {
+        let k = self.excitation.kinematics(t);
+        (Travel { z: -k.s, zd: -k.v }, -k.a)
+    }
+}
+
+impl<E: Excitation + ?Sized> OdeSystem<4> for PaperSystem<'_, E> {
+    fn rhs(&self, t: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+        self.unit.rhs_at(self.travel(t).0, y, dy);
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64; 4], jac: &mut [[f64; 4]; 4]) {
+        self.unit.jacobian_at(self.travel(t).0, y, jac);
+    }
+
+    fn time_derivative(&self, t: f64, y: &[f64; 4], dfdt: &mut [f64; 4]) {
+        let (tr, zdd) = self.travel(t);
+        let (by_z, by_zd) = self.unit.travel_partials(tr, y);
+        for i in 0..4 {
+            dfdt[i] = by_z[i] * tr.zd + by_zd[i] * zdd;
+        }
+    }
+
+    fn domain_error(&self, t: f64, y: &[f64; 4]) -> Option<String> {
+        let names = ["rebound chamber", "compression chamber", "gas"];
+        let volumes = self.unit.volumes(self.travel(t).0.z, y[X]);
+        volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)).map(|(v, name)| format!("{name} volume reached {v:.3e} m^3"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excitation::Sine;
+
+    fn bmr() -> PaperUnit {
+        PaperUnit::new(PaperParameters::bmr())
+    }
+
+    fn states() -> Vec<[f64; 4]> {
+        let p0 = bmr().static_pressure();
+        vec![[p0, p0, 0.0, 0.0], [p0 - 2e5, p0 + 3e5, 0.01, 0.3], [8e6, 8e6 + 0.4, -0.02, -0.5], [-2e6, 1.5e7, 0.03, 1.0]]
+    }
+
+    #[test]
+    fn analytic_jacobian_matches_finite_differences() {
+        let unit = bmr();
+        let sys = PaperSystem { unit: &unit, excitation: &Sine { frequency: 2.0, amplitude: 0.025 } };
+        let step = [1e-4, 1e-4, 1e-9, 1e-7];
+        for y in states() {
+            for t in [0.0, 0.13, 0.31] {
+                let mut j = [[0.0; 4]; 4];
+                sys.jacobian(t, &y, &mut j);
+                for c in 0..4 {
+                    let h = if c < 2 { step[c] + 1e-7 * (y[P2] - y[P1]).abs() } else { step[c] };
+                    let (mut yp, mut ym) = (y, y);
+                    yp[c] += h;
+                    ym[c] -= h;
+                    let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+                    sys.rhs(t, &yp, &mut fp);
+                    sys.rhs(t, &ym, &mut fm);
+                    for r in 0..4 {
+                        let fd = (fp[r] - fm[r]) / (2.0 * h);
+                        let rounding = 8.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) / h;
+                        let tol = 1e-5 * fd.abs().max(j[r][c].abs()) + rounding;
+                        assert!((fd - j[r][c]).abs() <= tol, "J[{r}][{c}] at {y:?}: {} vs {fd}", j[r][c]);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn time_derivative_matches_finite_differences() {
+        let unit = bmr();
+        let sys = PaperSystem { unit: &unit, excitation: &Sine { frequency: 3.0, amplitude: 0.04 } };
+        for y in states() {
+            for t in [0.01, 0.2] {
+                let mut d = [0.0; 4];
+                sys.time_derivative(t, &y, &mut d);
+                let h = 1e-7;
+                let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+                sys.rhs(t + h, &y, &mut fp);
+                sys.rhs(t - h, &y, &mut fm);
+                for r in 0..4 {
+                    let fd = (fp[r] - fm[r]) / (2.0 * h);
+                    assert!((fd - d[r]).abs() <= 1e-5 * fd.abs() + 1e-6, "{r}: {} vs {fd}", d[r]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_initial_state_is_an_equilibrium_with_the_static_load() {
+        let unit = bmr();
+        let y = unit.initial_state();
+        let mut dy = [0.0; 4];
+        unit.rhs_at(Travel { z: 0.0, zd: 0.0 }, &y, &mut dy);
+        assert!(dy[P1] == 0.0 && dy[P2] == 0.0 && dy[X] == 0.0 && dy[XDOT].abs() < 1e-9, "{dy:?}");
+        let f = unit.force(&y, 0.0, 0.0);
+        assert!((f - (-50_280.176)).abs() < 0.01, "{f}");
+        assert!((unit.static_force(0.0) / f - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn static_force_satisfies_the_summed_continuity_equation() {
+        // The quasi-static state must carry as little oil volume as d V_oil = -V_oil dP / beta says:
+        // integrate that ODE in Z independently (RK4) and compare.
+        let unit = bmr();
+        let p = unit.params;
+        let af = unit.float.area;
+        let (mut z, mut x) = (0.0, 0.0);
+        let dz = 1e-5;
+        // dX/dZ = A_r / (A_f + V_oil P'(X) / beta)
+        let f = |z: f64, x: f64| {
+            let vn = unit.gas.volume_after(af * x);
+            let dpdx = -af * unit.gas.pressure_slope(vn, unit.gas.pressure_at(vn));
+            let v_oil = p.rebound_volume + p.compression_volume - p.rod_area * z + af * x;
+            p.rod_area / (af + v_oil * dpdx / p.bulk_modulus)
+        };
+        while z < 0.05 - 1e-12 {
+            let k1 = f(z, x);
+            let k2 = f(z + dz / 2.0, x + dz / 2.0 * k1);
+            let k3 = f(z + dz / 2.0, x + dz / 2.0 * k2);
+            let k4 = f(z + dz, x + dz * k3);
+            x += dz / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            z += dz;
+        }
+        let expected = -unit.float.balancing_pressure(unit.gas_pressure(x), p.gravity) * p.rod_area;
+        let got = unit.static_force(-0.05);
+        assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
+    }
+
+    #[test]
+    fn stroke_limits_name_what_would_empty() {
+        let unit = bmr();
+        let (lo, hi) = unit.stroke();
+        assert!((lo + 0.001351 / 0.005026).abs() < 1e-12);
+        assert!((hi - 0.000520 / (0.007697 - 0.005026)).abs() < 1e-12);
+        let err = unit.check_travel(&Sine { frequency: 1.0, amplitude: 0.3 }).unwrap_err().to_string();
+        assert!(err.contains("gas volume") && err.contains("amplitude 0.3"), "{err}");
+        assert!(unit.check_travel(&Sine { frequency: 1.0, amplitude: 0.05 }).is_ok());
+    }
+}
