@@ -192,7 +192,8 @@ impl PaperUnit {
             let slope = -compressed * dp_dx / beta - af;
             let step = residual / slope;
             x -= step;
-            if step.abs() <= 1e-15 * (1.0 + x.abs()) {
+            // Quadratic convergence: once a step is this small the next is below rounding.
+            if step.abs() <= 1e-9 * x.abs().max(1e-9) {
                 break;
             }
         }
