@@ -7,9 +7,13 @@ use crate::solver::{self, SolverOptions, SolverStats};
 use crate::unit::paper::{PaperSystem, PaperUnit, P1, P2, X, XDOT};
 use rayon::prelude::*;
 
-/// Default relative tolerance: it keeps the force within 0.1 % of the
-/// converged loop on the paper's plan (see the README's design section).
-pub const DEFAULT_RTOL: f64 = 1e-6;
+/// Default relative tolerance. With [`DEFAULT_ATOL`] it keeps the force
+/// within 1e-4 of the loop's peak-to-peak force of the converged answer on
+/// the paper's plan, ten times inside the 0.1 % asked (README, design).
+pub const DEFAULT_RTOL: f64 = 1e-5;
+/// Default absolute tolerance, relative to each state's scale: the floating
+/// piston's small travel at small amplitudes needs it tighter than `rtol`.
+pub const DEFAULT_ATOL: f64 = 1e-7;
 
 /// Solver settings of a run, as a user states them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,7 +27,7 @@ pub struct RunOptions {
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_RTOL, step_budget: SolverOptions::default().step_budget }
+        RunOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, step_budget: SolverOptions::default().step_budget }
     }
 }
 
@@ -109,6 +113,7 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
     let atol = absolute_tolerances(unit, excitation, opts.atol);
     let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, h_max: f64::INFINITY };
     let mut trace = Trace::with_capacity(times.len());
+    let mut static_x = None;
     let stats = solver::solve(&system, 0.0, unit.initial_state(), &atol, times, &solver_opts, |_, t, y| {
         let k = excitation.kinematics(t);
         let force = unit.force(y, -k.v, -k.a);
@@ -116,7 +121,9 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
         trace.displacement.push(k.s);
         trace.velocity.push(k.v);
         trace.force.push(force);
-        trace.damping_force.push(force - unit.static_force(k.s));
+        let (static_force, x) = unit.static_equilibrium(k.s, static_x);
+        static_x = Some(x);
+        trace.damping_force.push(force - static_force);
         trace.p1.push(y[P1]);
         trace.p2.push(y[P2]);
         trace.p_gas.push(unit.gas_pressure(y[X]));

@@ -1,0 +1,208 @@
+//! The Python binding of hydrogas-core: every `#[pyclass]` and the mapping
+//! of the core's errors onto `hydrogas.errors`. Whole runs and batches
+//! release the GIL; a panic comes back as an exception, never a crash.
+
+use hydrogas_core::error::Error;
+use hydrogas_core::excitation::{Excitation, Sine};
+use hydrogas_core::params::{PaperParameters, PAPER_PARAMETERS};
+use hydrogas_core::simulate::{self, Job, RunOptions, Trace};
+use hydrogas_core::unit::PaperUnit;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::collections::BTreeMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Raises `hydrogas.errors.<name>(message, *extra)`.
+fn raise(py: Python<'_>, name: &str, message: String, extra: Vec<PyObject>) -> PyErr {
+    let build = || -> PyResult<PyErr> {
+        let class = py.import("hydrogas.errors")?.getattr(name)?;
+        let mut args: Vec<PyObject> = vec![message.clone().into_pyobject(py)?.into_any().unbind()];
+        args.extend(extra);
+        let instance = class.call1(pyo3::types::PyTuple::new(py, args)?)?;
+        Ok(PyErr::from_value(instance))
+    };
+    build().unwrap_or_else(|e| e)
+}
+
+fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
+    let message = err.to_string();
+    match err {
+        Error::Parameter { key, .. } => raise(py, "ParameterError", message, vec![key.into_pyobject(py).unwrap().into_any().unbind()]),
+        Error::Excitation { .. } => raise(py, "ExcitationError", message, vec![]),
+        Error::Solver(f) => {
+            let time = f.time.into_pyobject(py).unwrap().into_any().unbind();
+            let state = PyList::new(py, f.state).unwrap().into_any().unbind();
+            raise(py, "SolverError", message, vec![time, state])
+        }
+    }
+}
+
+/// Runs `work` without the GIL and turns a panic into a `HydrogasError`.
+fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.allow_threads(|| catch_unwind(AssertUnwindSafe(work))).map_err(|panic| {
+        let what = panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_else(|| "unknown panic".into());
+        raise(py, "HydrogasError", format!("internal error in the core: {what}"), vec![])
+    })
+}
+
+/// A unit of the paper model built from SI values under MODEL.md's dotted keys.
+#[pyclass(module = "hydrogas._core", frozen)]
+struct CoreUnit {
+    unit: PaperUnit,
+}
+
+#[pymethods]
+impl CoreUnit {
+    #[new]
+    fn new(py: Python<'_>, values: BTreeMap<String, f64>) -> PyResult<Self> {
+        let params = PaperParameters::from_map(&values).map_err(|e| to_py_err(py, e))?;
+        Ok(CoreUnit { unit: PaperUnit::new(params) })
+    }
+
+    /// `(s_min, s_max)`: the travel (m, extension positive) before a chamber or the gas empties.
+    fn stroke(&self) -> (f64, f64) {
+        self.unit.stroke()
+    }
+
+    /// Oil pressure at the static position (Pa).
+    fn static_pressure(&self) -> f64 {
+        self.unit.static_pressure()
+    }
+
+    /// Force (N) of the unit held still at each displacement (m).
+    fn static_force<'py>(&self, py: Python<'py>, displacement: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = displacement.as_slice()?.to_vec();
+        let unit = self.unit;
+        let force = run_released(py, move || s.iter().map(|s| unit.static_force(*s)).collect::<Vec<f64>>())?;
+        Ok(force.into_pyarray(py))
+    }
+
+    /// Checks a sine against the unit and the solver settings, computing nothing.
+    fn check_sine(&self, py: Python<'_>, frequency: f64, amplitude: f64) -> PyResult<()> {
+        let sine = Sine { frequency, amplitude };
+        sine.validate().and_then(|_| self.unit.check_travel(&sine)).map_err(|e| to_py_err(py, e))
+    }
+}
+
+fn trace_to_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let columns = [
+        ("time", trace.time),
+        ("displacement", trace.displacement),
+        ("velocity", trace.velocity),
+        ("force", trace.force),
+        ("damping_force", trace.damping_force),
+        ("p1", trace.p1),
+        ("p2", trace.p2),
+        ("p_gas", trace.p_gas),
+        ("x_float", trace.x_float),
+        ("v_float", trace.v_float),
+        ("flow", trace.flow),
+    ];
+    for (name, values) in columns {
+        d.set_item(name, values.into_pyarray(py))?;
+    }
+    let s = trace.stats;
+    let stats = PyDict::new(py);
+    stats.set_item("accepted_steps", s.accepted_steps)?;
+    stats.set_item("rejected_steps", s.rejected_steps)?;
+    stats.set_item("rhs_evals", s.rhs_evals)?;
+    stats.set_item("jacobian_evals", s.jacobian_evals)?;
+    stats.set_item("decompositions", s.decompositions)?;
+    stats.set_item("linear_solves", s.linear_solves)?;
+    d.set_item("stats", stats)?;
+    Ok(d)
+}
+
+fn run_options(rtol: f64, atol: Option<f64>, step_budget: usize) -> RunOptions {
+    RunOptions { rtol, atol: atol.unwrap_or(simulate::DEFAULT_ATOL), step_budget }
+}
+
+/// Runs one sine of `cycles` periods sampled `points_per_cycle` times a period;
+/// returns the traces as a dict of arrays (plus `stats`).
+#[pyfunction]
+#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_sine<'py>(
+    py: Python<'py>,
+    unit: &CoreUnit,
+    frequency: f64,
+    amplitude: f64,
+    cycles: usize,
+    points_per_cycle: usize,
+    rtol: f64,
+    atol: Option<f64>,
+    step_budget: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let sine = Sine { frequency, amplitude };
+    let opts = run_options(rtol, atol, step_budget);
+    let core = unit.unit;
+    let result = run_released(py, move || {
+        sine.validate()?;
+        simulate::simulate(&core, &sine, &sine.sample_times(cycles, points_per_cycle), &opts)
+    })?;
+    trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
+}
+
+/// Runs many sines in parallel over the cores; a list of dicts, or of the
+/// exception each failed point raised.
+#[pyfunction]
+#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000))]
+fn simulate_sine_batch<'py>(
+    py: Python<'py>,
+    unit: &CoreUnit,
+    sines: Vec<(f64, f64)>,
+    cycles: usize,
+    points_per_cycle: usize,
+    rtol: f64,
+    atol: Option<f64>,
+    step_budget: usize,
+) -> PyResult<Vec<PyObject>> {
+    let opts = run_options(rtol, atol, step_budget);
+    let core = unit.unit;
+    let sines: Vec<Sine> = sines.into_iter().map(|(frequency, amplitude)| Sine { frequency, amplitude }).collect();
+    let results = run_released(py, move || {
+        let checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
+        let jobs: Vec<Job> = sines
+            .iter()
+            .map(|s| Job { excitation: s as &dyn Excitation, times: if s.frequency > 0.0 { s.sample_times(cycles, points_per_cycle) } else { vec![] } })
+            .collect();
+        let runs = simulate::simulate_batch(&core, &jobs, &opts);
+        checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
+    })?;
+    results
+        .into_iter()
+        .map(|r| match r {
+            Ok(trace) => Ok(trace_to_dict(py, trace)?.into_any().unbind()),
+            Err(e) => Ok(to_py_err(py, e).into_value(py).into_any()),
+        })
+        .collect()
+}
+
+/// The parameter table: `(key, symbol, SI unit, description)` rows in MODEL.md order.
+#[pyfunction]
+fn parameter_table() -> Vec<(&'static str, &'static str, &'static str, &'static str)> {
+    PAPER_PARAMETERS.iter().map(|s| (s.key, s.symbol, s.unit, s.description)).collect()
+}
+
+/// The solver's default `(rtol, atol)`.
+#[pyfunction]
+fn default_tolerances() -> (f64, f64) {
+    (simulate::DEFAULT_RTOL, simulate::DEFAULT_ATOL)
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<CoreUnit>()?;
+    m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
+    m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -139,11 +139,11 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             h *= 0.25;
             continue;
         }
-        let mut fac = (err.powf(0.25) / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
+        let mut fac = (err.sqrt().sqrt() / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
         if err <= 1.0 {
             // Gustafsson's predictive controller damps step-size oscillation.
             if let Some((h_prev, err_prev)) = accepted_before {
-                let gus = (h_prev / h) * (err * err / err_prev).powf(0.25) / SAFETY;
+                let gus = (h_prev / h) * (err * err / err_prev).sqrt().sqrt() / SAFETY;
                 fac = fac.max(gus.clamp(1.0 / MAX_GROW, MAX_SHRINK));
             }
             accepted_before = Some((h, err.max(1e-2)));

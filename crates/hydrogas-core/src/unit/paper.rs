@@ -171,33 +171,39 @@ impl PaperUnit {
     /// with `V_oil = V_1 + V_2 - A_r Z + A_f X` and `P = P_N(X) + m_f g / A_f`;
     /// Newton's method finds `X`, and the force is `-P A_r`.
     pub fn static_force(&self, s: f64) -> f64 {
-        -self.static_pressure_at(-s) * self.params.rod_area
+        self.static_equilibrium(s, None).0
     }
 
-    fn static_pressure_at(&self, z: f64) -> f64 {
+    /// [`Self::static_force`] and the floating-piston travel `X` of that
+    /// equilibrium, starting Newton's method from `guess` (a neighbouring
+    /// point's `X`, which saves iterations along a trace).
+    pub fn static_equilibrium(&self, s: f64, guess: Option<f64>) -> (f64, f64) {
         let p = &self.params;
+        let z = -s;
         let af = self.float.area;
-        let g = p.gravity;
         let p0 = self.static_pressure();
         let v_oil0 = p.rebound_volume + p.compression_volume;
         let beta = self.oil.bulk_modulus;
-        let mut x = p.rod_area * z / af; // incompressible-oil guess
+        let mut x = guess.unwrap_or(p.rod_area * z / af); // incompressible-oil guess
+        let mut pressure = p0;
         for _ in 0..50 {
             let vn = self.gas.volume_after(af * x);
             let pn = self.gas.pressure_at(vn);
-            let pressure = self.float.balancing_pressure(pn, g);
+            pressure = self.float.balancing_pressure(pn, p.gravity);
             let compressed = v_oil0 * (-(pressure - p0) / beta).exp();
             let residual = compressed - (v_oil0 - p.rod_area * z + af * x);
             let dp_dx = -af * self.gas.pressure_slope(vn, pn);
             let slope = -compressed * dp_dx / beta - af;
             let step = residual / slope;
             x -= step;
-            // Quadratic convergence: once a step is this small the next is below rounding.
-            if step.abs() <= 1e-9 * x.abs().max(1e-9) {
+            // The pressure follows the last (tiny) step to first order; its error is O(step^2).
+            pressure -= dp_dx * step;
+            // Quadratic convergence: after a step this small the error left is ~1e-14 of X.
+            if step.abs() <= 1e-7 * x.abs().max(1e-9) {
                 break;
             }
         }
-        self.float.balancing_pressure(self.gas_pressure(x), g)
+        (-pressure * p.rod_area, x)
     }
 }
 
@@ -339,6 +345,9 @@ mod tests {
         let expected = -unit.float.balancing_pressure(unit.gas_pressure(x), p.gravity) * p.rod_area;
         let got = unit.static_force(-0.05);
         assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
+        // A warm start from a neighbour lands on the same equilibrium.
+        let (warm, _) = unit.static_equilibrium(-0.05, Some(x * 0.99));
+        assert!((warm / got - 1.0).abs() < 1e-13, "{warm} vs {got}");
     }
 
     #[test]

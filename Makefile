@@ -1,0 +1,41 @@
+# hydrogas: two commands do all the set-up on a fresh machine.
+#   make demo   builds everything and runs the main job on the built-in BMR unit
+#   make test   builds everything and runs every test (Rust and Python)
+#   make bench  the benchmark of the README's figures (installs Debian's SUNDIALS for its CVODE harness)
+
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.deps-stamp
+PY_DEPS := maturin numpy scipy pandas matplotlib pint pytest hypothesis
+
+.PHONY: setup build demo test test-rust test-python bench clean
+
+$(STAMP): pyproject.toml Makefile
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet $(PY_DEPS)
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+# Cargo rebuilds only what changed; maturin installs the extension into the venv.
+build: setup
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
+
+demo: build
+	$(VENV)/bin/hydrogas demo --output out
+
+test: build test-rust test-python
+
+test-rust:
+	cargo test --release -p hydrogas-core
+
+test-python: build
+	$(PY) -m pytest tests
+
+bench: build
+	$(PY) benchmarks/run.py
+
+clean:
+	rm -rf target $(VENV) out benchmarks/cvode/build

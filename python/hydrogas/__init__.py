@@ -1,0 +1,41 @@
+"""hydrogas: simulator for hydro-gas (hydropneumatic) suspension units.
+
+The physics and the stiff integrator run in a compiled core; this package
+reads parameter files, runs experiments and hands back named arrays.
+
+>>> import hydrogas as hg
+>>> unit = hg.load_unit("bmr")
+>>> res = hg.simulate(unit, hg.Sine(frequency=2.0, amplitude=0.025))
+>>> df = res.last_cycle().to_pandas()
+>>> list(df.columns)[:4]
+['time', 'displacement', 'velocity', 'force']
+"""
+
+from ._core import __version__
+from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
+from .experiment import Sine
+from .parameters import ParameterInfo, Unit, available_units, load_unit, parameter_table
+from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, simulate_batch
+from .static import StaticCurve, static_curve
+
+__all__ = [
+    "COLUMNS",
+    "ExcitationError",
+    "HydrogasError",
+    "ParameterError",
+    "ParameterInfo",
+    "SimulationResult",
+    "Sine",
+    "SolverError",
+    "SolverSettings",
+    "StaticCurve",
+    "SolverError",
+    "Unit",
+    "__version__",
+    "available_units",
+    "load_unit",
+    "parameter_table",
+    "simulate",
+    "simulate_batch",
+    "static_curve",
+]

@@ -1,0 +1,239 @@
+"""Parameter sets: TOML files keyed by MODEL.md's dotted names, units accepted.
+
+A file holds metadata (``name``, ``model``, ``description``) and the
+parameters as tables (``[gas] pressure = "10 MPa"``) or dotted keys. Values
+are converted to SI here, once; the core checks that they make a unit.
+Errors name the file and line of the offending key and suggest the nearest
+valid name for a misspelt one.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Mapping
+
+from . import _core
+from .errors import ParameterError
+from .quantities import to_si
+
+METADATA_KEYS = ("name", "model", "description")
+MODELS = ("paper",)
+BUILT_IN = {"bmr": "bmr.toml"}
+
+
+@dataclass(frozen=True)
+class ParameterInfo:
+    """One row of the parameter table."""
+
+    key: str
+    symbol: str
+    unit: str
+    description: str
+
+
+def parameter_table() -> list[ParameterInfo]:
+    """Every parameter of the paper model, in MODEL.md order."""
+    return [ParameterInfo(*row) for row in _core.parameter_table()]
+
+
+_SPECS = {p.key: p for p in parameter_table()}
+
+
+def available_units() -> list[str]:
+    """Names of the built-in parameter sets."""
+    return sorted(BUILT_IN)
+
+
+class Unit:
+    """A hydro-gas unit: its model and its parameters in SI, checked by the core.
+
+    Examples
+    --------
+    >>> import hydrogas as hg
+    >>> unit = hg.load_unit("bmr", overrides={"gas.pressure": "12 MPa"})
+    >>> unit["gas.pressure"]
+    12000000.0
+    >>> round(unit.static_force(0.0) / 1e3, 2)
+    -60.33
+    """
+
+    def __init__(
+        self,
+        values: Mapping[str, float],
+        *,
+        name: str = "custom",
+        model: str = "paper",
+        description: str = "",
+        source: str | None = None,
+    ):
+        if model not in MODELS:
+            raise ParameterError(f"parameter 'model': unknown model {model!r} (known: {', '.join(MODELS)})", "model")
+        for key in values:
+            _check_known(key)
+        self._values = MappingProxyType({k: float(v) for k, v in values.items()})
+        self.name = name
+        self.model = model
+        self.description = description
+        self.source = source
+        self._core = _core.CoreUnit(dict(self._values))
+
+    @property
+    def values(self) -> Mapping[str, float]:
+        """The parameters, SI, under their dotted keys."""
+        return self._values
+
+    def __getitem__(self, key: str) -> float:
+        _check_known(key)
+        return self._values[key]
+
+    def __repr__(self) -> str:
+        return f"Unit(name={self.name!r}, model={self.model!r})"
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> "Unit":
+        """A copy with some parameters replaced (values may carry units)."""
+        values = dict(self._values)
+        for key, raw in overrides.items():
+            _check_known(key)
+            values[key] = to_si(raw, _SPECS[key].unit, f"parameter '{key}'")
+        return Unit(values, name=self.name, model=self.model, description=self.description, source=self.source)
+
+    def stroke(self) -> tuple[float, float]:
+        """``(s_min, s_max)``: travel (m, extension positive) before a chamber or the gas empties."""
+        return self._core.stroke()
+
+    def static_force(self, displacement):
+        """Force (N, tension positive) of the unit held still at ``displacement`` (m)."""
+        import numpy as np
+
+        s = np.atleast_1d(np.asarray(displacement, dtype=float))
+        force = self._core.static_force(np.ascontiguousarray(s))
+        return float(force[0]) if np.ndim(displacement) == 0 else force
+
+    def to_toml(self) -> str:
+        """The unit as a parameter file (SI values with their units) that `load_unit` reads back."""
+        lines = [f'name = "{self.name}"', f'model = "{self.model}"']
+        if self.description:
+            lines.append(f'description = "{self.description}"')
+        tables: dict[str, list[str]] = {}
+        for key, value in self._values.items():
+            table, _, leaf = key.rpartition(".")
+            unit = _SPECS[key].unit
+            text = repr(value) if unit == "1" else f'"{value!r} {unit}"'
+            if table:
+                tables.setdefault(table, []).append(f"{leaf} = {text}")
+            else:
+                lines.append(f"{leaf} = {text}")
+        for table, entries in tables.items():
+            lines += ["", f"[{table}]", *entries]
+        return "\n".join(lines) + "\n"
+
+
+def _check_known(key: str) -> None:
+    if key not in _SPECS:
+        near = difflib.get_close_matches(key, list(_SPECS), n=1)
+        hint = f" (did you mean '{near[0]}'?)" if near else ""
+        raise ParameterError(f"parameter '{key}': unknown parameter{hint}", key)
+
+
+def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        dotted = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, dotted + "."))
+        else:
+            flat[dotted] = value
+    return flat
+
+
+def _line_of(text: str, dotted: str) -> int | None:
+    """The line (1-based) that sets ``dotted`` in a TOML text, for error messages."""
+    table = ""
+    head, _, leaf = dotted.rpartition(".")
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        header = re.match(r"^\[([^\]]+)\]", stripped)
+        if header:
+            table = header.group(1).strip()
+            continue
+        match = re.match(r"^([A-Za-z0-9_.\-\"]+)\s*=", stripped)
+        if match:
+            key = match.group(1).replace('"', "")
+            full = f"{table}.{key}" if table else key
+            if full == dotted or (table == head and key == leaf):
+                return number
+    return None
+
+
+def _read_file(path: Path, label: str) -> tuple[dict[str, Any], str]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ParameterError(f"{label}: cannot read the parameter file ({exc.strerror})") from None
+    try:
+        return tomllib.loads(text), text
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(f"{label}: not a valid TOML file ({exc})") from None
+
+
+def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | None = None) -> Unit:
+    """A unit from a built-in set's name (``"bmr"``) or a TOML file's path, with overrides.
+
+    Every parameter of the model must be given; values may carry units.
+    Raises `ParameterError` naming the file, line and key of a bad value.
+    """
+    if isinstance(unit, Unit):
+        return unit.with_overrides(overrides or {})
+    name = str(unit)
+    if name in BUILT_IN:
+        path = Path(str(resources.files("hydrogas") / "data" / BUILT_IN[name]))
+        label = f"built-in unit '{name}'"
+    else:
+        path = Path(name)
+        if not path.is_file():
+            known = ", ".join(available_units())
+            raise ParameterError(f"unit '{name}': neither a built-in unit ({known}) nor a parameter file")
+        label = str(path)
+    data, text = _read_file(path, label)
+
+    def where(key: str) -> str:
+        line = _line_of(text, key)
+        return f"{label}:{line}" if line else label
+
+    flat = _flatten(data)
+    meta = {k: flat.pop(k) for k in METADATA_KEYS if k in flat}
+    for key, raw in meta.items():
+        if not isinstance(raw, str):
+            raise ParameterError(f"{where(key)}: '{key}' must be a string, got {raw!r}", key)
+    values: dict[str, float] = {}
+    for key, raw in flat.items():
+        try:
+            _check_known(key)
+            values[key] = to_si(raw, _SPECS[key].unit, f"parameter '{key}'")
+        except ParameterError as exc:
+            raise ParameterError(f"{where(key)}: {exc}", key) from None
+    missing = [k for k in _SPECS if k not in values]
+    if missing:
+        raise ParameterError(f"{label}: missing parameter{'s' if len(missing) > 1 else ''} {', '.join(missing)}", missing[0])
+    try:
+        loaded = Unit(
+            values,
+            name=meta.get("name", path.stem),
+            model=meta.get("model", "paper"),
+            description=meta.get("description", ""),
+            source=label,
+        )
+    except ParameterError as exc:
+        raise ParameterError(f"{where(exc.key) if exc.key else label}: {exc}", exc.key) from None
+    if overrides:
+        try:
+            return loaded.with_overrides(overrides)
+        except ParameterError as exc:
+            raise ParameterError(f"override {exc}", exc.key) from None
+    return loaded

@@ -1,0 +1,209 @@
+"""Running a unit under an experiment, and the result it gives.
+
+The whole run happens in the compiled core with the GIL released; Python
+only wraps the arrays that come back.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from . import _core
+from .errors import ExcitationError, HydrogasError, ParameterError
+from .experiment import Sine
+from .parameters import Unit
+
+#: The CSV column contract (SI units), in order.
+COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "p2", "p_gas", "x_float")
+#: Further traces the result carries (not in the CSV): floating-piston speed and orifice flow.
+EXTRA_COLUMNS = ("v_float", "flow")
+UNITS = {
+    "time": "s", "displacement": "m", "velocity": "m/s", "force": "N", "damping_force": "N",
+    "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "x_float": "m", "v_float": "m/s", "flow": "m^3/s",
+}
+
+DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Error control and budget of a run (any unit runs with any settings).
+
+    ``atol`` is relative to each state's typical size (the gas pressure for
+    the pressures, the floating piston's travel and speed). The defaults keep
+    the force within 1e-4 of the loop's peak-to-peak force of the converged answer.
+    """
+
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    step_budget: int = 2_000_000
+
+    def __post_init__(self):
+        for name in ("rtol", "atol"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 < v < 1):
+                raise ParameterError(f"{name}: must lie in (0, 1), got {v!r}", name)
+        if not (isinstance(self.step_budget, int) and self.step_budget >= 1):
+            raise ParameterError(f"step_budget: must be a whole number of at least 1, got {self.step_budget!r}")
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Traces of one run at its sample times, SI, as named numpy arrays.
+
+    ``time, displacement, velocity, force, damping_force, p1, p2, p_gas,
+    x_float`` (the CSV contract) plus ``v_float`` and ``flow``. Displacement,
+    velocity and force are positive in extension (tension), as on the rig.
+    """
+
+    data: dict
+    experiment: Sine
+    cycles: int
+    points_per_cycle: int
+    unit_name: str = ""
+    stats: dict = field(default_factory=dict)
+
+    def __getattr__(self, name):
+        data = self.__dict__.get("data", {})
+        if name in data:
+            return data[name]
+        raise AttributeError(name)
+
+    def __len__(self) -> int:
+        return len(self.data["time"])
+
+    def cycle(self, k: int) -> "SimulationResult":
+        """Cycle ``k`` (0-based; negative counts from the end), closed: ``points_per_cycle + 1`` samples."""
+        k = k % self.cycles
+        m = self.points_per_cycle
+        part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
+        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats)
+
+    def last_cycle(self) -> "SimulationResult":
+        """The steady cycle the paper reads off a test: the last one."""
+        return self.cycle(-1)
+
+    def to_pandas(self, extra: bool = False):
+        """A DataFrame of the CSV columns (and ``v_float``, ``flow`` when ``extra``)."""
+        import pandas as pd
+
+        names = COLUMNS + (EXTRA_COLUMNS if extra else ())
+        return pd.DataFrame({name: self.data[name] for name in names})
+
+    def to_csv(self, path: "str | Path") -> None:
+        """Writes the CSV contract, whole or not at all (written aside, then renamed)."""
+        write_csv_atomic(path, np.column_stack([self.data[c] for c in COLUMNS]), COLUMNS)
+
+    def peaks(self) -> dict[str, float]:
+        """Peak force in rebound (tension, max) and compression (min), and the damping and velocity peaks."""
+        f, d, v = self.data["force"], self.data["damping_force"], self.data["velocity"]
+        return {
+            "force_rebound": float(f.max()),
+            "force_compression": float(f.min()),
+            "damping_force_rebound": float(d.max()),
+            "damping_force_compression": float(d.min()),
+            "velocity_rebound": float(v.max()),
+            "velocity_compression": float(v.min()),
+        }
+
+
+def write_csv_atomic(path: "str | Path", table: np.ndarray, header: Sequence[str]) -> None:
+    """Writes ``table`` as CSV with ``header``; the file appears whole or not at all."""
+    path = Path(path)
+    directory = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
+    try:
+        with os.fdopen(fd, "w", newline="") as out:
+            np.savetxt(out, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _check_counts(cycles: int, points_per_cycle: int) -> None:
+    for name, v, least in (("cycles", cycles, 1), ("points_per_cycle", points_per_cycle, 4)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
+            raise ExcitationError(f"{name}: must be a whole number of at least {least}, got {v!r}")
+    if cycles * points_per_cycle > 50_000_000:
+        raise ExcitationError(f"cycles x points_per_cycle = {cycles * points_per_cycle} samples is more than 5e7")
+
+
+def _settings(solver: SolverSettings | None, rtol: float | None) -> SolverSettings:
+    if solver is not None and rtol is not None:
+        raise HydrogasError("give either solver= or rtol=, not both")
+    return solver if solver is not None else SolverSettings(rtol=rtol if rtol is not None else DEFAULT_RTOL)
+
+
+def simulate(
+    unit: Unit,
+    experiment: Sine,
+    cycles: int = 5,
+    points_per_cycle: int = 720,
+    *,
+    rtol: float | None = None,
+    solver: SolverSettings | None = None,
+) -> SimulationResult:
+    """Runs ``unit`` under ``experiment`` from its static equilibrium at mid-stroke.
+
+    Examples
+    --------
+    >>> import hydrogas as hg
+    >>> res = hg.simulate(hg.load_unit("bmr"), hg.Sine(2.0, 0.025), cycles=5)
+    >>> p = res.last_cycle().peaks()
+    >>> round(p["force_compression"] / 1e3, 1), round(p["force_rebound"] / 1e3, 1)
+    (-57.2, -44.4)
+    """
+    _check_counts(cycles, points_per_cycle)
+    settings = _settings(solver, rtol)
+    data = _core.simulate_sine(
+        unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
+        settings.rtol, settings.atol, settings.step_budget,
+    )
+    stats = data.pop("stats")
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats)
+
+
+def simulate_batch(
+    unit: Unit,
+    experiments: Sequence[Sine],
+    cycles: int = 5,
+    points_per_cycle: int = 720,
+    *,
+    rtol: float | None = None,
+    solver: SolverSettings | None = None,
+    errors: str = "raise",
+) -> list:
+    """Runs every experiment on ``unit`` in parallel over the cores, in the core.
+
+    ``errors="raise"`` raises the first failure (naming its experiment);
+    ``errors="return"`` puts the exception in that experiment's place.
+    """
+    if errors not in ("raise", "return"):
+        raise HydrogasError(f"errors: must be 'raise' or 'return', got {errors!r}")
+    _check_counts(cycles, points_per_cycle)
+    settings = _settings(solver, rtol)
+    experiments = list(experiments)
+    if not experiments:
+        raise ExcitationError("experiments: the list is empty")
+    raw = _core.simulate_sine_batch(
+        unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
+        settings.rtol, settings.atol, settings.step_budget,
+    )
+    results = []
+    for experiment, item in zip(experiments, raw):
+        if isinstance(item, BaseException):
+            if errors == "raise":
+                item.args = (f"{experiment.label()}: {item.args[0]}",) + item.args[1:]
+                raise item
+            results.append(item)
+            continue
+        stats = item.pop("stats")
+        results.append(SimulationResult(item, experiment, int(cycles), int(points_per_cycle), unit.name, stats))
+    return results
