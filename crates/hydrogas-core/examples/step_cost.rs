@@ -34,8 +34,8 @@ fn main() {
         black_box(simulate(&unit, &sine, &times, &opts).unwrap());
     });
 
-    // The solve alone, with no output work at the samples.
-    let sys = PaperSystem { unit: &unit, excitation: &sine };
+    // The stepping alone: one sample at the end, so no output work at all.
+    let sys = PaperSystem::new(&unit, &sine);
     let atol = {
         let xs = unit.params.rod_area / unit.float.area * sine.amplitude.max(1e-3);
         let p = unit.gas.pressure;
@@ -43,7 +43,7 @@ fn main() {
     };
     let solver_opts = SolverOptions { rtol: opts.rtol, ..Default::default() };
     let steps_only_s = best_of(30, || {
-        black_box(solve(&sys, 0.0, unit.initial_state(), &atol, &times, &solver_opts, |_, _, y| {
+        black_box(solve(&sys, 0.0, unit.initial_state(), &atol, &times[times.len() - 1..], &solver_opts, |_, _, y| {
             black_box(y);
         }))
         .unwrap();
@@ -71,7 +71,8 @@ fn main() {
     let jac_s = best_of(20, || {
         for (t, y) in &states {
             sys.jacobian(*t, black_box(y), &mut jac);
-            sys.time_derivative(*t, y, &mut dy);
+            let f = dy;
+            sys.time_derivative(*t, y, &f, &mut dy);
             black_box((&jac, &dy));
         }
     }) / n;

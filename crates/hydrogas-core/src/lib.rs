@@ -7,6 +7,7 @@
 //! - [`solver`]: RODAS4, generic over any small stiff system.
 //! - [`simulate`]: a unit, an excitation and solver settings in; named traces out.
 
+pub mod chebyshev;
 pub mod components;
 pub mod error;
 pub mod excitation;

@@ -1,6 +1,7 @@
 //! A unit, an excitation and solver settings in; named traces at the sample
 //! times out. Batches run in parallel over the machine's cores (rayon).
 
+use crate::chebyshev::Chebyshev;
 use crate::error::Error;
 use crate::excitation::Excitation;
 use crate::solver::{self, SolverOptions, SolverStats};
@@ -100,6 +101,20 @@ fn absolute_tolerances(unit: &PaperUnit, excitation: &dyn Excitation, atol: f64)
     [atol * p, atol * p, atol * xs, atol * xs * excitation.rate_scale()]
 }
 
+/// The unit's static force over the excitation's travel: a Chebyshev
+/// interpolant accurate to 1e-10 of the force (5 uN for the BMR unit), or the exact equilibrium
+/// where the travel is too short (or too rough) for one.
+fn static_force_over<'a>(unit: &'a PaperUnit, excitation: &dyn Excitation) -> Box<dyn Fn(f64) -> f64 + 'a> {
+    let (lo, hi) = excitation.travel();
+    let exact = move |s: f64| unit.static_force(s);
+    if hi - lo > 1e-9 {
+        if let Some(fit) = Chebyshev::fit_to(&exact, lo, hi, 1e-10) {
+            return Box::new(move |s| fit.eval(s));
+        }
+    }
+    Box::new(exact)
+}
+
 /// Runs `unit` under `excitation` from the static equilibrium at mid-stroke
 /// and samples it at `times` (increasing, from 0).
 pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], opts: &RunOptions) -> Result<Trace, Error> {
@@ -109,11 +124,11 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
     if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] < w[0]) || times.first().is_some_and(|t| *t < 0.0) {
         return Err(Error::excitation("sample times must be finite, increasing and from 0"));
     }
-    let system = PaperSystem { unit, excitation };
+    let system = PaperSystem::new(unit, excitation);
     let atol = absolute_tolerances(unit, excitation, opts.atol);
     let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, h_max: f64::INFINITY };
+    let static_force = static_force_over(unit, excitation);
     let mut trace = Trace::with_capacity(times.len());
-    let mut static_x = None;
     let stats = solver::solve(&system, 0.0, unit.initial_state(), &atol, times, &solver_opts, |_, t, y| {
         let k = excitation.kinematics(t);
         let force = unit.force(y, -k.v, -k.a);
@@ -121,9 +136,7 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
         trace.displacement.push(k.s);
         trace.velocity.push(k.v);
         trace.force.push(force);
-        let (static_force, x) = unit.static_equilibrium(k.s, static_x);
-        static_x = Some(x);
-        trace.damping_force.push(force - static_force);
+        trace.damping_force.push(force - static_force(k.s));
         trace.p1.push(y[P1]);
         trace.p2.push(y[P2]);
         trace.p_gas.push(unit.gas_pressure(y[X]));

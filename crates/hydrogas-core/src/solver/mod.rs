@@ -15,8 +15,9 @@ pub trait OdeSystem<const N: usize> {
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
     /// `J[i][j] = d f_i / d y_j`.
     fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]);
-    /// `d f / d t` at fixed `y` (non-autonomous systems: the imposed motion).
-    fn time_derivative(&self, t: f64, y: &[f64; N], dfdt: &mut [f64; N]);
+    /// `d f / d t` at fixed `y` (non-autonomous systems: the imposed motion);
+    /// `f` is `f(t, y)`, already known to the solver, for models that reuse it.
+    fn time_derivative(&self, t: f64, y: &[f64; N], f: &[f64; N], dfdt: &mut [f64; N]);
     /// Why `y` lies outside the model's domain (a volume at zero, say), if it does.
     /// A step that lands there is retried smaller; one that cannot avoid it fails.
     fn domain_error(&self, _t: f64, _y: &[f64; N]) -> Option<String> {

@@ -112,9 +112,12 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
         if last {
             h = t_end - t;
         }
-        sys.jacobian(t, &y, &mut jac);
-        sys.time_derivative(t, &y, &mut dfdt);
-        stats.jacobian_evals += 1;
+        // A rejected step retries from the same (t, y): its Jacobian still holds.
+        if !rejected_last {
+            sys.jacobian(t, &y, &mut jac);
+            sys.time_derivative(t, &y, &f0, &mut dfdt);
+            stats.jacobian_evals += 1;
+        }
 
         let trial = rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, &mut stats);
         let (y_new, k, err) = match trial {
@@ -203,48 +206,70 @@ fn rodas_step<const N: usize, S: OdeSystem<N>>(
     stats.decompositions += 1;
     let inv_h = 1.0 / h;
     let mut k = [[0.0; N]; 6];
-    let mut yi = [0.0; N];
-    let mut fi = [0.0; N];
-
-    let mut stage = |k: &mut [[f64; N]; 6], i: usize, a: &[f64], c: &[f64], ci: f64, d: f64, f_given: Option<&[f64; N]>| {
-        let f_here = match f_given {
-            Some(f) => *f,
-            None => {
-                for n in 0..N {
-                    yi[n] = y[n] + (0..a.len()).map(|j| a[j] * k[j][n]).sum::<f64>();
-                }
-                sys.rhs(t + ci * h, &yi, &mut fi);
-                stats.rhs_evals += 1;
-                fi
-            }
-        };
-        let mut rhs = [0.0; N];
-        for n in 0..N {
-            let coupling: f64 = (0..c.len()).map(|j| c[j] * k[j][n]).sum();
-            rhs[n] = f_here[n] + coupling * inv_h + h * d * dfdt[n];
-        }
-        lu.solve(&mut rhs);
-        stats.linear_solves += 1;
-        k[i] = rhs;
-    };
-
-    stage(&mut k, 0, &[], &[], 0.0, D1, Some(f0));
-    stage(&mut k, 1, &[A21], &[C21], C2, D2, None);
-    stage(&mut k, 2, &[A31, A32], &[C31, C32], C3, D3, None);
-    stage(&mut k, 3, &[A41, A42, A43], &[C41, C42, C43], C4, D4, None);
-    stage(&mut k, 4, &[A51, A52, A53, A54], &[C51, C52, C53, C54], 1.0, 0.0, None);
+    let mut first = *f0;
+    for n in 0..N {
+        first[n] += h * D1 * dfdt[n];
+    }
+    lu.solve(&mut first);
+    k[0] = first;
+    let mut st = Stage { sys, lu: &lu, t, h, inv_h, y, dfdt, stats };
+    st.run(&mut k, 1, [A21], [C21], C2, D2);
+    st.run(&mut k, 2, [A31, A32], [C31, C32], C3, D3);
+    st.run(&mut k, 3, [A41, A42, A43], [C41, C42, C43], C4, D4);
+    st.run(&mut k, 4, [A51, A52, A53, A54], [C51, C52, C53, C54], 1.0, 0.0);
     // Stiffly accurate: stage 6's point is the embedded solution y + sum a_5j k_j + k_5.
     let a6 = [A51, A52, A53, A54, 1.0];
-    stage(&mut k, 5, &a6, &[C61, C62, C63, C64, C65], 1.0, 0.0, None);
-
-    let mut y_new = [0.0; N];
+    st.run(&mut k, 5, a6, [C61, C62, C63, C64, C65], 1.0, 0.0);
+    st.stats.linear_solves += 6;
+    let mut y_new = combine(y, a6, &k);
     for n in 0..N {
-        y_new[n] = y[n] + (0..5).map(|j| a6[j] * k[j][n]).sum::<f64>() + k[5][n];
+        y_new[n] += k[5][n];
     }
     if y_new.iter().any(|v| !v.is_finite()) {
         return Err("non-finite state in a stage".into());
     }
     Ok((y_new, k))
+}
+
+/// `base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
+#[inline(always)]
+fn combine<const N: usize, const M: usize>(base: &[f64; N], coefs: [f64; M], k: &[[f64; N]; 6]) -> [f64; N] {
+    let mut out = *base;
+    for (j, c) in coefs.iter().enumerate() {
+        for n in 0..N {
+            out[n] += c * k[j][n];
+        }
+    }
+    out
+}
+
+/// What every stage after the first shares.
+struct Stage<'a, const N: usize, S: OdeSystem<N>> {
+    sys: &'a S,
+    lu: &'a Lu<N>,
+    t: f64,
+    h: f64,
+    inv_h: f64,
+    y: &'a [f64; N],
+    dfdt: &'a [f64; N],
+    stats: &'a mut SolverStats,
+}
+
+impl<const N: usize, S: OdeSystem<N>> Stage<'_, N, S> {
+    /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
+    #[inline(always)]
+    fn run<const M: usize>(&mut self, k: &mut [[f64; N]; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
+        let yi = combine(self.y, a, k);
+        let mut fi = [0.0; N];
+        self.sys.rhs(self.t + ci * self.h, &yi, &mut fi);
+        self.stats.rhs_evals += 1;
+        let mut r = combine(&fi, c.map(|c| c * self.inv_h), k);
+        for n in 0..N {
+            r[n] += self.h * d * self.dfdt[n];
+        }
+        self.lu.solve(&mut r);
+        k[i] = r;
+    }
 }
 
 /// The order-3 dense output of RODAS on `[t, t + h]` at `theta` in [0, 1].
@@ -299,7 +324,7 @@ mod tests {
         fn jacobian(&self, _t: f64, y: &[f64; 2], j: &mut [[f64; 2]; 2]) {
             *j = [[0.0, 1.0], [(-2.0 * y[0] * y[1] - 1.0) / self.eps, (1.0 - y[0] * y[0]) / self.eps]];
         }
-        fn time_derivative(&self, _t: f64, _y: &[f64; 2], d: &mut [f64; 2]) {
+        fn time_derivative(&self, _t: f64, _y: &[f64; 2], _f: &[f64; 2], d: &mut [f64; 2]) {
             *d = [0.0; 2];
         }
     }
@@ -316,7 +341,7 @@ mod tests {
         fn jacobian(&self, _t: f64, _y: &[f64; 1], j: &mut [[f64; 1]; 1]) {
             j[0][0] = -self.lambda;
         }
-        fn time_derivative(&self, t: f64, _y: &[f64; 1], d: &mut [f64; 1]) {
+        fn time_derivative(&self, t: f64, _y: &[f64; 1], _f: &[f64; 1], d: &mut [f64; 1]) {
             d[0] = -self.lambda * t.sin() - t.cos();
         }
     }

@@ -7,7 +7,8 @@ use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::PolytropicGas;
 use crate::components::orifice::Orifice;
 use crate::error::Error;
-use crate::excitation::Excitation;
+use crate::excitation::{Excitation, Kinematics};
+use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::OdeSystem;
 
@@ -119,11 +120,9 @@ impl PaperUnit {
         j[XDOT][XDOT] = -self.float.friction / self.float.mass;
     }
 
-    /// `df/dZ` and `df/d(dZ/dt)`: the imposed motion enters only the chambers.
-    fn travel_partials(&self, tr: Travel, y: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    /// `df/dZ` and `df/d(dZ/dt)`, given `dy = f(y)`: the imposed motion enters only the chambers.
+    fn travel_partials(&self, tr: Travel, y: &[f64; 4], dy: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
         let [v1, v2, _] = self.volumes(tr.z, y[X]);
-        let mut dy = [0.0; 4];
-        self.rhs_at(tr, y, &mut dy);
         let beta = self.oil.bulk_modulus;
         let by_z = [-dy[P1] * self.a1 / v1, dy[P2] * self.a2 / v2, 0.0, 0.0];
         let by_zd = [-beta * self.a1 / v1, beta * self.a2 / v2, 0.0, 0.0];
@@ -209,13 +208,28 @@ impl PaperUnit {
 
 /// A [`PaperUnit`] driven by an excitation: the ODE system the solver sees.
 pub struct PaperSystem<'a, E: Excitation + ?Sized> {
-    pub unit: &'a PaperUnit,
-    pub excitation: &'a E,
+    unit: &'a PaperUnit,
+    excitation: &'a E,
+    /// The last instant's motion: a step asks for the same instant up to four
+    /// times (last stages, next step's rhs, Jacobian and f_t), and each ask
+    /// costs a sine and a cosine.
+    last: Cell<(f64, Kinematics)>,
 }
 
-impl<E: Excitation + ?Sized> PaperSystem<'_, E> {
+impl<'a, E: Excitation + ?Sized> PaperSystem<'a, E> {
+    pub fn new(unit: &'a PaperUnit, excitation: &'a E) -> Self {
+        PaperSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))) }
+    }
+
     fn travel(&self, t: f64) -> (Travel, f64) {
-        let k = self.excitation.kinematics(t);
+        let (t_last, k_last) = self.last.get();
+        let k = if t == t_last {
+            k_last
+        } else {
+            let k = self.excitation.kinematics(t);
+            self.last.set((t, k));
+            k
+        };
         (Travel { z: -k.s, zd: -k.v }, -k.a)
     }
 }
@@ -229,9 +243,9 @@ impl<E: Excitation + ?Sized> OdeSystem<4> for PaperSystem<'_, E> {
         self.unit.jacobian_at(self.travel(t).0, y, jac);
     }
 
-    fn time_derivative(&self, t: f64, y: &[f64; 4], dfdt: &mut [f64; 4]) {
+    fn time_derivative(&self, t: f64, y: &[f64; 4], f: &[f64; 4], dfdt: &mut [f64; 4]) {
         let (tr, zdd) = self.travel(t);
-        let (by_z, by_zd) = self.unit.travel_partials(tr, y);
+        let (by_z, by_zd) = self.unit.travel_partials(tr, y, f);
         for i in 0..4 {
             dfdt[i] = by_z[i] * tr.zd + by_zd[i] * zdd;
         }
@@ -261,7 +275,7 @@ mod tests {
     #[test]
     fn analytic_jacobian_matches_finite_differences() {
         let unit = bmr();
-        let sys = PaperSystem { unit: &unit, excitation: &Sine { frequency: 2.0, amplitude: 0.025 } };
+        let sys = PaperSystem::new(&unit, &Sine { frequency: 2.0, amplitude: 0.025 });
         let step = [1e-4, 1e-4, 1e-9, 1e-7];
         for y in states() {
             for t in [0.0, 0.13, 0.31] {
@@ -289,11 +303,12 @@ mod tests {
     #[test]
     fn time_derivative_matches_finite_differences() {
         let unit = bmr();
-        let sys = PaperSystem { unit: &unit, excitation: &Sine { frequency: 3.0, amplitude: 0.04 } };
+        let sys = PaperSystem::new(&unit, &Sine { frequency: 3.0, amplitude: 0.04 });
         for y in states() {
             for t in [0.01, 0.2] {
-                let mut d = [0.0; 4];
-                sys.time_derivative(t, &y, &mut d);
+                let (mut d, mut f) = ([0.0; 4], [0.0; 4]);
+                sys.rhs(t, &y, &mut f);
+                sys.time_derivative(t, &y, &f, &mut d);
                 let h = 1e-7;
                 let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
                 sys.rhs(t + h, &y, &mut fp);
