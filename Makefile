@@ -1,5 +1,5 @@
 # hydrogas: two commands do all the set-up on a fresh machine.
-#   make demo   builds everything and runs the main job on the built-in BMR unit
+#   make demo   builds everything and runs the main job: the paper's test plan on the BMR unit, with its report
 #   make test   builds everything and runs every test (Rust and Python)
 #   make bench  the benchmark of the README's figures (installs Debian's SUNDIALS for its CVODE harness)
 
@@ -7,9 +7,9 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-stamp
-PY_DEPS := maturin numpy scipy pandas matplotlib pint pytest hypothesis
+PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm pytest hypothesis playwright pillow
 
-.PHONY: setup build demo test test-rust test-python bench clean
+.PHONY: setup build browser demo test test-rust test-python bench clean
 
 $(STAMP): pyproject.toml Makefile
 	$(PYTHON) -m venv $(VENV)
@@ -23,10 +23,14 @@ setup: $(STAMP)
 build: setup
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
 
+# The report's browser test drives Debian's chromium (Playwright's own browser download is not used).
+browser:
+	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
+
 demo: build
 	$(VENV)/bin/hydrogas demo --output out
 
-test: build test-rust test-python
+test: build browser test-rust test-python
 
 test-rust:
 	cargo test --release -p hydrogas-core

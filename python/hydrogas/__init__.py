@@ -17,6 +17,8 @@ from .experiment import Sine
 from .parameters import ParameterInfo, Unit, available_units, load_unit, parameter_table
 from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, simulate_batch
 from .static import StaticCurve, static_curve
+from .testplan import PlanResult, TestPlan, run_test_plan
+from .metrics import cycle_metrics
 
 __all__ = [
     "COLUMNS",
@@ -29,7 +31,10 @@ __all__ = [
     "SolverError",
     "SolverSettings",
     "StaticCurve",
-    "SolverError",
+    "PlanResult",
+    "TestPlan",
+    "cycle_metrics",
+    "run_test_plan",
     "Unit",
     "__version__",
     "available_units",

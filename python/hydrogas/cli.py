@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
 import sys
 from pathlib import Path
 
@@ -102,19 +103,84 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-def cmd_demo(args) -> int:
-    from .experiment import Sine
-    from .plotting import plot_loops
-    from .simulation import simulate
+def split_list(text: str) -> list[str]:
+    """``"10,20,30mm"`` -> ``["10 mm", "20 mm", "30 mm"]``: a unit on the last item
+    applies to the bare numbers before it; an item with its own unit keeps it."""
+    items = [i.strip() for i in text.split(",")]
+    if any(not i for i in items):
+        raise HydrogasError(f"{text!r}: an empty item in the list")
+    match = re.match(r"^[-+0-9.eE]+\s*(.*)$", items[-1])
+    unit = match.group(1).strip() if match else ""
+    bare = re.compile(r"^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$")
+    return [f"{i} {unit}" if unit and bare.match(i) else i for i in items]
 
-    out = check_output_dir(args.output)
+
+def _progress_bar(total: int, what: str):
+    """A tqdm bar on a terminal, nothing elsewhere."""
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=what, unit="step", disable=not sys.stderr.isatty(), leave=False, file=sys.stderr)
+
+
+def _plan(args):
+    from .testplan import TestPlan
+
+    common = {"cycles": args.cycles}
+    if args.speeds or args.wavelengths:
+        if not (args.speeds and args.wavelengths):
+            raise HydrogasError("--speeds and --wavelengths go together")
+        if args.frequencies is not None:
+            raise HydrogasError("give either --frequencies or --speeds with --wavelengths, not both")
+        return TestPlan.from_roads(split_list(args.speeds), split_list(args.wavelengths), split_list(args.amplitudes), **common)
+    frequencies = args.frequencies if args.frequencies is not None else "1,2,3,4,5"
+    return TestPlan(split_list(frequencies), split_list(args.amplitudes), **common)
+
+
+def _run_plan(args) -> int:
+    from .report import validity_notes, write_test_plan
+    from .testplan import run_test_plan
+
+    plan = _plan(args)
+    if not (isinstance(plan.cycles, int) and plan.cycles >= 1):
+        raise HydrogasError(f"cycles: must be a whole number of at least 1, got {plan.cycles}")
     unit = _load(args)
-    result = simulate(unit, Sine(2.0, 0.025), cycles=5, points_per_cycle=720)
-    result.to_csv(out / "bmr_2hz_25mm.csv")
-    plot_loops(result.last_cycle(), out / "bmr_2hz_25mm.png")
-    print(_summary(result))
-    print(f"wrote {out / 'bmr_2hz_25mm.csv'} and {out / 'bmr_2hz_25mm.png'}")
+    for _, sine in plan.points():
+        unit._core.check_sine(sine.frequency, sine.amplitude)
+    out = check_output_dir(args.output)
+    n_points = len(plan.frequencies) * len(plan.amplitudes)
+    n_figures = len(set(plan.frequencies)) + 4
+    with _progress_bar(n_points + n_figures, "test plan") as bar:
+        state = {"done": 0}
+
+        def simulated(done, total):
+            bar.update(done - state["done"])
+            state["done"] = done
+
+        result = run_test_plan(unit, plan, progress=simulated)
+        written = write_test_plan(result, out, progress=lambda stem: bar.update(1))
+    s = result.summary
+    print(f"{unit.name} unit: {len(s)} points, {len(plan.amplitudes)} amplitudes x {len(plan.frequencies)} frequencies, {plan.cycles} cycles each")
+    print(f"  peak damping force: rebound up to {s['peak_damping_force_rebound_n'].max() / 1e3:.2f} kN, "
+          f"compression down to {s['peak_damping_force_compression_n'].min() / 1e3:.2f} kN")
+    print(f"wrote {len(written)} files to {out}: summary.csv, cycles.csv, report.html and the figures")
+    notes = validity_notes(result)
+    if notes:
+        print(f"{len(notes)} of {len(s)} points are outside the model's validity (marked in summary.csv and the report):")
+        for n in notes:
+            print("  " + n)
+    else:
+        print("every point is inside the model's validity")
     return 0
+
+
+def cmd_test_plan(args) -> int:
+    return _run_plan(args)
+
+
+def cmd_demo(args) -> int:
+    """The main job: the paper's full plan on the unit, with its report."""
+    args.frequencies, args.amplitudes, args.speeds, args.wavelengths, args.cycles = None, "10,20,30,40,50mm", None, None, 5
+    return _run_plan(args)
 
 
 def cmd_params_show(args) -> int:
@@ -166,9 +232,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
     p.set_defaults(run=cmd_simulate)
 
-    p = sub.add_parser("demo", help="the main job: the BMR unit at 2 Hz / 25 mm, summary and figure")
+    p = sub.add_parser("test-plan", help="run a frequency x amplitude plan and write its tables, figures and report")
     _unit_options(p)
-    p.add_argument("--output", default="out", help="folder for the CSV and PNG (default out)")
+    p.add_argument("--frequencies", help="comma-separated, Hz (default the paper's 1,2,3,4,5)")
+    p.add_argument("--amplitudes", default="10,20,30,40,50mm", help="comma-separated; a unit on the last applies to all (default 10,20,30,40,50mm)")
+    p.add_argument("--speeds", help="road speeds, e.g. 5,10,20km/h (with --wavelengths: f = v / a)")
+    p.add_argument("--wavelengths", help="road wavelengths, e.g. 2,4m")
+    p.add_argument("--cycles", type=int, default=5)
+    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.set_defaults(run=cmd_test_plan)
+
+    p = sub.add_parser("demo", help="the main job: the paper's plan on the BMR unit, with its report")
+    _unit_options(p)
+    p.add_argument("--output", default="out", help="folder for the tables, figures and report (default out)")
     p.set_defaults(run=cmd_demo)
 
     params = sub.add_parser("params", help="parameter sets")

@@ -1,4 +1,7 @@
-"""Figures, drawn the way the paper draws them (force in kN, travel in mm)."""
+"""Figures, drawn the way the paper draws them: force in kN, travel in mm,
+extension and tension positive. Points outside the model's validity are
+drawn dashed and grey and say so in the legend.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +9,11 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .simulation import SimulationResult
+
+INVALID_STYLE = {"color": "0.6", "linestyle": "--"}
 
 
 def _pyplot():
@@ -18,21 +25,39 @@ def _pyplot():
     return plt
 
 
-def save_figure(fig, path: "str | Path") -> None:
-    """Saves ``fig`` whole or not at all (written aside, then renamed)."""
-    path = Path(path)
+def _save_one(fig, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent if str(path.parent) else ".")
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120)
+        fig.savefig(tmp, dpi=110)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
 
 
+def save_figure(fig, path: "str | Path", formats: tuple[str, ...] | None = None) -> list[Path]:
+    """Saves ``fig`` at ``path`` (or, with ``formats``, at ``path`` with each
+    suffix), each file whole or not at all; closes the figure."""
+    path = Path(path)
+    targets = [path] if formats is None else [path.with_suffix("." + f) for f in formats]
+    for target in targets:
+        _save_one(fig, target)
+    _pyplot().close(fig)
+    return targets
+
+
+def _label(result: SimulationResult) -> str:
+    text = f"{result.experiment.amplitude * 1e3:g} mm"
+    return text if result.valid else text + " (invalid)"
+
+
+def _style(result: SimulationResult, color=None) -> dict:
+    return dict(INVALID_STYLE) if not result.valid else ({} if color is None else {"color": color})
+
+
 def plot_loops(result: SimulationResult, path: "str | Path | None" = None):
-    """Force against time, displacement and velocity (the paper's Figs. 5-7) of ``result``."""
+    """Force against time, displacement and velocity (the paper's Figs. 5-7)."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), constrained_layout=True)
     kn = result.force / 1e3
@@ -42,13 +67,111 @@ def plot_loops(result: SimulationResult, path: "str | Path | None" = None):
         (result.velocity, "velocity [m/s] (extension +)", "Force against velocity"),
     ]
     for ax, (x, label, title) in zip(axes, panels):
-        ax.plot(x, kn, lw=1.4)
+        ax.plot(x, kn, lw=1.4, **_style(result))
         ax.set_xlabel(label)
         ax.set_ylabel("force [kN] (tension +)")
         ax.set_title(title)
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{result.unit_name} unit, sine {result.experiment.label()}")
+    note = "" if result.valid else " - outside the model's validity"
+    fig.suptitle(f"{result.unit_name} unit, sine {result.experiment.label()}{note}")
     if path is not None:
         save_figure(fig, path)
-        plt.close(fig)
+    return fig
+
+
+def plot_damping_family(results: list[SimulationResult], frequency: float):
+    """Damping force against displacement and against velocity at one frequency,
+    the amplitudes as a family (the paper's Figs. 10-15)."""
+    plt = _pyplot()
+    fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
+    colors = plt.cm.viridis(np.linspace(0, 0.9, max(len(results), 2)))
+    for result, color in zip(results, colors):
+        c = result.last_cycle()
+        style = _style(result, color)
+        ax_s.plot(c.displacement * 1e3, c.damping_force / 1e3, label=_label(result), lw=1.3, **style)
+        ax_v.plot(c.velocity, c.damping_force / 1e3, label=_label(result), lw=1.3, **style)
+    ax_s.set_xlabel("displacement [mm] (extension +)")
+    ax_v.set_xlabel("velocity [m/s] (extension +)")
+    ax_s.set_title(f"Damping force against displacement, {frequency:g} Hz")
+    ax_v.set_title(f"Damping force against velocity, {frequency:g} Hz")
+    for ax in (ax_s, ax_v):
+        ax.set_ylabel("damping force [kN] (rebound +)")
+        ax.grid(alpha=0.3)
+        ax.axhline(0, color="k", lw=0.5)
+    ax_v.legend(title="amplitude", fontsize=8)
+    return fig
+
+
+def plot_peak_damping(summary, frequencies):
+    """Peak damping force against peak velocity in rebound and compression, one
+    curve a frequency (the paper's Figs. 16-18); invalid points hollow, dashed."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
+    colors = plt.cm.plasma(np.linspace(0, 0.85, max(len(frequencies), 2)))
+    for f, color in zip(frequencies, colors):
+        rows = summary[summary["frequency_hz"] == f].sort_values("amplitude_m")
+        v = np.concatenate([rows["peak_velocity_compression_m_s"].to_numpy()[::-1], rows["peak_velocity_rebound_m_s"].to_numpy()])
+        d = np.concatenate([rows["peak_damping_force_compression_n"].to_numpy()[::-1], rows["peak_damping_force_rebound_n"].to_numpy()]) / 1e3
+        ok = np.concatenate([rows["valid"].to_numpy()[::-1], rows["valid"].to_numpy()])
+        ax.plot(v, d, color=color, lw=0.8, **({"linestyle": "--"} if not ok.all() else {}))
+        ax.plot(v[ok], d[ok], "o", color=color, label=f"{f:g} Hz")
+        if (~ok).any():
+            ax.plot(v[~ok], d[~ok], "o", mfc="none", color=color, label=f"{f:g} Hz (invalid)")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel("peak velocity [m/s] (rebound +, compression -)")
+    ax.set_ylabel("peak damping force [kN] (rebound +)")
+    ax.set_title("Peak damping force against peak velocity")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    return fig
+
+
+def plot_characteristic(result: SimulationResult, static_displacement, static_force):
+    """The unit's characteristic at one point (the paper's Fig. 19): the force
+    loop over the gas-spring curve, and the force against velocity."""
+    plt = _pyplot()
+    fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
+    c = result.last_cycle()
+    style = _style(result)
+    ax_s.plot(c.displacement * 1e3, c.force / 1e3, lw=1.4, label="force loop", **style)
+    ax_s.plot(np.asarray(static_displacement) * 1e3, np.asarray(static_force) / 1e3, "k--", lw=1, label="static (gas spring)")
+    ax_v.plot(c.velocity, c.force / 1e3, lw=1.4, **style)
+    ax_s.set_xlabel("displacement [mm] (extension +)")
+    ax_v.set_xlabel("velocity [m/s] (extension +)")
+    for ax in (ax_s, ax_v):
+        ax.set_ylabel("force [kN] (tension +)")
+        ax.grid(alpha=0.3)
+    ax_s.legend(fontsize=8)
+    note = "" if result.valid else " (outside the model's validity)"
+    fig.suptitle(f"Characteristic of the {result.unit_name} unit at {result.experiment.label()}{note}")
+    return fig
+
+
+def plot_static(curve, linear_force, linear_energy):
+    """The gas spring's static force-deflection curve beside a linear spring (a
+    torsion bar) of the same static load and mid-stroke rate, and the energy
+    each stores (the paper's Figs. 1-2). Wheel travel is compression positive."""
+    plt = _pyplot()
+    fig, (ax_f, ax_e) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
+    travel = -curve.displacement * 1e3
+    ax_f.plot(travel, -curve.force / 1e3, lw=1.6, label="hydro-gas unit (static)")
+    ax_f.plot(travel, -np.asarray(linear_force) / 1e3, "--", lw=1.2, label="linear spring, same load and rate")
+    ax_f.set_ylabel("compressive force [kN]")
+    ax_f.set_title("Static force against travel")
+    # The static load's own work (F_0 Z) is the same for both springs: show what each stores above it.
+    f0 = -curve.force[int(np.argmin(np.abs(curve.displacement)))]
+    preload = f0 * (-curve.displacement)
+    gas_e, lin_e = (curve.energy - preload) / 1e3, (np.asarray(linear_energy) - preload) / 1e3
+    ax_e.plot(travel, gas_e, lw=1.6, label="hydro-gas unit")
+    ax_e.plot(travel, lin_e, "--", lw=1.2, label="linear spring")
+    i = int(np.argmax(travel))
+    ax_e.annotate(f"{gas_e[i]:.3f} kJ", (travel[i], gas_e[i]), textcoords="offset points", xytext=(-70, 4), fontsize=8)
+    ax_e.annotate(f"{lin_e[i]:.3f} kJ", (travel[i], lin_e[i]), textcoords="offset points", xytext=(-20, -14), fontsize=8)
+    ax_e.set_ylabel("energy stored above the static load [kJ]")
+    ax_e.set_title("Energy stored to a travel")
+    for ax in (ax_f, ax_e):
+        ax.set_xlabel("travel [mm] (compression +)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     return fig

@@ -68,6 +68,13 @@ class SimulationResult:
     points_per_cycle: int
     unit_name: str = ""
     stats: dict = field(default_factory=dict)
+    #: Where the run first left the model's validity: ``{"time", "quantity", "value"}``, or None.
+    invalid: dict | None = None
+
+    @property
+    def valid(self) -> bool:
+        """False where an absolute pressure fell below zero or a volume reached zero."""
+        return self.invalid is None
 
     def __getattr__(self, name):
         data = self.__dict__.get("data", {})
@@ -83,7 +90,7 @@ class SimulationResult:
         k = k % self.cycles
         m = self.points_per_cycle
         part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
-        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats)
+        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid)
 
     def last_cycle(self) -> "SimulationResult":
         """The steady cycle the paper reads off a test: the last one."""
@@ -166,8 +173,14 @@ def simulate(
         unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
         settings.rtol, settings.atol, settings.step_budget,
     )
+    return _result(data, experiment, cycles, points_per_cycle, unit)
+
+
+def _result(data: dict, experiment: Sine, cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
     stats = data.pop("stats")
-    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats)
+    bad = data.pop("invalid")
+    invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid)
 
 
 def simulate_batch(
@@ -204,6 +217,5 @@ def simulate_batch(
                 raise item
             results.append(item)
             continue
-        stats = item.pop("stats")
-        results.append(SimulationResult(item, experiment, int(cycles), int(points_per_cycle), unit.name, stats))
+        results.append(_result(item, experiment, cycles, points_per_cycle, unit))
     return results

@@ -7,7 +7,7 @@
 use hydrogas_core::excitation::{Excitation, Sine};
 use hydrogas_core::params::PaperParameters;
 use hydrogas_core::simulate::{simulate, RunOptions};
-use hydrogas_core::solver::{solve, Lu, OdeSystem, SolverOptions};
+use hydrogas_core::solver::{samples, solve, Lu, OdeSystem, SolverOptions};
 use hydrogas_core::unit::{PaperSystem, PaperUnit};
 use std::hint::black_box;
 use std::time::Instant;
@@ -43,9 +43,9 @@ fn main() {
     };
     let solver_opts = SolverOptions { rtol: opts.rtol, ..Default::default() };
     let steps_only_s = best_of(30, || {
-        black_box(solve(&sys, 0.0, unit.initial_state(), &atol, &times[times.len() - 1..], &solver_opts, |_, _, y| {
+        black_box(solve(&sys, 0.0, unit.initial_state(), &atol, &times[times.len() - 1..], &solver_opts, samples(|_, _, y| {
             black_box(y);
-        }))
+        })))
         .unwrap();
     });
     let mut count = 0.0;

@@ -4,7 +4,7 @@
 use crate::chebyshev::Chebyshev;
 use crate::error::Error;
 use crate::excitation::Excitation;
-use crate::solver::{self, SolverOptions, SolverStats};
+use crate::solver::{self, Observer, SolverOptions, SolverStats};
 use crate::unit::paper::{PaperSystem, PaperUnit, P1, P2, X, XDOT};
 use rayon::prelude::*;
 
@@ -68,6 +68,16 @@ pub struct Trace {
     /// Orifice flow `Q` (m^3/s), compression to rebound chamber positive.
     pub flow: Vec<f64>,
     pub stats: SolverStats,
+    /// The first instant the run left the model's validity, if it did.
+    pub invalid: Option<Invalidity>,
+}
+
+/// Where a run left the model's validity: when, which quantity, its value (SI).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Invalidity {
+    pub time: f64,
+    pub quantity: &'static str,
+    pub value: f64,
 }
 
 impl Trace {
@@ -86,6 +96,7 @@ impl Trace {
             v_float: v(),
             flow: v(),
             stats: SolverStats::default(),
+            invalid: None,
         }
     }
 }
@@ -127,25 +138,62 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
     let system = PaperSystem::new(unit, excitation);
     let atol = absolute_tolerances(unit, excitation, opts.atol);
     let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, h_max: f64::INFINITY };
-    let static_force = static_force_over(unit, excitation);
-    let mut trace = Trace::with_capacity(times.len());
-    let stats = solver::solve(&system, 0.0, unit.initial_state(), &atol, times, &solver_opts, |_, t, y| {
-        let k = excitation.kinematics(t);
-        let force = unit.force(y, -k.v, -k.a);
-        trace.time.push(t);
-        trace.displacement.push(k.s);
-        trace.velocity.push(k.v);
-        trace.force.push(force);
-        trace.damping_force.push(force - static_force(k.s));
-        trace.p1.push(y[P1]);
-        trace.p2.push(y[P2]);
-        trace.p_gas.push(unit.gas_pressure(y[X]));
-        trace.x_float.push(y[X]);
-        trace.v_float.push(y[XDOT]);
-        trace.flow.push(unit.flow(y));
-    })?;
+    let recorder = Recorder {
+        unit,
+        excitation,
+        static_force: static_force_over(unit, excitation),
+        trace: Trace::with_capacity(times.len()),
+    };
+    let mut recorder = recorder;
+    let stats = solver::solve(&system, 0.0, unit.initial_state(), &atol, times, &solver_opts, &mut recorder)?;
+    let mut trace = recorder.trace;
     trace.stats = stats;
     Ok(trace)
+}
+
+/// Writes the traces at the samples and watches validity at every step and sample.
+struct Recorder<'a> {
+    unit: &'a PaperUnit,
+    excitation: &'a dyn Excitation,
+    static_force: Box<dyn Fn(f64) -> f64 + 'a>,
+    trace: Trace,
+}
+
+impl Recorder<'_> {
+    fn watch(&mut self, t: f64, s: f64, y: &[f64; 4]) {
+        if self.trace.invalid.is_none() {
+            if let Some((quantity, value)) = self.unit.invalid_quantity(-s, y) {
+                self.trace.invalid = Some(Invalidity { time: t, quantity, value });
+            }
+        }
+    }
+}
+
+impl Observer<4> for &mut Recorder<'_> {
+    fn sample(&mut self, _k: usize, t: f64, y: &[f64; 4]) {
+        let k = self.excitation.kinematics(t);
+        let unit = self.unit;
+        let force = unit.force(y, -k.v, -k.a);
+        let damping = force - (self.static_force)(k.s);
+        let tr = &mut self.trace;
+        tr.time.push(t);
+        tr.displacement.push(k.s);
+        tr.velocity.push(k.v);
+        tr.force.push(force);
+        tr.damping_force.push(damping);
+        tr.p1.push(y[P1]);
+        tr.p2.push(y[P2]);
+        tr.p_gas.push(unit.gas_pressure(y[X]));
+        tr.x_float.push(y[X]);
+        tr.v_float.push(y[XDOT]);
+        tr.flow.push(unit.flow(y));
+        self.watch(t, k.s, y);
+    }
+
+    fn step(&mut self, t: f64, y: &[f64; 4]) {
+        let s = self.excitation.kinematics(t).s;
+        self.watch(t, s, y);
+    }
 }
 
 /// One excitation with its sample times.
@@ -177,6 +225,24 @@ mod tests {
         let (lo, hi) = last.iter().fold((f64::MAX, f64::MIN), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
         // MODEL.md section 6: about -57.2 kN to -44.4 kN.
         assert!((lo + 57_200.0).abs() < 100.0 && (hi + 44_400.0).abs() < 100.0, "{lo} {hi}");
+    }
+
+    #[test]
+    fn validity_is_watched_where_the_rebound_chamber_cavitates() {
+        let unit = bmr();
+        let run = |f: f64, a: f64| {
+            let sine = Sine { frequency: f, amplitude: a };
+            simulate(&unit, &sine, &sine.sample_times(3, 90), &RunOptions::default()).unwrap()
+        };
+        assert_eq!(run(2.0, 0.025).invalid, None);
+        let trace = run(5.0, 0.05);
+        let bad = trace.invalid.clone().unwrap();
+        assert_eq!(bad.quantity, "p1");
+        assert!(bad.value <= 0.0);
+        // No sample before that instant has p1 at or below zero, and a later one does.
+        let first = trace.time.iter().zip(&trace.p1).find(|(_, p)| **p <= 0.0).map(|(t, _)| *t).unwrap();
+        assert!(bad.time <= first && bad.time > 0.0, "{} {first}", bad.time);
+        assert!(trace.time.iter().zip(&trace.p1).all(|(t, p)| *t >= bad.time || *p > 0.0));
     }
 
     #[test]

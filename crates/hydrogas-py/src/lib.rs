@@ -107,6 +107,10 @@ fn trace_to_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDi
     for (name, values) in columns {
         d.set_item(name, values.into_pyarray(py))?;
     }
+    match &trace.invalid {
+        Some(bad) => d.set_item("invalid", (bad.time, bad.quantity, bad.value))?,
+        None => d.set_item("invalid", py.None())?,
+    }
     let s = trace.stats;
     let stats = PyDict::new(py);
     stats.set_item("accepted_steps", s.accepted_steps)?;

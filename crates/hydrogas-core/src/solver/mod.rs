@@ -25,6 +25,30 @@ pub trait OdeSystem<const N: usize> {
     }
 }
 
+/// What a solve reports as it goes: the state at every sample time, and
+/// (for monitors that must not miss what happens between samples) after
+/// every accepted step. A closure `|k, t, y|` is an observer of samples.
+pub trait Observer<const N: usize> {
+    /// Sample `k`, at `t`.
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N]);
+    /// An accepted step ending at `t`.
+    fn step(&mut self, _t: f64, _y: &[f64; N]) {}
+}
+
+/// An observer of the samples alone, made by [`samples`].
+pub struct Samples<F>(F);
+
+/// Observes the samples with `f(k, t, y)`.
+pub fn samples<const N: usize, F: FnMut(usize, f64, &[f64; N])>(f: F) -> Samples<F> {
+    Samples(f)
+}
+
+impl<const N: usize, F: FnMut(usize, f64, &[f64; N])> Observer<N> for Samples<F> {
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N]) {
+        (self.0)(k, t, y)
+    }
+}
+
 /// Error control and budget of one solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverOptions {

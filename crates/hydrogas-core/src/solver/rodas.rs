@@ -7,7 +7,7 @@
 //! `(I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j) + sum_j (c_ij/h) k_j + h d_i f_t`,
 //! the new state is `y + sum a_6j k_j + k_6` and `k_6` alone is the error estimate.
 
-use super::{Lu, OdeSystem, SolverFailure, SolverOptions, SolverStats};
+use super::{Lu, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 
 const GAMMA: f64 = 0.25;
 const C2: f64 = 0.386;
@@ -63,8 +63,8 @@ const MAX_SHRINK: f64 = 5.0;
 const MAX_GROW: f64 = 6.0;
 
 /// Integrates `sys` from `(t0, y0)` through the increasing `sample_times`
-/// (all `>= t0`) and calls `sample(k, t_k, y(t_k))` for each one, in order.
-/// Samples inside a step come from the method's dense output.
+/// (all `>= t0`) and hands `observer` the state at each one, in order, and
+/// after each accepted step. Samples inside a step come from the method's dense output.
 pub fn solve<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
@@ -72,7 +72,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     atol: &[f64; N],
     sample_times: &[f64],
     opts: &SolverOptions,
-    mut sample: impl FnMut(usize, f64, &[f64; N]),
+    mut observer: impl Observer<N>,
 ) -> Result<SolverStats, SolverFailure> {
     let mut stats = SolverStats::default();
     let Some(&t_end) = sample_times.last() else { return Ok(stats) };
@@ -85,7 +85,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     let mut y = y0;
     let mut next = 0;
     while next < sample_times.len() && sample_times[next] <= t0 {
-        sample(next, sample_times[next], &y);
+        observer.sample(next, sample_times[next], &y);
         next += 1;
     }
     let span = t_end - t0;
@@ -154,11 +154,12 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             while next < sample_times.len() && sample_times[next] <= t_new {
                 let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
                 let ys = dense_output(&y, &y_new, &k, theta);
-                sample(next, sample_times[next], &ys);
+                observer.sample(next, sample_times[next], &ys);
                 next += 1;
             }
             t = t_new;
             y = y_new;
+            observer.step(t, &y);
             stats.accepted_steps += 1;
             sys.rhs(t, &y, &mut f0);
             stats.rhs_evals += 1;
@@ -176,7 +177,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
         }
     }
     while next < sample_times.len() {
-        sample(next, sample_times[next], &y);
+        observer.sample(next, sample_times[next], &y);
         next += 1;
     }
     Ok(stats)
@@ -310,6 +311,7 @@ fn initial_step<const N: usize>(y: &[f64; N], f: &[f64; N], atol: &[f64; N], rto
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::solver::samples;
 
     /// Van der Pol with eps = 1e-6 from (2, -0.66) to t = 2, the classic stiff
     /// test, against `y1(2) = 1.706167732170469` (Hairer-Wanner II's reference run).
@@ -350,7 +352,7 @@ mod tests {
     fn van_der_pol_matches_the_reference_value() {
         let opts = SolverOptions { rtol: 1e-8, ..Default::default() };
         let mut end = [0.0; 2];
-        solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, |_, _, y| end = *y).unwrap();
+        solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, samples(|_, _, y| end = *y)).unwrap();
         assert!((end[0] - 1.706_167_732_170_469).abs() < 1e-6, "{end:?}");
     }
 
@@ -359,9 +361,9 @@ mod tests {
         let times: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.00713).collect();
         let opts = SolverOptions { rtol, h_max, ..Default::default() };
         let mut worst: f64 = 0.0;
-        let stats = solve(&Prothero { lambda }, 0.0, [1.0], &[rtol], &times, &opts, |_, t, y| {
+        let stats = solve(&Prothero { lambda }, 0.0, [1.0], &[rtol], &times, &opts, samples(|_, t, y: &[f64; 1]| {
             worst = worst.max((y[0] - t.cos()).abs());
-        })
+        }))
         .unwrap();
         (worst, stats)
     }
@@ -390,7 +392,7 @@ mod tests {
         let err_at = |h: f64| {
             let opts = SolverOptions { rtol: 1.0, h_max: h, ..Default::default() };
             let mut end = 0.0;
-            solve(&Prothero { lambda: 1.0 }, 0.0, [1.0], &[1.0], &[2.0], &opts, |_, _, y| end = y[0]).unwrap();
+            solve(&Prothero { lambda: 1.0 }, 0.0, [1.0], &[1.0], &[2.0], &opts, samples(|_, _, y| end = y[0])).unwrap();
             (end - 2f64.cos()).abs()
         };
         let ratio = err_at(0.1) / err_at(0.05);
@@ -400,7 +402,7 @@ mod tests {
     #[test]
     fn the_step_budget_ends_a_solve_with_a_clear_failure() {
         let opts = SolverOptions { rtol: 1e-10, step_budget: 10, ..Default::default() };
-        let err = solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-10; 2], &[2.0], &opts, |_, _, _| {})
+        let err = solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-10; 2], &[2.0], &opts, samples(|_, _, _| {}))
             .unwrap_err();
         assert!(err.reason.contains("step budget"), "{err}");
         assert!(err.state.iter().all(|v| v.is_finite()));

@@ -129,6 +129,15 @@ impl PaperUnit {
         (by_z, by_zd)
     }
 
+    /// The first quantity of `y` (at main-piston travel `z`) that leaves the
+    /// model's validity, with its value: an absolute pressure below zero
+    /// (MODEL.md section 6: real oil cavitates first) or a volume at zero.
+    pub fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)> {
+        let [v1, v2, vn] = self.volumes(z, y[X]);
+        let checks = [("p1", y[P1]), ("p2", y[P2]), ("rebound_volume", v1), ("compression_volume", v2), ("gas_volume", vn)];
+        checks.into_iter().find(|(_, v)| !(*v > 0.0))
+    }
+
     /// The stroke this unit allows, as `(s_min, s_max)` (m, extension positive),
     /// from the quasi-static kinematics (floating piston follows `A_f X = A_r Z`):
     /// compression ends where the gas or the compression chamber would empty,

@@ -1,0 +1,53 @@
+"""What the paper reads off a steady cycle (MODEL.md section 5), from its samples.
+
+The cycle is closed (first and last samples one period apart) and evenly
+sampled, so the trapezoidal rule over it is the periodic one: spectrally
+accurate for smooth loops.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def _periodic_mean(values: np.ndarray) -> float:
+    """Mean over one closed period (the repeated end sample counted once)."""
+    return float(np.mean(values[:-1]))
+
+
+def cycle_metrics(time, displacement, velocity, force, damping_force, frequency: float, amplitude: float) -> dict:
+    """Loop characteristics of one closed cycle of ``s = A sin(omega t)``.
+
+    - ``energy_per_cycle_j``: work done on the unit over the cycle, the loop
+      area ``oint F ds`` (force tension positive, s extension positive);
+    - ``equivalent_damping_n_s_m``: ``energy / (pi omega A^2)``, the viscous
+      damper that dissipates as much;
+    - ``storage_stiffness_n_m``, ``loss_stiffness_n_m``: the first harmonic of
+      the force in phase and in quadrature with the displacement, over ``A``;
+      ``dynamic_stiffness_n_m`` their modulus, ``loss_angle_deg`` their angle;
+    - peaks of force, damping force and velocity in rebound (max) and compression (min).
+    """
+    t = np.asarray(time)
+    s, v, f, d = (np.asarray(x) for x in (displacement, velocity, force, damping_force))
+    omega = 2 * math.pi * frequency
+    period = 1.0 / frequency
+    energy = _periodic_mean(f * v) * period
+    phase = omega * t  # s = A sin(omega t) in absolute time
+    storage = 2 * _periodic_mean(f * np.sin(phase)) / amplitude if amplitude > 0 else math.nan
+    loss = 2 * _periodic_mean(f * np.cos(phase)) / amplitude if amplitude > 0 else math.nan
+    return {
+        "peak_velocity_rebound_m_s": float(v.max()),
+        "peak_velocity_compression_m_s": float(v.min()),
+        "peak_damping_force_rebound_n": float(d.max()),
+        "peak_damping_force_compression_n": float(d.min()),
+        "peak_force_rebound_n": float(f.max()),
+        "peak_force_compression_n": float(f.min()),
+        "energy_per_cycle_j": energy,
+        "equivalent_damping_n_s_m": energy / (math.pi * omega * amplitude**2) if amplitude > 0 else math.nan,
+        "dynamic_stiffness_n_m": math.hypot(storage, loss),
+        "storage_stiffness_n_m": storage,
+        "loss_stiffness_n_m": loss,
+        "loss_angle_deg": math.degrees(math.atan2(loss, storage)),
+    }

@@ -1,0 +1,201 @@
+"""Writing a test plan's results: the summary and cycles tables, the paper's
+figures (PNG and SVG) and one self-contained HTML report that opens offline."""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import html
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from . import __version__
+from .experiment import Sine
+from .parameters import parameter_table
+from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
+from .simulation import SimulationResult, simulate
+from .testplan import PlanResult, linear_spring
+
+FIGURE_FORMATS = ("png", "svg")
+
+#: summary.csv columns shown in the report, with their display unit and scale.
+_SHOWN = [
+    ("frequency_hz", "f [Hz]", 1, "{:.3g}"),
+    ("amplitude_m", "A [mm]", 1e3, "{:.3g}"),
+    ("peak_velocity_rebound_m_s", "v reb [m/s]", 1, "{:.3f}"),
+    ("peak_velocity_compression_m_s", "v comp [m/s]", 1, "{:.3f}"),
+    ("peak_damping_force_rebound_n", "Fd reb [kN]", 1e-3, "{:.3f}"),
+    ("peak_damping_force_compression_n", "Fd comp [kN]", 1e-3, "{:.3f}"),
+    ("peak_force_rebound_n", "F max [kN]", 1e-3, "{:.2f}"),
+    ("peak_force_compression_n", "F min [kN]", 1e-3, "{:.2f}"),
+    ("energy_per_cycle_j", "E/cycle [J]", 1, "{:.1f}"),
+    ("equivalent_damping_n_s_m", "c eq [kN s/m]", 1e-3, "{:.2f}"),
+    ("dynamic_stiffness_n_m", "|K*| [kN/m]", 1e-3, "{:.0f}"),
+]
+
+
+def _write_text_atomic(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as out:
+            out.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _csv(frame, path: Path) -> None:
+    _write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
+
+
+def _point(result: PlanResult, frequency: float, amplitude: float) -> SimulationResult:
+    """The plan's run at (frequency, amplitude) if it has one, else a run of it
+    (clipped into the plan's ranges) on the same unit."""
+    for r in result.results:
+        if math.isclose(r.experiment.frequency, frequency) and math.isclose(r.experiment.amplitude, amplitude):
+            return r
+    f = min(max(frequency, min(result.plan.frequencies)), max(result.plan.frequencies))
+    a = min(max(amplitude, min(result.plan.amplitudes)), max(result.plan.amplitudes))
+    return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle)
+
+
+def _figures(result: PlanResult):
+    """(file stem, title, caption, figure factory) for every figure of the report."""
+    summary = result.summary
+    freqs = list(dict.fromkeys(result.plan.frequencies))
+    headline = _point(result, 2.0, 0.025)
+    character = _point(result, 2.0, 0.030)
+    lin_force, lin_energy = linear_spring(result.static)
+    out = [
+        ("loops", f"Force against time, displacement and velocity, {headline.experiment.label()}",
+         "The last cycle (the paper's Figs. 5-7).", lambda: plot_loops(headline.last_cycle())),
+    ]
+    for f in freqs:
+        runs = [r for r in result.results if math.isclose(r.experiment.frequency, f)]
+        out.append((f"damping_{f:g}hz".replace(".", "p"), f"Damping force at {f:g} Hz",
+                    "Damping force against displacement and velocity, the amplitudes as a family (the paper's Figs. 10-15).",
+                    lambda runs=runs, f=f: plot_damping_family(runs, f)))
+    out += [
+        ("peak_damping", "Peak damping force against peak velocity",
+         "Rebound and compression, one curve a frequency (the paper's Figs. 16-18).",
+         lambda: plot_peak_damping(summary, freqs)),
+        ("characteristic", f"Characteristic at {character.experiment.label()}",
+         "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
+         lambda: plot_characteristic(character, result.static.displacement, result.static.force)),
+        ("static", "Static force-deflection curve and stored energy",
+         "The gas spring beside a linear spring (a torsion bar) with the same static load and mid-stroke rate (the paper's Figs. 1-2).",
+         lambda: plot_static(result.static, lin_force, lin_energy)),
+    ]
+    return out
+
+
+def validity_notes(result: PlanResult) -> list[str]:
+    """One sentence a point outside the model's validity."""
+    notes = []
+    for _, row in result.invalid.iterrows():
+        what = {"p1": "rebound-chamber pressure", "p2": "compression-chamber pressure"}.get(row["invalid_quantity"], row["invalid_quantity"])
+        point = f"{row['frequency_hz']:g} Hz / {row['amplitude_m'] * 1e3:g} mm"
+        if row["invalid_quantity"] in ("p1", "p2"):
+            lowest = row[f"min_{row['invalid_quantity']}_pa"] / 1e6
+            notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time_s']:.4f} s, down to {lowest:.2f} MPa")
+        else:
+            notes.append(f"{point}: the {what} reached zero at t = {row['invalid_time_s']:.4f} s")
+    return notes
+
+
+def write_test_plan(result: PlanResult, directory: "str | Path", progress: Callable[[str], None] | None = None) -> list[Path]:
+    """Writes summary.csv, cycles.csv, the figures and report.html into ``directory``."""
+    out = Path(directory)
+    written = []
+    _csv(result.summary, out / "summary.csv")
+    _csv(result.cycles(), out / "cycles.csv")
+    written += [out / "summary.csv", out / "cycles.csv"]
+    embedded = []
+    for stem, title, caption, make in _figures(result):
+        if progress:
+            progress(stem)
+        fig = make()
+        paths = save_figure(fig, out / stem, FIGURE_FORMATS)
+        written += paths
+        png = next(p for p in paths if p.suffix == ".png")
+        embedded.append((stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii")))
+    _write_text_atomic(out / "report.html", _html(result, embedded))
+    written.append(out / "report.html")
+    return written
+
+
+def _html(result: PlanResult, figures) -> str:
+    e = html.escape
+    unit = result.unit
+    params = "".join(
+        f"<tr><td><code>{e(p.key)}</code></td><td>{e(p.symbol)}</td><td class=n>{unit[p.key]:.6g}</td><td>{e(p.unit)}</td><td>{e(p.description)}</td></tr>"
+        for p in parameter_table()
+    )
+    has_roads = "speed_m_s" in result.summary
+    head = ("<th>v road [km/h]</th><th>wavelength [m]</th>" if has_roads else "") + "".join(f"<th>{e(h)}</th>" for _, h, _, _ in _SHOWN) + "<th>valid</th>"
+    rows = []
+    for _, row in result.summary.iterrows():
+        cells = (f"<td class=n>{row['speed_m_s'] * 3.6:.3g}</td><td class=n>{row['wavelength_m']:.3g}</td>" if has_roads else "")
+        cells += "".join(f"<td class=n>{fmt.format(row[key] * scale)}</td>" for key, _, scale, fmt in _SHOWN)
+        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time_s']:.4f} s</td>"
+        rows.append(f"<tr class={'ok' if row['valid'] else 'bad'}>{cells}</tr>")
+    notes = validity_notes(result)
+    validity = (
+        "<p>Every point stayed inside the model's validity (all absolute pressures above zero, all volumes positive).</p>"
+        if not notes else
+        "<p class=warn>" + f"{len(notes)} of {len(result.summary)} points left the model's validity; their rows are marked and their curves drawn dashed and grey. "
+        "Real oil cannot hold a pressure below zero absolute: it releases air and cavitates (MODEL.md section 6).</p><ul>"
+        + "".join(f"<li>{e(n)}</li>" for n in notes) + "</ul>"
+    )
+    plan = result.plan
+    roads = ""
+    if plan.roads:
+        roads = "<p>Frequencies from roads, f = v / a: " + ", ".join(
+            f"{r.speed * 3.6:.3g} km/h on {r.wavelength:.3g} m = {r.frequency:.3g} Hz" for r in plan.roads) + ".</p>"
+    figs = "".join(
+        f'<figure id="{e(stem)}"><img src="data:image/png;base64,{data}" alt="{e(title)}"><figcaption><b>{e(title)}.</b> {e(caption)} '
+        f'Also as <code>{e(stem)}.svg</code> and <code>{e(stem)}.png</code>.</figcaption></figure>'
+        for stem, title, caption, data in figures
+    )
+    when = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>hydrogas test plan: {e(unit.name)} unit</title>
+<style>
+body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }}
+table {{ border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }}
+td, th {{ border: 1px solid #ccc; padding: 3px 6px; }}
+th {{ background: #f2f2f2; }}
+td.n {{ text-align: right; font-variant-numeric: tabular-nums; }}
+tr.bad td {{ background: #f4f4f4; color: #777; }}
+.warn {{ color: #8a4b00; }}
+figure {{ margin: 1.5em 0; }}
+figure img {{ max-width: 100%; border: 1px solid #ddd; }}
+figcaption {{ font-size: 0.9em; color: #444; }}
+</style></head>
+<body>
+<h1>Test plan of the {e(unit.name)} unit</h1>
+<p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
+{plan.points_per_cycle} samples a cycle, read off the last cycle. Forces are positive in tension, displacements and
+velocities in extension (the MTS convention); the damping force is the force minus the static force at the same
+displacement. Made by hydrogas {e(__version__)} on {when}.</p>
+<h2>Validity</h2>
+{validity}
+<h2>Summary</h2>
+{roads}
+<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>
+<p>E/cycle: energy dissipated per cycle (the loop area); c eq = E / (pi omega A^2); |K*|: modulus of the first-harmonic
+dynamic stiffness. All columns, in SI, are in <code>summary.csv</code>; the last cycle of every point in <code>cycles.csv</code>.</p>
+<h2>Figures</h2>
+{figs}
+<h2>Unit parameters</h2>
+<table><thead><tr><th>key</th><th>symbol</th><th>value</th><th>unit</th><th>description</th></tr></thead><tbody>{params}</tbody></table>
+</body></html>
+"""
