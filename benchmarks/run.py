@@ -12,8 +12,8 @@ after another on one core) in
 at matched tolerances (rtol, and atol = rtol times each state's scale), and
 prints time, steps and the largest force error of each against a tight
 reference (CVODE at rtol 1e-11, itself checked against SciPy LSODA at 1e-10).
-Then the single-point time, the batch time and the cost of a step against
-the cost of its parts. Writes benchmarks/results.json.
+Then the single-point time, the batch time, the whole `hydrogas test-plan`
+command and the cost of a step against the cost of its parts. Writes benchmarks/results.json.
 
     python benchmarks/run.py [--quick]
 """
@@ -179,6 +179,12 @@ def main() -> int:
     info["batch_plan_ms"] = batch * 1e3
     print(f"\none 2 Hz / 25 mm point, 5 cycles, defaults, from Python: {single * 1e3:.2f} ms")
     print(f"the 25-point plan as one batch on {os.cpu_count()} cores, defaults: {batch * 1e3:.1f} ms")
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "hydrogas", "test-plan", "--output", tmp], check=True, capture_output=True)
+        info["test_plan_command_s"] = time.perf_counter() - t
+    print(f"`hydrogas test-plan` on the paper's plan, figures and report included: {info['test_plan_command_s']:.1f} s")
 
     cost = step_cost()
     info["step_cost"] = cost
