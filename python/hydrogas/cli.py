@@ -8,6 +8,7 @@ line on stderr; exit codes: 0 done, 2 bad input, 3 the solver failed,
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
 import re
@@ -184,10 +185,20 @@ def cmd_demo(args) -> int:
 
 
 def cmd_params_show(args) -> int:
-    from .parameters import parameter_table
+    from .parameters import parameter_table, spec_of
 
     unit = _load(args)
-    rows = [(p.key, p.symbol, f"{unit[p.key]:.6g}", p.unit, p.description) for p in parameter_table()]
+    keys = [p.key for p in parameter_table(unit.model)]
+    keys += sorted(k for k in unit.values if k not in keys)
+    rows = []
+    for key in keys:
+        spec = spec_of(key, unit.model)
+        value = unit[key]
+        if key.startswith("valve.") and key.endswith(".direction"):
+            shown = "compression" if value > 0 else "rebound"
+        else:
+            shown = f"{value:.6g}" if math.isfinite(value) else "none"
+        rows.append((key, spec.symbol, shown, spec.unit, spec.description + ("" if key in unit.values else " (default)")))
     widths = [max(len(r[i]) for r in rows + [("key", "symbol", "value", "unit", "")]) for i in range(4)]
     print(f"# {unit.name} ({unit.model} model){' - ' + unit.description if unit.description else ''}")
     print(f"{'key':<{widths[0]}}  {'symbol':<{widths[1]}}  {'value':>{widths[2]}}  {'unit':<{widths[3]}}  description")

@@ -10,6 +10,7 @@ valid name for a misspelt one.
 from __future__ import annotations
 
 import difflib
+import math
 import re
 import tomllib
 from dataclasses import dataclass
@@ -23,26 +24,62 @@ from .errors import ParameterError
 from .quantities import to_si
 
 METADATA_KEYS = ("name", "model", "description")
-MODELS = ("paper",)
-BUILT_IN = {"bmr": "bmr.toml"}
+MODELS = ("paper", "extended")
+BUILT_IN = {"bmr": "bmr.toml", "bmr-extended": "bmr-extended.toml"}
+#: A valve's direction, as a file writes it, and as the core takes it.
+DIRECTIONS = {"compression": 1.0, "rebound": -1.0}
 
 
 @dataclass(frozen=True)
 class ParameterInfo:
-    """One row of the parameter table."""
+    """One row of the parameter table; ``default`` is NaN where the key is required."""
 
     key: str
     symbol: str
     unit: str
     description: str
+    default: float = math.nan
 
 
-def parameter_table() -> list[ParameterInfo]:
-    """Every parameter of the paper model, in MODEL.md order."""
-    return [ParameterInfo(*row) for row in _core.parameter_table()]
+def parameter_table(model: str = "paper") -> list[ParameterInfo]:
+    """Every parameter of ``model``, in MODEL.md order (the extended model's extras after the paper's)."""
+    rows = [ParameterInfo(*row) for row in _core.parameter_table("paper")]
+    if model == "extended":
+        rows += [ParameterInfo(*row) for row in _core.parameter_table("extended")]
+    return rows
 
 
-_SPECS = {p.key: p for p in parameter_table()}
+_SPECS = {p.key: p for p in parameter_table("paper")}
+_EXTRA_SPECS = {p.key: p for p in parameter_table("extended")[len(_SPECS):]}
+_VALVE_SPECS = {p.key: p for p in (ParameterInfo(*row) for row in _core.parameter_table("valve"))}
+
+
+def spec_of(key: str, model: str = "extended") -> ParameterInfo:
+    """The table row of ``key`` (``valve.<name>.<key>`` included) for ``model``; ParameterError if none."""
+    if key in _SPECS:
+        return _SPECS[key]
+    if model == "extended":
+        if key in _EXTRA_SPECS:
+            return _EXTRA_SPECS[key]
+        parts = key.split(".")
+        if len(parts) == 3 and parts[0] == "valve" and parts[1] and parts[2] in _VALVE_SPECS:
+            row = _VALVE_SPECS[parts[2]]
+            return ParameterInfo(key, row.symbol, row.unit, row.description, row.default)
+    known = list(_SPECS) + (list(_EXTRA_SPECS) + [f"valve.NAME.{k}" for k in _VALVE_SPECS] if model == "extended" else [])
+    near = difflib.get_close_matches(key, known, n=1)
+    hint = f" (did you mean '{near[0]}'?)" if near else ""
+    only = " (valid only in the extended model)" if model == "paper" and (key in _EXTRA_SPECS or key.startswith("valve.")) else ""
+    raise ParameterError(f"parameter '{key}': unknown parameter{only or hint}", key)
+
+
+def value_of(key: str, raw, model: str) -> float:
+    """``raw`` (number, string with unit, or a valve direction) in SI for ``key``."""
+    spec = spec_of(key, model)
+    if key.endswith(".direction") and key.startswith("valve."):
+        if raw not in DIRECTIONS:
+            raise ParameterError(f"parameter '{key}': must be \"compression\" or \"rebound\", got {raw!r}", key)
+        return DIRECTIONS[raw]
+    return to_si(raw, spec.unit, f"parameter '{key}'")
 
 
 def available_units() -> list[str]:
@@ -75,13 +112,13 @@ class Unit:
         if model not in MODELS:
             raise ParameterError(f"parameter 'model': unknown model {model!r} (known: {', '.join(MODELS)})", "model")
         for key in values:
-            _check_known(key)
+            spec_of(key, model)
         self._values = MappingProxyType({k: float(v) for k, v in values.items()})
         self.name = name
         self.model = model
         self.description = description
         self.source = source
-        self._core = _core.CoreUnit(dict(self._values))
+        self._core = _core.CoreUnit(dict(self._values), model)
 
     @property
     def values(self) -> Mapping[str, float]:
@@ -89,8 +126,8 @@ class Unit:
         return self._values
 
     def __getitem__(self, key: str) -> float:
-        _check_known(key)
-        return self._values[key]
+        spec = spec_of(key, self.model)
+        return self._values.get(key, spec.default)
 
     def __repr__(self) -> str:
         return f"Unit(name={self.name!r}, model={self.model!r})"
@@ -98,10 +135,11 @@ class Unit:
     def with_overrides(self, overrides: Mapping[str, Any]) -> "Unit":
         """A copy with some parameters replaced (values may carry units)."""
         values = dict(self._values)
+        model = overrides.get("model", self.model)
         for key, raw in overrides.items():
-            _check_known(key)
-            values[key] = to_si(raw, _SPECS[key].unit, f"parameter '{key}'")
-        return Unit(values, name=self.name, model=self.model, description=self.description, source=self.source)
+            if key != "model":
+                values[key] = value_of(key, raw, model)
+        return Unit(values, name=self.name, model=model, description=self.description, source=self.source)
 
     def stroke(self) -> tuple[float, float]:
         """``(s_min, s_max)``: travel (m, extension positive) before a chamber or the gas empties."""
@@ -121,10 +159,14 @@ class Unit:
         if self.description:
             lines.append(f'description = "{self.description}"')
         tables: dict[str, list[str]] = {}
+        names = {v: k for k, v in DIRECTIONS.items()}
         for key, value in self._values.items():
             table, _, leaf = key.rpartition(".")
-            unit = _SPECS[key].unit
-            text = repr(value) if unit == "1" else f'"{value!r} {unit}"'
+            unit = spec_of(key, self.model).unit
+            if key.startswith("valve.") and leaf == "direction":
+                text = f'"{names[value]}"'
+            else:
+                text = repr(value) if unit == "1" else f'"{value!r} {unit}"'
             if table:
                 tables.setdefault(table, []).append(f"{leaf} = {text}")
             else:
@@ -132,13 +174,6 @@ class Unit:
         for table, entries in tables.items():
             lines += ["", f"[{table}]", *entries]
         return "\n".join(lines) + "\n"
-
-
-def _check_known(key: str) -> None:
-    if key not in _SPECS:
-        near = difflib.get_close_matches(key, list(_SPECS), n=1)
-        hint = f" (did you mean '{near[0]}'?)" if near else ""
-        raise ParameterError(f"parameter '{key}': unknown parameter{hint}", key)
 
 
 def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -211,11 +246,13 @@ def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | 
     for key, raw in meta.items():
         if not isinstance(raw, str):
             raise ParameterError(f"{where(key)}: '{key}' must be a string, got {raw!r}", key)
+    model = meta.get("model", "paper")
+    if model not in MODELS:
+        raise ParameterError(f"{where('model')}: unknown model {model!r} (known: {', '.join(MODELS)})", "model")
     values: dict[str, float] = {}
     for key, raw in flat.items():
         try:
-            _check_known(key)
-            values[key] = to_si(raw, _SPECS[key].unit, f"parameter '{key}'")
+            values[key] = value_of(key, raw, model)
         except ParameterError as exc:
             raise ParameterError(f"{where(key)}: {exc}", key) from None
     missing = [k for k in _SPECS if k not in values]
@@ -225,7 +262,7 @@ def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | 
         loaded = Unit(
             values,
             name=meta.get("name", path.stem),
-            model=meta.get("model", "paper"),
+            model=model,
             description=meta.get("description", ""),
             source=label,
         )

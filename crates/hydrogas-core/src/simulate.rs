@@ -4,8 +4,8 @@
 use crate::chebyshev::Chebyshev;
 use crate::error::Error;
 use crate::excitation::Excitation;
-use crate::solver::{self, Observer, SolverOptions, SolverStats};
-use crate::unit::paper::{PaperSystem, PaperUnit, P1, P2, X, XDOT};
+use crate::solver::{Observer, SolverOptions, SolverStats};
+use crate::unit::Model;
 use rayon::prelude::*;
 
 /// Default relative tolerance. With [`DEFAULT_ATOL`] it keeps the force
@@ -67,6 +67,8 @@ pub struct Trace {
     pub v_float: Vec<f64>,
     /// Orifice flow `Q` (m^3/s), compression to rebound chamber positive.
     pub flow: Vec<f64>,
+    /// Power dissipated in the passages, frictions and end stops (W).
+    pub power_loss: Vec<f64>,
     pub stats: SolverStats,
     /// The first instant the run left the model's validity, if it did.
     pub invalid: Option<Invalidity>,
@@ -95,27 +97,17 @@ impl Trace {
             x_float: v(),
             v_float: v(),
             flow: v(),
+            power_loss: v(),
             stats: SolverStats::default(),
             invalid: None,
         }
     }
 }
 
-/// Absolute tolerances for `[P_1, P_2, X, dX/dt]`: `atol` times `P_o`, and
-/// times the floating piston's travel and speed scale (its quasi-static
-/// ratio `A_r / A_f` to the main piston, at least 1 mm of travel).
-fn absolute_tolerances(unit: &PaperUnit, excitation: &dyn Excitation, atol: f64) -> [f64; 4] {
-    let (lo, hi) = excitation.travel();
-    let travel = lo.abs().max(hi.abs()).max(1e-3);
-    let xs = unit.params.rod_area / unit.float.area * travel;
-    let p = unit.gas.pressure;
-    [atol * p, atol * p, atol * xs, atol * xs * excitation.rate_scale()]
-}
-
 /// The unit's static force over the excitation's travel: a Chebyshev
 /// interpolant accurate to 1e-10 of the force (5 uN for the BMR unit), or the exact equilibrium
 /// where the travel is too short (or too rough) for one.
-fn static_force_over<'a>(unit: &'a PaperUnit, excitation: &dyn Excitation) -> Box<dyn Fn(f64) -> f64 + 'a> {
+fn static_force_over<'a>(unit: &'a dyn Model, excitation: &dyn Excitation) -> Box<dyn Fn(f64) -> f64 + 'a> {
     let (lo, hi) = excitation.travel();
     let exact = move |s: f64| unit.static_force(s);
     if hi - lo > 1e-9 {
@@ -128,15 +120,14 @@ fn static_force_over<'a>(unit: &'a PaperUnit, excitation: &dyn Excitation) -> Bo
 
 /// Runs `unit` under `excitation` from the static equilibrium at mid-stroke
 /// and samples it at `times` (increasing, from 0).
-pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], opts: &RunOptions) -> Result<Trace, Error> {
+pub fn simulate(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], opts: &RunOptions) -> Result<Trace, Error> {
     excitation.validate()?;
     opts.validate()?;
     unit.check_travel(excitation)?;
     if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] < w[0]) || times.first().is_some_and(|t| *t < 0.0) {
         return Err(Error::excitation("sample times must be finite, increasing and from 0"));
     }
-    let system = PaperSystem::new(unit, excitation);
-    let atol = absolute_tolerances(unit, excitation, opts.atol);
+    let atol = unit.absolute_tolerances(excitation, opts.atol, opts.rtol);
     let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, h_max: f64::INFINITY };
     let recorder = Recorder {
         unit,
@@ -145,7 +136,7 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
         trace: Trace::with_capacity(times.len()),
     };
     let mut recorder = recorder;
-    let stats = solver::solve(&system, 0.0, unit.initial_state(), &atol, times, &solver_opts, &mut recorder)?;
+    let stats = unit.solve(excitation, &atol, times, &solver_opts, &mut recorder)?;
     let mut trace = recorder.trace;
     trace.stats = stats;
     Ok(trace)
@@ -153,7 +144,7 @@ pub fn simulate(unit: &PaperUnit, excitation: &dyn Excitation, times: &[f64], op
 
 /// Writes the traces at the samples and watches validity at every step and sample.
 struct Recorder<'a> {
-    unit: &'a PaperUnit,
+    unit: &'a dyn Model,
     excitation: &'a dyn Excitation,
     static_force: Box<dyn Fn(f64) -> f64 + 'a>,
     trace: Trace,
@@ -169,24 +160,24 @@ impl Recorder<'_> {
     }
 }
 
-impl Observer<4> for &mut Recorder<'_> {
+impl Observer<4> for Recorder<'_> {
     fn sample(&mut self, _k: usize, t: f64, y: &[f64; 4]) {
         let k = self.excitation.kinematics(t);
-        let unit = self.unit;
-        let force = unit.force(y, -k.v, -k.a);
-        let damping = force - (self.static_force)(k.s);
+        let out = self.unit.outputs(y, k);
+        let damping = out.force - (self.static_force)(k.s);
         let tr = &mut self.trace;
         tr.time.push(t);
         tr.displacement.push(k.s);
         tr.velocity.push(k.v);
-        tr.force.push(force);
+        tr.force.push(out.force);
         tr.damping_force.push(damping);
-        tr.p1.push(y[P1]);
-        tr.p2.push(y[P2]);
-        tr.p_gas.push(unit.gas_pressure(y[X]));
-        tr.x_float.push(y[X]);
-        tr.v_float.push(y[XDOT]);
-        tr.flow.push(unit.flow(y));
+        tr.p1.push(out.p1);
+        tr.p2.push(out.p2);
+        tr.p_gas.push(out.p_gas);
+        tr.x_float.push(out.x_float);
+        tr.v_float.push(out.v_float);
+        tr.flow.push(out.flow);
+        tr.power_loss.push(out.power_loss);
         self.watch(t, k.s, y);
     }
 
@@ -203,7 +194,7 @@ pub struct Job<'a> {
 }
 
 /// Runs the jobs in parallel over the machine's cores; each keeps its own result.
-pub fn simulate_batch(unit: &PaperUnit, jobs: &[Job<'_>], opts: &RunOptions) -> Vec<Result<Trace, Error>> {
+pub fn simulate_batch(unit: &dyn Model, jobs: &[Job<'_>], opts: &RunOptions) -> Vec<Result<Trace, Error>> {
     jobs.par_iter().map(|job| simulate(unit, job.excitation, &job.times, opts)).collect()
 }
 
@@ -212,6 +203,7 @@ mod tests {
     use super::*;
     use crate::excitation::Sine;
     use crate::params::PaperParameters;
+    use crate::unit::PaperUnit;
 
     fn bmr() -> PaperUnit {
         PaperUnit::new(PaperParameters::bmr())

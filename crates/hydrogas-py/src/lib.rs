@@ -4,9 +4,9 @@
 
 use hydrogas_core::error::Error;
 use hydrogas_core::excitation::{Excitation, Sine};
-use hydrogas_core::params::{PaperParameters, PAPER_PARAMETERS};
+use hydrogas_core::params::{ExtendedParameters, PaperParameters, EXTENDED_PARAMETERS, PAPER_PARAMETERS, VALVE_PARAMETERS};
 use hydrogas_core::simulate::{self, Job, RunOptions, Trace};
-use hydrogas_core::unit::PaperUnit;
+use hydrogas_core::unit::{AnyUnit, ExtendedUnit, Model, PaperUnit};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -50,42 +50,53 @@ fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyR
     })
 }
 
-/// A unit of the paper model built from SI values under MODEL.md's dotted keys.
+/// A unit built from SI values under MODEL.md's dotted keys, of model
+/// "paper" or "extended".
 #[pyclass(module = "hydrogas._core", frozen)]
 struct CoreUnit {
-    unit: PaperUnit,
+    unit: AnyUnit,
+}
+
+impl CoreUnit {
+    fn model(&self) -> &dyn Model {
+        self.unit.model()
+    }
 }
 
 #[pymethods]
 impl CoreUnit {
     #[new]
-    fn new(py: Python<'_>, values: BTreeMap<String, f64>) -> PyResult<Self> {
-        let params = PaperParameters::from_map(&values).map_err(|e| to_py_err(py, e))?;
-        Ok(CoreUnit { unit: PaperUnit::new(params) })
+    #[pyo3(signature = (values, model="paper"))]
+    fn new(py: Python<'_>, values: BTreeMap<String, f64>, model: &str) -> PyResult<Self> {
+        let unit = match model {
+            "paper" => PaperParameters::from_map(&values).map(|p| AnyUnit::Paper(PaperUnit::new(p))),
+            "extended" => ExtendedParameters::from_map(&values).map(|p| AnyUnit::Extended(Box::new(ExtendedUnit::new(p)))),
+            other => Err(Error::parameter("model", format!("unknown model '{other}' (known: paper, extended)"))),
+        };
+        Ok(CoreUnit { unit: unit.map_err(|e| to_py_err(py, e))? })
     }
 
     /// `(s_min, s_max)`: the travel (m, extension positive) before a chamber or the gas empties.
     fn stroke(&self) -> (f64, f64) {
-        self.unit.stroke()
+        self.model().stroke()
     }
 
     /// Oil pressure at the static position (Pa).
     fn static_pressure(&self) -> f64 {
-        self.unit.static_pressure()
+        self.model().static_pressure()
     }
 
     /// Force (N) of the unit held still at each displacement (m).
     fn static_force<'py>(&self, py: Python<'py>, displacement: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = displacement.as_slice()?.to_vec();
-        let unit = self.unit;
-        let force = run_released(py, move || s.iter().map(|s| unit.static_force(*s)).collect::<Vec<f64>>())?;
+        let force = run_released(py, || s.iter().map(|s| self.model().static_force(*s)).collect::<Vec<f64>>())?;
         Ok(force.into_pyarray(py))
     }
 
-    /// Checks a sine against the unit and the solver settings, computing nothing.
+    /// Checks a sine against the unit, computing nothing.
     fn check_sine(&self, py: Python<'_>, frequency: f64, amplitude: f64) -> PyResult<()> {
         let sine = Sine { frequency, amplitude };
-        sine.validate().and_then(|_| self.unit.check_travel(&sine)).map_err(|e| to_py_err(py, e))
+        sine.validate().and_then(|_| self.model().check_travel(&sine)).map_err(|e| to_py_err(py, e))
     }
 }
 
@@ -103,6 +114,7 @@ fn trace_to_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDi
         ("x_float", trace.x_float),
         ("v_float", trace.v_float),
         ("flow", trace.flow),
+        ("power_loss", trace.power_loss),
     ];
     for (name, values) in columns {
         d.set_item(name, values.into_pyarray(py))?;
@@ -145,10 +157,9 @@ fn simulate_sine<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let sine = Sine { frequency, amplitude };
     let opts = run_options(rtol, atol, step_budget);
-    let core = unit.unit;
-    let result = run_released(py, move || {
+    let result = run_released(py, || {
         sine.validate()?;
-        simulate::simulate(&core, &sine, &sine.sample_times(cycles, points_per_cycle), &opts)
+        simulate::simulate(unit.model(), &sine, &sine.sample_times(cycles, points_per_cycle), &opts)
     })?;
     trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
 }
@@ -168,15 +179,14 @@ fn simulate_sine_batch<'py>(
     step_budget: usize,
 ) -> PyResult<Vec<PyObject>> {
     let opts = run_options(rtol, atol, step_budget);
-    let core = unit.unit;
     let sines: Vec<Sine> = sines.into_iter().map(|(frequency, amplitude)| Sine { frequency, amplitude }).collect();
-    let results = run_released(py, move || {
+    let results = run_released(py, || {
         let checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
         let jobs: Vec<Job> = sines
             .iter()
             .map(|s| Job { excitation: s as &dyn Excitation, times: if s.frequency > 0.0 { s.sample_times(cycles, points_per_cycle) } else { vec![] } })
             .collect();
-        let runs = simulate::simulate_batch(&core, &jobs, &opts);
+        let runs = simulate::simulate_batch(unit.model(), &jobs, &opts);
         checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
     })?;
     results
@@ -188,10 +198,17 @@ fn simulate_sine_batch<'py>(
         .collect()
 }
 
-/// The parameter table: `(key, symbol, SI unit, description)` rows in MODEL.md order.
+/// `(key, symbol, SI unit, description, default)` rows: the paper model's
+/// (default NaN: required), the extended model's extras, and a valve's keys
+/// (`valve.<name>.<key>`).
 #[pyfunction]
-fn parameter_table() -> Vec<(&'static str, &'static str, &'static str, &'static str)> {
-    PAPER_PARAMETERS.iter().map(|s| (s.key, s.symbol, s.unit, s.description)).collect()
+fn parameter_table(which: &str) -> PyResult<Vec<(&'static str, &'static str, &'static str, &'static str, f64)>> {
+    Ok(match which {
+        "paper" => PAPER_PARAMETERS.iter().map(|s| (s.key, s.symbol, s.unit, s.description, f64::NAN)).collect(),
+        "extended" => EXTENDED_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
+        "valve" => VALVE_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
+        other => return Err(pyo3::exceptions::PyValueError::new_err(format!("no parameter table '{other}'"))),
+    })
 }
 
 /// The solver's default `(rtol, atol)`.

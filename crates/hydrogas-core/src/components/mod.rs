@@ -2,6 +2,9 @@
 //! beside the code (MODEL.md section 3). The unit (`crate::unit`) assembles them.
 
 pub mod chamber;
+pub mod end_stop;
 pub mod floating_piston;
 pub mod gas;
+pub mod oil;
 pub mod orifice;
+pub mod valve;

@@ -35,6 +35,15 @@ pub trait Observer<const N: usize> {
     fn step(&mut self, _t: f64, _y: &[f64; N]) {}
 }
 
+impl<const N: usize, O: Observer<N> + ?Sized> Observer<N> for &mut O {
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N]) {
+        (**self).sample(k, t, y)
+    }
+    fn step(&mut self, t: f64, y: &[f64; N]) {
+        (**self).step(t, y)
+    }
+}
+
 /// An observer of the samples alone, made by [`samples`].
 pub struct Samples<F>(F);
 

@@ -1,6 +1,113 @@
 //! Units: the components assembled into models that the solver can run.
-//! Model "paper" is MODEL.md section 3 as written; later models sit beside it.
+//! Model "paper" is MODEL.md section 3 as written; model "extended" conserves
+//! oil mass and adds entrained air, valves and end stops. Both are 4-state
+//! systems behind one [`Model`] interface, so any unit runs any excitation.
 
+pub mod extended;
 pub mod paper;
 
+pub use extended::{ExtendedSystem, ExtendedUnit};
 pub use paper::{PaperSystem, PaperUnit};
+
+use crate::error::Error;
+use crate::excitation::{Excitation, Kinematics};
+use crate::params::PaperParameters;
+use crate::solver::{Observer, SolverFailure, SolverOptions, SolverStats};
+
+/// What a run reports at a sample besides the motion (SI units).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    /// Force, tension positive (N).
+    pub force: f64,
+    pub p1: f64,
+    pub p2: f64,
+    pub p_gas: f64,
+    pub x_float: f64,
+    pub v_float: f64,
+    /// Volume flow from the compression to the rebound chamber (m^3/s).
+    pub flow: f64,
+    /// Power dissipated in the passages, frictions and end stops (W).
+    pub power_loss: f64,
+}
+
+/// A unit model as the simulation sees it.
+pub trait Model: Sync {
+    fn initial_state(&self) -> [f64; 4];
+    /// Absolute tolerances of the states for a run under `excitation`.
+    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> [f64; 4];
+    fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error>;
+    /// `(s_min, s_max)` (m, extension positive) before a chamber or the gas empties.
+    fn stroke(&self) -> (f64, f64);
+    /// Force (N) of the unit held still at displacement `s` (m).
+    fn static_force(&self, s: f64) -> f64;
+    /// Oil pressure at the static position (Pa).
+    fn static_pressure(&self) -> f64;
+    fn outputs(&self, y: &[f64; 4], k: Kinematics) -> Outputs;
+    /// The first quantity outside the model's validity at travel `z`, with its value.
+    fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)>;
+    /// Integrates the unit under `excitation` from its initial state.
+    fn solve(
+        &self,
+        excitation: &dyn Excitation,
+        atol: &[f64; 4],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut dyn Observer<4>,
+    ) -> Result<SolverStats, SolverFailure>;
+}
+
+/// A unit of either model, as the parameter file chose.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyUnit {
+    Paper(PaperUnit),
+    Extended(Box<ExtendedUnit>),
+}
+
+impl AnyUnit {
+    pub fn model(&self) -> &dyn Model {
+        match self {
+            AnyUnit::Paper(u) => u,
+            AnyUnit::Extended(u) => u.as_ref(),
+        }
+    }
+}
+
+/// The floating piston's travel and speed scales: its quasi-static ratio
+/// `A_r / A_f` to the main piston's travel (at least 1 mm) and rate.
+pub(crate) fn float_scales(p: &PaperParameters, excitation: &dyn Excitation) -> (f64, f64) {
+    let (lo, hi) = excitation.travel();
+    let travel = lo.abs().max(hi.abs()).max(1e-3);
+    let xs = p.rod_area / p.float_area * travel;
+    (xs, xs * excitation.rate_scale())
+}
+
+/// The stroke, from the quasi-static kinematics (floating piston follows
+/// `A_f X = A_r Z`): compression ends where the gas or the compression chamber
+/// would empty, extension where the rebound chamber would.
+pub(crate) fn stroke(p: &PaperParameters) -> (f64, f64) {
+    let a1 = p.piston_area - p.rod_area;
+    let z_gas = p.gas_volume / p.rod_area;
+    let z_compression = p.compression_volume / a1;
+    (-z_gas.min(z_compression), p.rebound_volume / a1)
+}
+
+/// Checks that `excitation` stays inside the stroke of a unit of parameters `p`.
+pub(crate) fn check_travel(p: &PaperParameters, excitation: &dyn Excitation) -> Result<(), Error> {
+    let (s_lo, s_hi) = stroke(p);
+    let (lo, hi) = excitation.travel();
+    if lo <= s_lo {
+        let a1 = p.piston_area - p.rod_area;
+        let what = if p.gas_volume / p.rod_area <= p.compression_volume / a1 { "gas volume" } else { "compression chamber" };
+        return Err(Error::excitation(format!(
+            "{}: compression to {lo} m would empty the {what} (the stroke ends at {s_lo:.4} m)",
+            excitation.describe()
+        )));
+    }
+    if hi >= s_hi {
+        return Err(Error::excitation(format!(
+            "{}: extension to {hi} m would empty the rebound chamber (the stroke ends at {s_hi:.4} m)",
+            excitation.describe()
+        )));
+    }
+    Ok(())
+}

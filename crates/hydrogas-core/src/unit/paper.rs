@@ -10,7 +10,8 @@ use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
 use std::cell::Cell;
 use crate::params::PaperParameters;
-use crate::solver::OdeSystem;
+use crate::solver::{self, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
+use super::{float_scales, Model, Outputs};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
@@ -138,37 +139,14 @@ impl PaperUnit {
         checks.into_iter().find(|(_, v)| !(*v > 0.0))
     }
 
-    /// The stroke this unit allows, as `(s_min, s_max)` (m, extension positive),
-    /// from the quasi-static kinematics (floating piston follows `A_f X = A_r Z`):
-    /// compression ends where the gas or the compression chamber would empty,
-    /// extension where the rebound chamber would.
+    /// The stroke this unit allows, as `(s_min, s_max)` (m, extension positive).
     pub fn stroke(&self) -> (f64, f64) {
-        let p = &self.params;
-        let z_gas = p.gas_volume / p.rod_area;
-        let z_compression = p.compression_volume / self.a1;
-        let z_rebound = p.rebound_volume / self.a1;
-        (-z_gas.min(z_compression), z_rebound)
+        super::stroke(&self.params)
     }
 
     /// Checks that `excitation` stays inside [`Self::stroke`].
     pub fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
-        let (s_lo, s_hi) = self.stroke();
-        let (lo, hi) = excitation.travel();
-        let p = &self.params;
-        if lo <= s_lo {
-            let what = if p.gas_volume / p.rod_area <= p.compression_volume / self.a1 { "gas volume" } else { "compression chamber" };
-            return Err(Error::excitation(format!(
-                "{}: compression to {lo} m would empty the {what} (the stroke ends at {s_lo:.4} m)",
-                excitation.describe()
-            )));
-        }
-        if hi >= s_hi {
-            return Err(Error::excitation(format!(
-                "{}: extension to {hi} m would empty the rebound chamber (the stroke ends at {s_hi:.4} m)",
-                excitation.describe()
-            )));
-        }
-        Ok(())
+        super::check_travel(&self.params, excitation)
     }
 
     /// Force (N) of the unit held still at displacement `s` (m, extension
@@ -264,6 +242,65 @@ impl<E: Excitation + ?Sized> OdeSystem<4> for PaperSystem<'_, E> {
         let names = ["rebound chamber", "compression chamber", "gas"];
         let volumes = self.unit.volumes(self.travel(t).0.z, y[X]);
         volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)).map(|(v, name)| format!("{name} volume reached {v:.3e} m^3"))
+    }
+}
+
+impl Model for PaperUnit {
+    fn initial_state(&self) -> [f64; 4] {
+        PaperUnit::initial_state(self)
+    }
+
+    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, _rtol: f64) -> [f64; 4] {
+        let (xs, vs) = float_scales(&self.params, excitation);
+        let p = self.gas.pressure;
+        [atol * p, atol * p, atol * xs, atol * vs]
+    }
+
+    fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
+        PaperUnit::check_travel(self, excitation)
+    }
+
+    fn stroke(&self) -> (f64, f64) {
+        PaperUnit::stroke(self)
+    }
+
+    fn static_force(&self, s: f64) -> f64 {
+        PaperUnit::static_force(self, s)
+    }
+
+    fn static_pressure(&self) -> f64 {
+        PaperUnit::static_pressure(self)
+    }
+
+    fn outputs(&self, y: &[f64; 4], k: Kinematics) -> Outputs {
+        let (zd, zdd) = (-k.v, -k.a);
+        let q = self.flow(y);
+        let p = &self.params;
+        Outputs {
+            force: self.force(y, zd, zdd),
+            p1: y[P1],
+            p2: y[P2],
+            p_gas: self.gas_pressure(y[X]),
+            x_float: y[X],
+            v_float: y[XDOT],
+            flow: q,
+            power_loss: q * (y[P2] - y[P1]) + p.piston_friction * zd * zd + p.float_friction * y[XDOT] * y[XDOT],
+        }
+    }
+
+    fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)> {
+        PaperUnit::invalid_quantity(self, z, y)
+    }
+
+    fn solve(
+        &self,
+        excitation: &dyn Excitation,
+        atol: &[f64; 4],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut dyn Observer<4>,
+    ) -> Result<SolverStats, SolverFailure> {
+        solver::solve(&PaperSystem::new(self, excitation), 0.0, self.initial_state(), atol, times, opts, observer)
     }
 }
 

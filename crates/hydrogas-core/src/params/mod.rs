@@ -4,6 +4,9 @@
 use crate::error::Error;
 use std::collections::BTreeMap;
 
+mod extended;
+pub use extended::{ExtendedParameters, ValveParameters, EXTENDED_PARAMETERS, VALVE_PARAMETERS};
+
 /// What a parameter may be, for its validation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Kind {
@@ -28,7 +31,7 @@ pub struct ParameterSpec {
     pub description: &'static str,
 }
 
-const fn spec(key: &'static str, symbol: &'static str, unit: &'static str, kind: Kind, description: &'static str) -> ParameterSpec {
+pub(crate) const fn spec(key: &'static str, symbol: &'static str, unit: &'static str, kind: Kind, description: &'static str) -> ParameterSpec {
     ParameterSpec { key, symbol, unit, kind, description }
 }
 
@@ -77,12 +80,12 @@ pub struct PaperParameters {
     pub gravity: f64,
 }
 
-fn check(spec: &ParameterSpec, value: f64) -> Result<(), Error> {
-    let fail = |reason: String| Err(Error::parameter(spec.key, reason));
+pub(crate) fn check(key: &str, kind: Kind, value: f64) -> Result<(), Error> {
+    let fail = |reason: String| Err(Error::parameter(key, reason));
     if !value.is_finite() {
         return fail(format!("must be a finite number, got {value}"));
     }
-    match spec.kind {
+    match kind {
         Kind::Positive if value <= 0.0 => fail(format!("must be positive, got {value}")),
         Kind::NonNegative if value < 0.0 => fail(format!("must not be negative, got {value}")),
         Kind::Count if value < 1.0 || value.fract() != 0.0 => fail(format!("must be a whole number of at least 1, got {value}")),
@@ -103,10 +106,15 @@ impl PaperParameters {
                 return Err(Error::parameter(key, "unknown parameter"));
             }
         }
+        Self::from_known(values)
+    }
+
+    /// As [`Self::from_map`], ignoring keys that are not the paper model's.
+    pub(crate) fn from_known(values: &BTreeMap<String, f64>) -> Result<Self, Error> {
         let get = |key: &str| -> Result<f64, Error> {
             let spec = PAPER_PARAMETERS.iter().find(|s| s.key == key).expect("keys of the table");
             let value = *values.get(key).ok_or_else(|| Error::parameter(key, "missing"))?;
-            check(spec, value)?;
+            check(spec.key, spec.kind, value)?;
             Ok(value)
         };
         let p = PaperParameters {

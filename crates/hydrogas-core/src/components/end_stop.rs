@@ -1,0 +1,53 @@
+//! End stops at both ends of the main piston's stroke: a stiff, damped
+//! contact of the Hunt-Crossley form (Hunt and Crossley, J. Appl. Mech. 42,
+//! 1975), `F = k d + c d dd/dt` for a penetration `d >= 0`, continuous at
+//! first touch (no force jump) and never pulling.
+
+/// The two stops, in main-piston travel `Z` (compression positive).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EndStops {
+    /// `Z` at which the compression stop touches (m, > 0; infinite for none).
+    pub compression: f64,
+    /// `-Z` at which the rebound stop touches (m, > 0; infinite for none).
+    pub rebound: f64,
+    /// `k` (N/m).
+    pub stiffness: f64,
+    /// `c` (N s/m^2).
+    pub damping: f64,
+}
+
+impl EndStops {
+    pub const NONE: EndStops = EndStops { compression: f64::INFINITY, rebound: f64::INFINITY, stiffness: 0.0, damping: 0.0 };
+
+    /// Compressive force on the unit (N, along `F_c`) at travel `z`, speed `zd`,
+    /// and the power it dissipates (W).
+    pub fn force(&self, z: f64, zd: f64) -> (f64, f64) {
+        if z > self.compression {
+            let d = z - self.compression;
+            let f = (self.stiffness * d + self.damping * d * zd).max(0.0);
+            (f, if f > 0.0 { self.damping * d * zd * zd } else { 0.0 })
+        } else if -z > self.rebound {
+            let d = -z - self.rebound;
+            let f = (self.stiffness * d - self.damping * d * zd).max(0.0);
+            (-f, if f > 0.0 { self.damping * d * zd * zd } else { 0.0 })
+        } else {
+            (0.0, 0.0)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pushes_back_at_both_ends_and_only_there() {
+        let s = EndStops { compression: 0.1, rebound: 0.08, stiffness: 1e7, damping: 1e6 };
+        assert_eq!(s.force(0.05, 1.0).0, 0.0);
+        assert!((s.force(0.101, 0.0).0 - 1e4).abs() < 1e-6);
+        assert!((s.force(-0.081, 0.0).0 + 1e4).abs() < 1e-6);
+        // Leaving fast, it lets go rather than pulls.
+        assert_eq!(s.force(0.1001, -50.0).0, 0.0);
+        assert_eq!(EndStops::NONE.force(1.0, 1.0), (0.0, 0.0));
+    }
+}

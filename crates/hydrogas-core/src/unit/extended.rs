@@ -1,0 +1,478 @@
+//! The extended unit (model "extended", MODEL.md section 7): the paper's unit
+//! with the oil's mass conserved exactly, entrained air and a vapour floor,
+//! orifices with a laminar transition, directional valves and end stops.
+//!
+//! States `y = [m_1 - m_1,0, m_2 - m_2,0, xi, dX/dt]`: the oil mass in each
+//! chamber (as its change, so that the error control sees it on the scale of
+//! the pressures it makes), the compression chamber's volume change
+//! `xi = A_f X - A_2 Z` and the floating piston's speed. With `X` itself as a
+//! state the rig's travel would force the stiff oil column through a position
+//! inside the piston's acceleration, and the solver takes five times as many
+//! steps; through `xi` it enters as a velocity, as in the paper's equations.
+//!
+//! - Chambers: `dm_1/dt = m_dot`, `dm_2/dt = -m_dot` (`m_dot` the passages'
+//!   mass flow from 2 to 1); their sum is constant, and a Rosenbrock method
+//!   keeps a linear invariant to rounding. Pressure from the specific volume
+//!   `V_i / m_i` by the oil's state equation (`components::oil`).
+//! - Floating piston and gas: MODEL.md eqs. (4)-(6).
+//! - Force: `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2 + F_stop`, reported as `-F_c`.
+//!
+//! With no air, no valves, no stops and `Re_cr = 0` it is the paper's model
+//! but for the mass balance (the orifice passes mass at the upstream density).
+
+use super::{check_travel, float_scales, stroke, Model, Outputs};
+use crate::components::end_stop::EndStops;
+use crate::components::floating_piston::FloatingPiston;
+use crate::components::gas::PolytropicGas;
+use crate::components::oil::Oil;
+use crate::components::valve::{Flow, Opening, Passage};
+use crate::error::Error;
+use crate::excitation::{Excitation, Kinematics};
+use crate::params::ExtendedParameters;
+use crate::solver::{self, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
+use std::cell::Cell;
+
+const M1: usize = 0;
+const M2: usize = 1;
+const XI: usize = 2;
+const XDOT: usize = 3;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExtendedUnit {
+    pub params: ExtendedParameters,
+    pub oil: Oil,
+    /// The piston orifices first, then the valves.
+    pub passages: Vec<Passage>,
+    pub float: FloatingPiston,
+    pub gas: PolytropicGas,
+    pub stops: EndStops,
+    pub a1: f64,
+    pub a2: f64,
+    /// Oil pressure at the static position (Pa).
+    pub static_pressure: f64,
+    /// Oil masses at the static position (kg).
+    pub mass0: [f64; 2],
+}
+
+/// One chamber's state as the equations need it.
+#[derive(Clone, Copy, Debug)]
+struct Chamber {
+    volume: f64,
+    mass: f64,
+    pressure: f64,
+    /// `dv/dP` of the oil at `pressure`.
+    dv_dp: f64,
+}
+
+impl Chamber {
+    fn density(&self) -> f64 {
+        self.mass / self.volume
+    }
+    /// `dP/dm` at fixed volume and `dP/dV` at fixed mass.
+    fn partials(&self) -> (f64, f64) {
+        let v = self.volume / self.mass;
+        (-v / (self.mass * self.dv_dp), 1.0 / (self.mass * self.dv_dp))
+    }
+}
+
+impl ExtendedUnit {
+    pub fn new(params: ExtendedParameters) -> Self {
+        let b = params.base;
+        let float = FloatingPiston { area: b.float_area, mass: b.float_mass, friction: b.float_friction };
+        let static_pressure = float.balancing_pressure(b.gas_pressure, b.gravity);
+        let oil = Oil::new(
+            b.oil_density,
+            b.bulk_modulus,
+            static_pressure,
+            params.air_fraction,
+            params.air_index,
+            params.atmospheric_pressure,
+            params.vapour_pressure,
+        );
+        let orifice_transition = Passage::transition_pressure(
+            b.orifice_area,
+            b.orifice_count,
+            b.discharge_coefficient,
+            params.critical_reynolds,
+            b.oil_density,
+            params.kinematic_viscosity,
+        );
+        let mut passages = vec![Passage {
+            flow_area: b.discharge_coefficient * b.orifice_area,
+            transition: orifice_transition,
+            opening: Opening::Fixed,
+        }];
+        for v in &params.valves {
+            passages.push(Passage {
+                flow_area: v.discharge_coefficient * v.area,
+                transition: Passage::transition_pressure(v.area, 1.0, v.discharge_coefficient, params.critical_reynolds, b.oil_density, params.kinematic_viscosity),
+                opening: Opening::Directional { sign: v.direction, cracking: v.cracking_pressure, full: v.full_open_pressure, leak: v.leak_fraction },
+            });
+        }
+        let v_static = oil.specific_volume(static_pressure).0;
+        ExtendedUnit {
+            oil,
+            passages,
+            float,
+            gas: PolytropicGas { pressure: b.gas_pressure, volume: b.gas_volume, index: b.polytropic_index },
+            stops: EndStops { compression: params.compression_stop, rebound: params.rebound_stop, stiffness: params.stop_stiffness, damping: params.stop_damping },
+            a1: b.piston_area - b.rod_area,
+            a2: b.piston_area,
+            static_pressure,
+            mass0: [b.rebound_volume / v_static, b.compression_volume / v_static],
+            params,
+        }
+    }
+
+    /// Total oil mass of the state `y` (kg).
+    pub fn oil_mass(&self, y: &[f64; 4]) -> f64 {
+        (self.mass0[0] + y[M1]) + (self.mass0[1] + y[M2])
+    }
+
+    /// The floating piston's travel `X = (xi + A_2 Z) / A_f`.
+    fn float_travel(&self, z: f64, y: &[f64; 4]) -> f64 {
+        (y[XI] + self.a2 * z) / self.float.area
+    }
+
+    /// Rebound chamber `V_1 + A_1 Z`, compression chamber `V_2 + xi`, gas `V_o - A_f X`.
+    fn volumes(&self, z: f64, y: &[f64; 4]) -> [f64; 3] {
+        let b = &self.params.base;
+        [b.rebound_volume + self.a1 * z, b.compression_volume + y[XI], self.gas.volume_after(self.float.area * self.float_travel(z, y))]
+    }
+
+    fn chamber(&self, volume: f64, mass: f64, guess: f64) -> Chamber {
+        let (pressure, dv_dp) = self.oil.pressure(volume / mass, guess);
+        Chamber { volume, mass, pressure, dv_dp }
+    }
+
+    fn chambers(&self, z: f64, y: &[f64; 4], guesses: [f64; 2]) -> (Chamber, Chamber, f64) {
+        let [v1, v2, vn] = self.volumes(z, y);
+        let c1 = self.chamber(v1, self.mass0[0] + y[M1], guesses[0]);
+        let c2 = self.chamber(v2, self.mass0[1] + y[M2], guesses[1]);
+        (c1, c2, vn)
+    }
+
+    /// The passages' mass flow from the compression to the rebound chamber.
+    fn flow(&self, c1: &Chamber, c2: &Chamber) -> Flow {
+        let dp = c2.pressure - c1.pressure;
+        let (r1, r2) = (c1.density(), c2.density());
+        self.passages.iter().fold(Flow::default(), |acc, p| {
+            let f = p.flow(dp, r1, r2);
+            Flow { mass: acc.mass + f.mass, by_dp: acc.by_dp + f.by_dp, by_rho1: acc.by_rho1 + f.by_rho1, by_rho2: acc.by_rho2 + f.by_rho2 }
+        })
+    }
+
+    fn rhs_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, zd: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+        let m_dot = self.flow(c1, c2).mass;
+        dy[M1] = m_dot;
+        dy[M2] = -m_dot;
+        dy[XI] = self.float.area * y[XDOT] - self.a2 * zd;
+        dy[XDOT] = self.float.acceleration(c2.pressure, self.gas.pressure_at(vn), y[XDOT], self.params.base.gravity);
+    }
+
+    fn jacobian_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, j: &mut [[f64; 4]; 4]) {
+        let f = self.flow(c1, c2);
+        let af = self.float.area;
+        let (dp1_dm1, _) = c1.partials();
+        let (dp2_dm2, dp2_dv2) = c2.partials();
+        // d m_dot / d(m_1, m_2, xi): through the pressure drop and the densities.
+        let by_m1 = -f.by_dp * dp1_dm1 + f.by_rho1 / c1.volume;
+        let by_m2 = f.by_dp * dp2_dm2 + f.by_rho2 / c2.volume;
+        let by_xi = f.by_dp * dp2_dv2 - f.by_rho2 * c2.mass / (c2.volume * c2.volume);
+        // dP_N/dxi = (dP_N/dX) / A_f = -dP_N/dV_N
+        let dpn_dxi = -self.gas.pressure_slope(vn, self.gas.pressure_at(vn));
+        *j = [[0.0; 4]; 4];
+        j[M1] = [by_m1, by_m2, by_xi, 0.0];
+        j[M2] = [-by_m1, -by_m2, -by_xi, 0.0];
+        j[XI][XDOT] = af;
+        j[XDOT][M2] = af * dp2_dm2 / self.float.mass;
+        j[XDOT][XI] = af * (dp2_dv2 - dpn_dxi) / self.float.mass;
+        j[XDOT][XDOT] = -self.float.friction / self.float.mass;
+    }
+
+    /// `df/dZ` and `df/d(dZ/dt)`: the travel moves the rebound chamber's wall
+    /// and, at fixed `xi`, the floating piston; its speed enters `d xi / dt`.
+    fn travel_partials(&self, c1: &Chamber, c2: &Chamber, vn: f64) -> ([f64; 4], [f64; 4]) {
+        let f = self.flow(c1, c2);
+        let (_, dp1_dv1) = c1.partials();
+        let drho1 = -c1.mass * self.a1 / (c1.volume * c1.volume);
+        let by_z = -f.by_dp * dp1_dv1 * self.a1 + f.by_rho1 * drho1;
+        // dP_N/dZ at fixed xi = (dP_N/dX) A_2 / A_f = -dP_N/dV_N * A_2
+        let dpn_dz = -self.gas.pressure_slope(vn, self.gas.pressure_at(vn)) * self.a2;
+        (
+            [by_z, -by_z, 0.0, -self.float.area * dpn_dz / self.float.mass],
+            [0.0, 0.0, -self.a2, 0.0],
+        )
+    }
+
+    /// Static equilibrium at `s`: one pressure in both chambers, all the oil
+    /// (`M`) compressed by it: `M v(P) = V_1 + V_2 - A_r Z + A_f X`,
+    /// `P = P_N(X) + m_f g / A_f`; Newton's method in `X`. Returns `(F_c, P)`.
+    fn static_state(&self, s: f64) -> (f64, f64) {
+        let b = &self.params.base;
+        let z = -s;
+        let af = self.float.area;
+        let total = self.mass0[0] + self.mass0[1];
+        let mut x = b.rod_area * z / af;
+        let mut pressure = self.static_pressure;
+        for _ in 0..60 {
+            let vn = self.gas.volume_after(af * x);
+            let pn = self.gas.pressure_at(vn);
+            pressure = self.float.balancing_pressure(pn, b.gravity);
+            let (v, dv) = self.oil.specific_volume(pressure);
+            let dp_dx = -af * self.gas.pressure_slope(vn, pn);
+            let residual = total * v - (b.rebound_volume + b.compression_volume - b.rod_area * z + af * x);
+            let step = residual / (total * dv * dp_dx - af);
+            x -= step;
+            pressure -= dp_dx * step;
+            if step.abs() <= 1e-7 * x.abs().max(1e-9) {
+                break;
+            }
+        }
+        let stop = self.stops.force(z, 0.0).0;
+        (pressure * b.rod_area + stop, pressure)
+    }
+}
+
+/// An [`ExtendedUnit`] driven by an excitation, with the last pressures kept
+/// to start each chamber's pressure solve close to its answer.
+pub struct ExtendedSystem<'a, E: Excitation + ?Sized> {
+    unit: &'a ExtendedUnit,
+    excitation: &'a E,
+    last: Cell<(f64, Kinematics)>,
+    guesses: Cell<[f64; 2]>,
+}
+
+impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
+    pub fn new(unit: &'a ExtendedUnit, excitation: &'a E) -> Self {
+        let p = unit.static_pressure;
+        ExtendedSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))), guesses: Cell::new([p, p]) }
+    }
+
+    fn kinematics(&self, t: f64) -> Kinematics {
+        let (t_last, k_last) = self.last.get();
+        if t == t_last {
+            k_last
+        } else {
+            let k = self.excitation.kinematics(t);
+            self.last.set((t, k));
+            k
+        }
+    }
+
+    fn state(&self, t: f64, y: &[f64; 4]) -> (Chamber, Chamber, f64) {
+        let (c1, c2, vn) = self.unit.chambers(-self.kinematics(t).s, y, self.guesses.get());
+        if c1.pressure.is_finite() && c2.pressure.is_finite() {
+            self.guesses.set([c1.pressure, c2.pressure]);
+        }
+        (c1, c2, vn)
+    }
+}
+
+impl<E: Excitation + ?Sized> OdeSystem<4> for ExtendedSystem<'_, E> {
+    fn rhs(&self, t: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+        let (c1, c2, vn) = self.state(t, y);
+        self.unit.rhs_with(&c1, &c2, vn, -self.kinematics(t).v, y, dy);
+    }
+
+    fn jacobian(&self, t: f64, y: &[f64; 4], jac: &mut [[f64; 4]; 4]) {
+        let (c1, c2, vn) = self.state(t, y);
+        self.unit.jacobian_with(&c1, &c2, vn, jac);
+    }
+
+    fn time_derivative(&self, t: f64, y: &[f64; 4], _f: &[f64; 4], dfdt: &mut [f64; 4]) {
+        let (c1, c2, vn) = self.state(t, y);
+        let k = self.kinematics(t);
+        let (by_z, by_zd) = self.unit.travel_partials(&c1, &c2, vn);
+        for i in 0..4 {
+            dfdt[i] = by_z[i] * -k.v + by_zd[i] * -k.a;
+        }
+    }
+
+    fn domain_error(&self, t: f64, y: &[f64; 4]) -> Option<String> {
+        let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
+        let volumes = self.unit.volumes(-self.kinematics(t).s, y);
+        if let Some((v, name)) = volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)) {
+            return Some(format!("{name} reached {v:.3e} m^3"));
+        }
+        let masses = [self.unit.mass0[0] + y[M1], self.unit.mass0[1] + y[M2]];
+        masses.iter().find(|m| !(**m > 0.0)).map(|m| format!("a chamber's oil mass reached {m:.3e} kg"))
+    }
+}
+
+impl Model for ExtendedUnit {
+    fn initial_state(&self) -> [f64; 4] {
+        [0.0; 4]
+    }
+
+    /// The masses' tolerance is the mass change that moves the chamber's
+    /// pressure by the paper model's pressure tolerance (`(atol + rtol) P_o`).
+    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> [f64; 4] {
+        let (xs, vs) = float_scales(&self.params.base, excitation);
+        let dp = (atol + rtol) * self.gas.pressure;
+        let beta = self.oil.effective_bulk_modulus(self.static_pressure);
+        // xi: the oil-column volume change that makes the same pressure tolerance.
+        let dv = dp * self.params.base.compression_volume / beta;
+        [dp * self.mass0[0] / beta, dp * self.mass0[1] / beta, dv.max(atol * xs * self.float.area), atol * vs]
+    }
+
+    fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
+        check_travel(&self.params.base, excitation)
+    }
+
+    fn stroke(&self) -> (f64, f64) {
+        stroke(&self.params.base)
+    }
+
+    fn static_force(&self, s: f64) -> f64 {
+        -self.static_state(s).0
+    }
+
+    fn static_pressure(&self) -> f64 {
+        self.static_pressure
+    }
+
+    fn outputs(&self, y: &[f64; 4], k: Kinematics) -> Outputs {
+        let b = &self.params.base;
+        let (z, zd, zdd) = (-k.s, -k.v, -k.a);
+        let p = self.static_pressure;
+        let (c1, c2, vn) = self.chambers(z, y, [p, p]);
+        let m_dot = self.flow(&c1, &c2).mass;
+        let (stop, stop_loss) = self.stops.force(z, zd);
+        let f_c = c2.pressure * self.a2 - c1.pressure * self.a1 + b.piston_friction * zd + b.piston_mass * zdd + stop;
+        let rho_up = if m_dot >= 0.0 { c2.density() } else { c1.density() };
+        let throttling = m_dot * (self.oil.enthalpy(c2.pressure) - self.oil.enthalpy(c1.pressure));
+        Outputs {
+            force: -f_c,
+            p1: c1.pressure,
+            p2: c2.pressure,
+            p_gas: self.gas.pressure_at(vn),
+            x_float: self.float_travel(z, y),
+            v_float: y[XDOT],
+            flow: m_dot / rho_up,
+            power_loss: throttling + b.piston_friction * zd * zd + b.float_friction * y[XDOT] * y[XDOT] + stop_loss,
+        }
+    }
+
+    /// A pressure below the vapour pressure (with no air the oil can be driven there) or a volume at zero.
+    fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)> {
+        let p = self.static_pressure;
+        let (c1, c2, vn) = self.chambers(z, y, [p, p]);
+        let floor = self.oil.vapour_pressure;
+        let checks = [("p1", c1.pressure - floor, c1.pressure), ("p2", c2.pressure - floor, c2.pressure)];
+        if let Some((name, _, value)) = checks.into_iter().find(|(_, margin, _)| !(*margin > 0.0)) {
+            return Some((name, value));
+        }
+        let vols = [("rebound_volume", c1.volume), ("compression_volume", c2.volume), ("gas_volume", vn)];
+        vols.into_iter().find(|(_, v)| !(*v > 0.0))
+    }
+
+    fn solve(
+        &self,
+        excitation: &dyn Excitation,
+        atol: &[f64; 4],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut dyn Observer<4>,
+    ) -> Result<SolverStats, SolverFailure> {
+        solver::solve(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state(), atol, times, opts, observer)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excitation::Sine;
+    use crate::params::PaperParameters;
+    use std::collections::BTreeMap;
+
+    fn unit(extra: &[(&str, f64)]) -> ExtendedUnit {
+        let mut m: BTreeMap<String, f64> = PaperParameters::bmr().to_map();
+        for (k, v) in extra {
+            m.insert(k.to_string(), *v);
+        }
+        ExtendedUnit::new(ExtendedParameters::from_map(&m).unwrap())
+    }
+
+    fn rich() -> ExtendedUnit {
+        unit(&[
+            ("oil.air_fraction", 0.01),
+            ("oil.air_polytropic_index", 1.2),
+            ("oil.vapour_pressure", 2000.0),
+            ("orifice.critical_reynolds", 12.0),
+            ("valve.blow.direction", -1.0),
+            ("valve.blow.area", 8e-6),
+            ("valve.blow.cracking_pressure", 2e6),
+            ("valve.blow.full_open_pressure", 4e6),
+            ("valve.check.direction", 1.0),
+            ("valve.check.area", 5e-6),
+            ("valve.check.cracking_pressure", 1e4),
+            ("valve.check.full_open_pressure", 5e4),
+            ("end_stop.compression_travel", 0.01),
+            ("end_stop.stiffness", 1e7),
+            ("end_stop.damping", 1e6),
+        ])
+    }
+
+    fn states(u: &ExtendedUnit) -> Vec<[f64; 4]> {
+        let m = u.mass0;
+        vec![[0.0; 4], [1e-5 * m[0], -1e-5 * m[0], 3e-7, 0.3], [-2e-3 * m[0], 2e-3 * m[0], -2e-6, -0.5], [3e-4 * m[0], -3e-4 * m[0], 1e-5, 1.0]]
+    }
+
+    #[test]
+    fn analytic_jacobian_and_time_derivative_match_finite_differences() {
+        for u in [unit(&[]), rich()] {
+            let sine = Sine { frequency: 3.0, amplitude: 0.03 };
+            for y in states(&u) {
+                for t in [0.0, 0.07, 0.21] {
+                    let sys = ExtendedSystem::new(&u, &sine);
+                    let mut j = [[0.0; 4]; 4];
+                    sys.jacobian(t, &y, &mut j);
+                    let steps = [1e-12 * u.mass0[0], 1e-12 * u.mass0[1], 3e-16, 1e-7];
+                    for c in 0..4 {
+                        let (mut yp, mut ym) = (y, y);
+                        yp[c] += steps[c];
+                        ym[c] -= steps[c];
+                        let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+                        sys.rhs(t, &yp, &mut fp);
+                        sys.rhs(t, &ym, &mut fm);
+                        for r in 0..4 {
+                            let fd = (fp[r] - fm[r]) / (2.0 * steps[c]);
+                            let rounding = 16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) / steps[c];
+                            // 1e-3: at dp = 0 a step small against the 1 Pa transition moves a
+                            // chamber volume by only 3e-13 of itself, near the limit of doubles.
+                            let tol = 1e-3 * fd.abs().max(j[r][c].abs()) + rounding;
+                            assert!((fd - j[r][c]).abs() <= tol, "J[{r}][{c}] at {y:?}, t {t}: {} vs {fd}", j[r][c]);
+                        }
+                    }
+                    let (mut f, mut d) = ([0.0; 4], [0.0; 4]);
+                    sys.rhs(t, &y, &mut f);
+                    sys.time_derivative(t, &y, &f, &mut d);
+                    let h = 1e-12; // moves Z by ~6e-13 m: small against the 1 Pa transition at dp = 0
+                    let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+                    sys.rhs(t + h, &y, &mut fp);
+                    sys.rhs(t - h, &y, &mut fm);
+                    for r in 0..4 {
+                        let fd = (fp[r] - fm[r]) / (2.0 * h);
+                        let rounding = 16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) / h;
+                        assert!((fd - d[r]).abs() <= 1e-3 * fd.abs().max(d[r].abs()) + rounding, "f_t[{r}] at {y:?}, t {t}: {} vs {fd}", d[r]);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_static_state_is_the_initial_state_and_the_force_the_paper_s() {
+        let u = unit(&[]);
+        let out = u.outputs(&[0.0; 4], Kinematics { s: 0.0, v: 0.0, a: 0.0 });
+        let paper = -(10e6 + 1.316 * 9.81 / 0.003216) * 0.005026;
+        assert!((out.force / paper - 1.0).abs() < 1e-12);
+        assert!((u.static_force(0.0) / paper - 1.0).abs() < 1e-12);
+        // Neutral oil: the static curve is the paper's.
+        let p = crate::unit::PaperUnit::new(PaperParameters::bmr());
+        for s in [-0.05, -0.01, 0.03] {
+            assert!((u.static_force(s) / p.static_force(s) - 1.0).abs() < 1e-9, "{s}");
+        }
+    }
+}
