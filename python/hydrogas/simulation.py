@@ -21,11 +21,12 @@ from .parameters import Unit
 
 #: The CSV column contract (SI units), in order.
 COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "p2", "p_gas", "x_float")
-#: Further traces the result carries (not in the CSV): floating-piston speed and orifice flow.
-EXTRA_COLUMNS = ("v_float", "flow")
+#: Further traces the result carries (not in the CSV): floating-piston speed,
+#: orifice volume flow, and the power dissipated in passages, frictions and end stops.
+EXTRA_COLUMNS = ("v_float", "flow", "power_loss")
 UNITS = {
     "time": "s", "displacement": "m", "velocity": "m/s", "force": "N", "damping_force": "N",
-    "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "x_float": "m", "v_float": "m/s", "flow": "m^3/s",
+    "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "x_float": "m", "v_float": "m/s", "flow": "m^3/s", "power_loss": "W",
 }
 
 DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()

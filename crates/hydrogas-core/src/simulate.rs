@@ -4,8 +4,8 @@
 use crate::chebyshev::Chebyshev;
 use crate::error::Error;
 use crate::excitation::Excitation;
-use crate::solver::{Observer, SolverOptions, SolverStats};
-use crate::unit::Model;
+use crate::solver::{SolverOptions, SolverStats};
+use crate::unit::{Model, Observe};
 use rayon::prelude::*;
 
 /// Default relative tolerance. With [`DEFAULT_ATOL`] it keeps the force
@@ -151,17 +151,15 @@ struct Recorder<'a> {
 }
 
 impl Recorder<'_> {
-    fn watch(&mut self, t: f64, s: f64, y: &[f64; 4]) {
-        if self.trace.invalid.is_none() {
-            if let Some((quantity, value)) = self.unit.invalid_quantity(-s, y) {
-                self.trace.invalid = Some(Invalidity { time: t, quantity, value });
-            }
+    fn note(&mut self, t: f64, bad: Option<(&'static str, f64)>) {
+        if let (None, Some((quantity, value))) = (&self.trace.invalid, bad) {
+            self.trace.invalid = Some(Invalidity { time: t, quantity, value });
         }
     }
 }
 
-impl Observer<4> for Recorder<'_> {
-    fn sample(&mut self, _k: usize, t: f64, y: &[f64; 4]) {
+impl Observe for Recorder<'_> {
+    fn sample(&mut self, _k: usize, t: f64, y: &[f64]) {
         let k = self.excitation.kinematics(t);
         let out = self.unit.outputs(y, k);
         let damping = out.force - (self.static_force)(k.s);
@@ -178,12 +176,15 @@ impl Observer<4> for Recorder<'_> {
         tr.v_float.push(out.v_float);
         tr.flow.push(out.flow);
         tr.power_loss.push(out.power_loss);
-        self.watch(t, k.s, y);
+        self.note(t, out.invalid);
     }
 
-    fn step(&mut self, t: f64, y: &[f64; 4]) {
-        let s = self.excitation.kinematics(t).s;
-        self.watch(t, s, y);
+    fn step(&mut self, t: f64, y: &[f64]) {
+        if self.trace.invalid.is_none() {
+            let s = self.excitation.kinematics(t).s;
+            let bad = self.unit.invalid_quantity(-s, y);
+            self.note(t, bad);
+        }
     }
 }
 

@@ -50,22 +50,35 @@ impl Oil {
     }
 
     /// The free air's volume term `c_a ((p_atm - p_v)/(P - p_v))^(1/n)` and its derivative in `P`.
-    fn air(&self, p: f64) -> (f64, f64) {
-        let above = p - self.vapour_pressure;
-        let v = self.air_volume * ((self.atmospheric_pressure - self.vapour_pressure) / above).powf(1.0 / self.air_index);
-        (v, -v / (self.air_index * above))
+    /// The air term, its derivative and second derivative in `P`.
+    fn air(&self, p: f64) -> (f64, f64, f64) {
+        let inv_above = 1.0 / (p - self.vapour_pressure);
+        let ratio = (self.atmospheric_pressure - self.vapour_pressure) * inv_above;
+        // Isothermal air (n = 1) is the common case: spare it a powf.
+        let (v, inv_n) = if self.air_index == 1.0 { (self.air_volume * ratio, 1.0) } else { (self.air_volume * ratio.powf(1.0 / self.air_index), 1.0 / self.air_index) };
+        let dv = -v * inv_n * inv_above;
+        (v, dv, -dv * (inv_n + 1.0) * inv_above)
     }
 
     /// `v(P)` (m^3/kg) and `dv/dP`.
     pub fn specific_volume(&self, p: f64) -> (f64, f64) {
-        let liquid = (-(p - self.reference_pressure) / self.bulk_modulus).exp() / self.density;
-        let (mut v, mut dv) = (liquid, -liquid / self.bulk_modulus);
+        let (v, dv, _) = self.specific_volume_curved(p);
+        (v, dv)
+    }
+
+    /// `v(P)`, `dv/dP` and `d2v/dP2`.
+    fn specific_volume_curved(&self, p: f64) -> (f64, f64, f64) {
+        // Multiplications by reciprocals: this runs twice a right-hand side.
+        let inv_b = 1.0 / self.bulk_modulus;
+        let liquid = (-(p - self.reference_pressure) * inv_b).exp() * (1.0 / self.density);
+        let (mut v, mut dv, mut d2v) = (liquid, -liquid * inv_b, liquid * inv_b * inv_b);
         if self.has_air() {
-            let (a, da) = self.air(p);
+            let (a, da, d2a) = self.air(p);
             v += a;
             dv += da;
+            d2v += d2a;
         }
-        (v, dv)
+        (v, dv, d2v)
     }
 
     /// Effective bulk modulus `-v / (dv/dP)` (Pa) at `P`.
@@ -74,32 +87,66 @@ impl Oil {
         -v / dv
     }
 
-    /// `P` (Pa) at the specific volume `v`, starting Newton's method from `guess`;
-    /// with the derivative `dv/dP` there.
-    pub fn pressure(&self, v: f64, guess: f64) -> (f64, f64) {
+    /// `P` (Pa) at the specific volume `v`, with `dv/dP` there. `near` is a
+    /// neighbouring solution `(v, P, dv/dP)` (the last one of a run): its
+    /// tangent predicts `P`, and Newton's method corrects it, most often in
+    /// one step. Without one, the liquid's own law gives the first guess.
+    pub fn pressure(&self, v: f64, near: Option<(f64, f64, f64)>) -> (f64, f64) {
+        self.pressure_within(v, near, 2e-14)
+    }
+
+    /// [`Self::pressure`] to a relative accuracy `rel` of `P - p_v` (the
+    /// solver's right-hand sides want the last digits; a reported sample does not).
+    pub fn pressure_within(&self, v: f64, near: Option<(f64, f64, f64)>, rel: f64) -> (f64, f64) {
         if !self.has_air() {
             let p = self.reference_pressure - self.bulk_modulus * (v * self.density).ln();
             return (p, -v / self.bulk_modulus);
         }
-        // Newton in u = ln(P - p_v): the air term is exponential in u, and no u is out of range.
         let pv = self.vapour_pressure;
-        let mut u = (guess - pv).max(1e-6 * self.atmospheric_pressure).ln();
-        let mut polish = false;
-        for _ in 0..100 {
-            let p = pv + u.exp();
-            let (vp, dv) = self.specific_volume(p);
-            let step = ((vp - v) / (dv * (p - pv))).clamp(-2.0, 2.0);
-            u -= step;
-            // Quadratic convergence: one step after 1e-8 lands at rounding, so
-            // that P is a smooth function of v to the last digits (the solver
-            // and the Jacobian's finite-difference check both see that).
-            if polish {
+        let mut p = match near {
+            Some((v0, p0, dv0)) => p0 + (v - v0) / dv0,
+            None => self.linearised_inverse(v),
+        };
+        // Newton's method on v(P) - v, convex and falling in P: from below the
+        // root it climbs to it without passing it; from above, one step lands
+        // below (kept above p_v by halving the gap) and it climbs from there.
+        let mut dv = 0.0;
+        for _ in 0..200 {
+            if !(p > pv) || !p.is_finite() {
+                p = pv + 1e-9 * (self.atmospheric_pressure - pv);
+            }
+            let (vp, slope, curve) = self.specific_volume_curved(p);
+            dv = slope;
+            let inv_slope = 1.0 / slope;
+            let mut next = p - (vp - v) * inv_slope;
+            if !(next > pv) {
+                next = pv + 0.5 * (p - pv);
+            }
+            let step = next - p;
+            p = next;
+            // Quadratic convergence: what is left after this step is about
+            // step^2 |v''| / (2 |v'|). Below 1e-14 of P - p_v, P is a smooth
+            // function of v to its last digits whatever the starting point.
+            if step * step * (curve * inv_slope).abs() <= rel * (p - pv) {
                 break;
             }
-            polish = step.abs() < 1e-8;
         }
-        let p = pv + u.exp();
-        (p, self.specific_volume(p).1)
+        (p, dv)
+    }
+
+    /// `P` at `v` for the liquid's law linearised about `P_s` and isothermal
+    /// air, where it is the root of a quadratic: a first guess that Newton's
+    /// method finishes in a step or two (it is exact to `((P - P_s)/beta)^2`).
+    fn linearised_inverse(&self, v: f64) -> f64 {
+        let (b, pv, vs) = (self.bulk_modulus, self.vapour_pressure, 1.0 / self.density);
+        // Isothermal free air at the atmospheric state: c = c_a (p_atm - p_v).
+        let c = self.air_volume * (self.atmospheric_pressure - pv);
+        // vs (1 - (P - P_s)/b) + c / (P - p_v) = v, in q = P - p_v:
+        // (vs/b) q^2 - (vs (1 + (P_s - p_v)/b) - v) q - c = 0.
+        let a2 = vs / b;
+        let a1 = vs * (1.0 + (self.reference_pressure - pv) / b) - v;
+        let q = (a1 + (a1 * a1 + 4.0 * a2 * c).sqrt()) / (2.0 * a2);
+        pv + q
     }
 
     /// Specific enthalpy `h(P) = int v dP` (J/kg, to a constant): a throttle
@@ -130,14 +177,14 @@ mod tests {
         let oil = aerated();
         for p in [2000.5, 2100.0, 5e4, 1e5, 1e6, 1e7, 6e7] {
             let (v, _) = oil.specific_volume(p);
-            for guess in [1e7, 3000.0, p * 1.01] {
-                let (back, _) = oil.pressure(v, guess);
-                assert!(((back - p) / (p - 2000.0)).abs() < 1e-9, "{p} from {guess}: {back}");
+            for near in [None, Some((v * 1.001, p * 0.99, oil.specific_volume(p * 0.99).1)), Some((1.0 / 870.0, 1e7, -1e-12))] {
+                let (back, _) = oil.pressure(v, near);
+                assert!(((back - p) / (p - 2000.0)).abs() < 1e-9, "{p} from {near:?}: {back}");
             }
         }
         // Any density at all stays above the vapour pressure.
         for v in [1.0 / 870.0 * 1.5, 1.0, 100.0] {
-            assert!(oil.pressure(v, 1e7).0 > 2000.0);
+            assert!(oil.pressure(v, None).0 > 2000.0);
         }
     }
 

@@ -86,16 +86,20 @@ impl Passage {
         }
         let pc2 = self.transition * self.transition;
         let s = dp * dp + pc2;
-        let root = s.sqrt().sqrt();
-        let shape = dp / root; // dp / (dp^2 + p_cr^2)^(1/4)
-        let d_shape = (0.5 * dp * dp + pc2) / (s * root);
+        // r = s^(-1/4): one square root pair and one division serve every power of s below.
+        let r = 1.0 / s.sqrt().sqrt();
+        let (r2, r4) = (r * r, r * r * r * r);
+        let shape = dp * r; // dp / (dp^2 + p_cr^2)^(1/4)
+        let d_shape = (0.5 * dp * dp + pc2) * r4 * r;
         // Upstream density: rho_2 for dp >> p_cr, rho_1 for dp << -p_cr.
-        let w = 0.5 * (1.0 + dp / s.sqrt());
-        let dw = 0.5 * pc2 / (s * s.sqrt());
+        let w = 0.5 * (1.0 + dp * r2);
+        let dw = 0.5 * pc2 * r4 * r2;
         let rho_up = w * rho2 + (1.0 - w) * rho1;
-        let k = self.flow_area * (2.0 * rho_up).sqrt();
+        let root_rho = (2.0 * rho_up).sqrt();
+        let k = self.flow_area * root_rho;
         let mass = k * open * shape;
-        let by_rho_up = 0.5 * mass / rho_up;
+        // d m_dot / d rho_up = m_dot / (2 rho_up) = m_dot / root_rho^2
+        let by_rho_up = mass / (root_rho * root_rho);
         Flow {
             mass,
             by_dp: k * (open * d_shape + d_open * shape) + by_rho_up * dw * (rho2 - rho1),

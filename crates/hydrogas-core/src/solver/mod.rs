@@ -18,6 +18,12 @@ pub trait OdeSystem<const N: usize> {
     /// `d f / d t` at fixed `y` (non-autonomous systems: the imposed motion);
     /// `f` is `f(t, y)`, already known to the solver, for models that reuse it.
     fn time_derivative(&self, t: f64, y: &[f64; N], f: &[f64; N], dfdt: &mut [f64; N]);
+    /// How much of `rtol` applies to each state: 1 where a state's size sets
+    /// its accuracy, 0 for a state measured from an arbitrary origin (a mass
+    /// change, a volume change), whose `atol` alone says how exact it must be.
+    fn relative_weights(&self) -> [f64; N] {
+        [1.0; N]
+    }
     /// Why `y` lies outside the model's domain (a volume at zero, say), if it does.
     /// A step that lands there is retried smaller; one that cannot avoid it fails.
     fn domain_error(&self, _t: f64, _y: &[f64; N]) -> Option<String> {

@@ -80,7 +80,8 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     if let Some(reason) = sys.domain_error(t0, &y0) {
         return Err(fail(t0, &y0, reason));
     }
-    let rtol = opts.rtol;
+    let weights = sys.relative_weights();
+    let rtol: [f64; N] = std::array::from_fn(|i| opts.rtol * weights[i]);
     let mut t = t0;
     let mut y = y0;
     let mut next = 0;
@@ -93,7 +94,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     let mut f0 = [0.0; N];
     sys.rhs(t, &y, &mut f0);
     stats.rhs_evals += 1;
-    let mut h = initial_step(&y, &f0, atol, rtol).min(opts.h_max).min(span);
+    let mut h = initial_step(&y, &f0, atol, &rtol).min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
     let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step
@@ -126,7 +127,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
                     last_domain_error = Some(reason);
                     (y_new, k, f64::INFINITY)
                 } else {
-                    let err = error_norm(&y, &y_new, &k[5], atol, rtol);
+                    let err = error_norm(&y, &y_new, &k[5], atol, &rtol);
                     (y_new, k, err)
                 }
             }
@@ -286,10 +287,10 @@ fn dense_output<const N: usize>(y0: &[f64; N], y1: &[f64; N], k: &[[f64; N]; 6],
 }
 
 /// Root-mean-square of the error estimate weighted by `atol + rtol |y|`.
-fn error_norm<const N: usize>(y: &[f64; N], y_new: &[f64; N], err: &[f64; N], atol: &[f64; N], rtol: f64) -> f64 {
+fn error_norm<const N: usize>(y: &[f64; N], y_new: &[f64; N], err: &[f64; N], atol: &[f64; N], rtol: &[f64; N]) -> f64 {
     let sum: f64 = (0..N)
         .map(|i| {
-            let scale = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
+            let scale = atol[i] + rtol[i] * y[i].abs().max(y_new[i].abs());
             (err[i] / scale).powi(2)
         })
         .sum();
@@ -297,10 +298,10 @@ fn error_norm<const N: usize>(y: &[f64; N], y_new: &[f64; N], err: &[f64; N], at
 }
 
 /// A first step from the weighted sizes of `y` and `f` (Hairer's heuristic).
-fn initial_step<const N: usize>(y: &[f64; N], f: &[f64; N], atol: &[f64; N], rtol: f64) -> f64 {
+fn initial_step<const N: usize>(y: &[f64; N], f: &[f64; N], atol: &[f64; N], rtol: &[f64; N]) -> f64 {
     let (mut dy, mut df) = (0.0, 0.0);
     for i in 0..N {
-        let scale = atol[i] + rtol * y[i].abs();
+        let scale = atol[i] + rtol[i] * y[i].abs();
         dy += (y[i] / scale).powi(2);
         df += (f[i] / scale).powi(2);
     }

@@ -2,13 +2,15 @@
 //! with the oil's mass conserved exactly, entrained air and a vapour floor,
 //! orifices with a laminar transition, directional valves and end stops.
 //!
-//! States `y = [m_1 - m_1,0, m_2 - m_2,0, xi, dX/dt]`: the oil mass in each
-//! chamber (as its change, so that the error control sees it on the scale of
-//! the pressures it makes), the compression chamber's volume change
-//! `xi = A_f X - A_2 Z` and the floating piston's speed. With `X` itself as a
-//! state the rig's travel would force the stiff oil column through a position
-//! inside the piston's acceleration, and the solver takes five times as many
-//! steps; through `xi` it enters as a velocity, as in the paper's equations.
+//! States `y = [m_1 - m_1,0, m_2 - m_2,0, X, dX/dt, zeta]`: the oil mass in
+//! each chamber (as its change, so that the error control sees it on the scale
+//! of the pressures it makes), the floating piston's travel and speed, and the
+//! main piston's travel `zeta`, integrated from the rig's velocity
+//! (`d zeta/dt = dZ/dt`). With the travel read from the rig directly, it would
+//! move the chambers' walls inside the stiff pressure-flow coupling as a
+//! position and the solver takes three to five times as many steps; as a state
+//! it enters as a velocity, as in the paper's continuity equations. The mass
+//! balance does not depend on it.
 //!
 //! - Chambers: `dm_1/dt = m_dot`, `dm_2/dt = -m_dot` (`m_dot` the passages'
 //!   mass flow from 2 to 1); their sum is constant, and a Rosenbrock method
@@ -20,7 +22,7 @@
 //! With no air, no valves, no stops and `Re_cr = 0` it is the paper's model
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
-use super::{check_travel, float_scales, stroke, Model, Outputs};
+use super::{check_travel, float_scales, stroke, Model, Observe, Observing, Outputs};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::PolytropicGas;
@@ -29,13 +31,17 @@ use crate::components::valve::{Flow, Opening, Passage};
 use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
 use crate::params::ExtendedParameters;
-use crate::solver::{self, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
+use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 use std::cell::Cell;
 
 const M1: usize = 0;
 const M2: usize = 1;
-const XI: usize = 2;
+const X: usize = 2;
 const XDOT: usize = 3;
+const ZETA: usize = 4;
+/// The extended model's number of states.
+pub const STATES: usize = 5;
+type State = [f64; STATES];
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtendedUnit {
@@ -125,31 +131,35 @@ impl ExtendedUnit {
     }
 
     /// Total oil mass of the state `y` (kg).
-    pub fn oil_mass(&self, y: &[f64; 4]) -> f64 {
+    pub fn oil_mass(&self, y: &[f64]) -> f64 {
         (self.mass0[0] + y[M1]) + (self.mass0[1] + y[M2])
     }
 
-    /// The floating piston's travel `X = (xi + A_2 Z) / A_f`.
-    fn float_travel(&self, z: f64, y: &[f64; 4]) -> f64 {
-        (y[XI] + self.a2 * z) / self.float.area
-    }
-
-    /// Rebound chamber `V_1 + A_1 Z`, compression chamber `V_2 + xi`, gas `V_o - A_f X`.
-    fn volumes(&self, z: f64, y: &[f64; 4]) -> [f64; 3] {
+    /// Rebound chamber `V_1 + A_1 zeta`, compression chamber `V_2 - A_2 zeta + A_f X`, gas `V_o - A_f X`.
+    fn volumes(&self, y: &[f64]) -> [f64; 3] {
         let b = &self.params.base;
-        [b.rebound_volume + self.a1 * z, b.compression_volume + y[XI], self.gas.volume_after(self.float.area * self.float_travel(z, y))]
+        let (z, x) = (y[ZETA], y[X]);
+        [b.rebound_volume + self.a1 * z, b.compression_volume - self.a2 * z + self.float.area * x, self.gas.volume_after(self.float.area * x)]
     }
 
-    fn chamber(&self, volume: f64, mass: f64, guess: f64) -> Chamber {
-        let (pressure, dv_dp) = self.oil.pressure(volume / mass, guess);
+    fn chamber(&self, volume: f64, mass: f64, near: Option<Chamber>, rel: f64) -> Chamber {
+        let hint = near.map(|c| (c.volume / c.mass, c.pressure, c.dv_dp));
+        let (pressure, dv_dp) = self.oil.pressure_within(volume / mass, hint, rel);
         Chamber { volume, mass, pressure, dv_dp }
     }
 
-    fn chambers(&self, z: f64, y: &[f64; 4], guesses: [f64; 2]) -> (Chamber, Chamber, f64) {
-        let [v1, v2, vn] = self.volumes(z, y);
-        let c1 = self.chamber(v1, self.mass0[0] + y[M1], guesses[0]);
-        let c2 = self.chamber(v2, self.mass0[1] + y[M2], guesses[1]);
+    /// Both chambers and the gas volume at `y`; `near` are neighbouring chambers
+    /// to start from; pressures to `rel` of themselves.
+    fn chambers_within(&self, y: &[f64], near: Option<(Chamber, Chamber)>, rel: f64) -> (Chamber, Chamber, f64) {
+        let [v1, v2, vn] = self.volumes(y);
+        let c1 = self.chamber(v1, self.mass0[0] + y[M1], near.map(|n| n.0), rel);
+        let c2 = self.chamber(v2, self.mass0[1] + y[M2], near.map(|n| n.1), rel);
         (c1, c2, vn)
+    }
+
+    /// [`Self::chambers_within`] to the last digits, as the solver needs them.
+    fn chambers(&self, y: &[f64], near: Option<(Chamber, Chamber)>) -> (Chamber, Chamber, f64) {
+        self.chambers_within(y, near, 2e-14)
     }
 
     /// The passages' mass flow from the compression to the rebound chamber.
@@ -162,47 +172,36 @@ impl ExtendedUnit {
         })
     }
 
-    fn rhs_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, zd: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+    fn rhs_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, zd: f64, y: &State, dy: &mut State) {
         let m_dot = self.flow(c1, c2).mass;
         dy[M1] = m_dot;
         dy[M2] = -m_dot;
-        dy[XI] = self.float.area * y[XDOT] - self.a2 * zd;
+        dy[X] = y[XDOT];
+        dy[ZETA] = zd;
         dy[XDOT] = self.float.acceleration(c2.pressure, self.gas.pressure_at(vn), y[XDOT], self.params.base.gravity);
     }
 
-    fn jacobian_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, j: &mut [[f64; 4]; 4]) {
+    fn jacobian_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, j: &mut [State; STATES]) {
         let f = self.flow(c1, c2);
         let af = self.float.area;
-        let (dp1_dm1, _) = c1.partials();
+        let (dp1_dm1, dp1_dv1) = c1.partials();
         let (dp2_dm2, dp2_dv2) = c2.partials();
-        // d m_dot / d(m_1, m_2, xi): through the pressure drop and the densities.
+        // d m_dot / d(m_1, m_2, X, zeta): through the pressure drop and the densities.
         let by_m1 = -f.by_dp * dp1_dm1 + f.by_rho1 / c1.volume;
         let by_m2 = f.by_dp * dp2_dm2 + f.by_rho2 / c2.volume;
-        let by_xi = f.by_dp * dp2_dv2 - f.by_rho2 * c2.mass / (c2.volume * c2.volume);
-        // dP_N/dxi = (dP_N/dX) / A_f = -dP_N/dV_N
-        let dpn_dxi = -self.gas.pressure_slope(vn, self.gas.pressure_at(vn));
-        *j = [[0.0; 4]; 4];
-        j[M1] = [by_m1, by_m2, by_xi, 0.0];
-        j[M2] = [-by_m1, -by_m2, -by_xi, 0.0];
-        j[XI][XDOT] = af;
+        let drho2_dv2 = -c2.mass / (c2.volume * c2.volume);
+        let drho1_dv1 = -c1.mass / (c1.volume * c1.volume);
+        let by_x = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * af;
+        let by_zeta = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * -self.a2 + (-f.by_dp * dp1_dv1 + f.by_rho1 * drho1_dv1) * self.a1;
+        let dpn_dx = -af * self.gas.pressure_slope(vn, self.gas.pressure_at(vn));
+        *j = [[0.0; STATES]; STATES];
+        j[M1] = [by_m1, by_m2, by_x, 0.0, by_zeta];
+        j[M2] = [-by_m1, -by_m2, -by_x, 0.0, -by_zeta];
+        j[X][XDOT] = 1.0;
         j[XDOT][M2] = af * dp2_dm2 / self.float.mass;
-        j[XDOT][XI] = af * (dp2_dv2 - dpn_dxi) / self.float.mass;
+        j[XDOT][X] = af * (dp2_dv2 * af - dpn_dx) / self.float.mass;
         j[XDOT][XDOT] = -self.float.friction / self.float.mass;
-    }
-
-    /// `df/dZ` and `df/d(dZ/dt)`: the travel moves the rebound chamber's wall
-    /// and, at fixed `xi`, the floating piston; its speed enters `d xi / dt`.
-    fn travel_partials(&self, c1: &Chamber, c2: &Chamber, vn: f64) -> ([f64; 4], [f64; 4]) {
-        let f = self.flow(c1, c2);
-        let (_, dp1_dv1) = c1.partials();
-        let drho1 = -c1.mass * self.a1 / (c1.volume * c1.volume);
-        let by_z = -f.by_dp * dp1_dv1 * self.a1 + f.by_rho1 * drho1;
-        // dP_N/dZ at fixed xi = (dP_N/dX) A_2 / A_f = -dP_N/dV_N * A_2
-        let dpn_dz = -self.gas.pressure_slope(vn, self.gas.pressure_at(vn)) * self.a2;
-        (
-            [by_z, -by_z, 0.0, -self.float.area * dpn_dz / self.float.mass],
-            [0.0, 0.0, -self.a2, 0.0],
-        )
+        j[XDOT][ZETA] = af * dp2_dv2 * -self.a2 / self.float.mass;
     }
 
     /// Static equilibrium at `s`: one pressure in both chambers, all the oil
@@ -234,19 +233,32 @@ impl ExtendedUnit {
     }
 }
 
+impl ExtendedUnit {
+    fn invalid_in(&self, c1: &Chamber, c2: &Chamber, vn: f64) -> Option<(&'static str, f64)> {
+        let floor = self.oil.vapour_pressure;
+        let pressures = [("p1", c1.pressure), ("p2", c2.pressure)];
+        if let Some(bad) = pressures.into_iter().find(|(_, p)| !(*p > floor)) {
+            return Some(bad);
+        }
+        let volumes = [("rebound_volume", c1.volume), ("compression_volume", c2.volume), ("gas_volume", vn)];
+        volumes.into_iter().find(|(_, v)| !(*v > 0.0))
+    }
+}
+
 /// An [`ExtendedUnit`] driven by an excitation, with the last pressures kept
 /// to start each chamber's pressure solve close to its answer.
 pub struct ExtendedSystem<'a, E: Excitation + ?Sized> {
     unit: &'a ExtendedUnit,
     excitation: &'a E,
     last: Cell<(f64, Kinematics)>,
-    guesses: Cell<[f64; 2]>,
+    /// The last state asked about and what it gave: the Jacobian asks for the
+    /// state whose right-hand side was just taken.
+    near: Cell<Option<(State, Chamber, Chamber, f64)>>,
 }
 
 impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
     pub fn new(unit: &'a ExtendedUnit, excitation: &'a E) -> Self {
-        let p = unit.static_pressure;
-        ExtendedSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))), guesses: Cell::new([p, p]) }
+        ExtendedSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))), near: Cell::new(None) }
     }
 
     fn kinematics(&self, t: f64) -> Kinematics {
@@ -260,38 +272,47 @@ impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
         }
     }
 
-    fn state(&self, t: f64, y: &[f64; 4]) -> (Chamber, Chamber, f64) {
-        let (c1, c2, vn) = self.unit.chambers(-self.kinematics(t).s, y, self.guesses.get());
+    fn state(&self, y: &State) -> (Chamber, Chamber, f64) {
+        let near = self.near.get();
+        if let Some((y0, c1, c2, vn)) = near {
+            if y0 == *y {
+                return (c1, c2, vn);
+            }
+        }
+        let (c1, c2, vn) = self.unit.chambers(y, near.map(|(_, c1, c2, _)| (c1, c2)));
         if c1.pressure.is_finite() && c2.pressure.is_finite() {
-            self.guesses.set([c1.pressure, c2.pressure]);
+            self.near.set(Some((*y, c1, c2, vn)));
         }
         (c1, c2, vn)
     }
 }
 
-impl<E: Excitation + ?Sized> OdeSystem<4> for ExtendedSystem<'_, E> {
-    fn rhs(&self, t: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
-        let (c1, c2, vn) = self.state(t, y);
+impl<E: Excitation + ?Sized> OdeSystem<STATES> for ExtendedSystem<'_, E> {
+    /// The mass changes and the travels count from an arbitrary origin: their
+    /// absolute tolerances (a pressure's worth) alone apply.
+    fn relative_weights(&self) -> State {
+        [0.0, 0.0, 0.0, 1.0, 0.0]
+    }
+
+    fn rhs(&self, t: f64, y: &State, dy: &mut State) {
+        let (c1, c2, vn) = self.state(y);
         self.unit.rhs_with(&c1, &c2, vn, -self.kinematics(t).v, y, dy);
     }
 
-    fn jacobian(&self, t: f64, y: &[f64; 4], jac: &mut [[f64; 4]; 4]) {
-        let (c1, c2, vn) = self.state(t, y);
+    fn jacobian(&self, _t: f64, y: &State, jac: &mut [State; STATES]) {
+        let (c1, c2, vn) = self.state(y);
         self.unit.jacobian_with(&c1, &c2, vn, jac);
     }
 
-    fn time_derivative(&self, t: f64, y: &[f64; 4], _f: &[f64; 4], dfdt: &mut [f64; 4]) {
-        let (c1, c2, vn) = self.state(t, y);
-        let k = self.kinematics(t);
-        let (by_z, by_zd) = self.unit.travel_partials(&c1, &c2, vn);
-        for i in 0..4 {
-            dfdt[i] = by_z[i] * -k.v + by_zd[i] * -k.a;
-        }
+    /// Time enters through the rig's velocity alone: `d zeta / dt = dZ/dt`.
+    fn time_derivative(&self, t: f64, _y: &State, _f: &State, dfdt: &mut State) {
+        *dfdt = [0.0; STATES];
+        dfdt[ZETA] = -self.kinematics(t).a;
     }
 
-    fn domain_error(&self, t: f64, y: &[f64; 4]) -> Option<String> {
+    fn domain_error(&self, _t: f64, y: &State) -> Option<String> {
         let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
-        let volumes = self.unit.volumes(-self.kinematics(t).s, y);
+        let volumes = self.unit.volumes(y);
         if let Some((v, name)) = volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)) {
             return Some(format!("{name} reached {v:.3e} m^3"));
         }
@@ -301,19 +322,21 @@ impl<E: Excitation + ?Sized> OdeSystem<4> for ExtendedSystem<'_, E> {
 }
 
 impl Model for ExtendedUnit {
-    fn initial_state(&self) -> [f64; 4] {
-        [0.0; 4]
-    }
-
     /// The masses' tolerance is the mass change that moves the chamber's
     /// pressure by the paper model's pressure tolerance (`(atol + rtol) P_o`).
-    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> [f64; 4] {
-        let (xs, vs) = float_scales(&self.params.base, excitation);
+    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> Vec<f64> {
+        let (_, vs) = float_scales(&self.params.base, excitation);
+        let b = &self.params.base;
         let dp = (atol + rtol) * self.gas.pressure;
         let beta = self.oil.effective_bulk_modulus(self.static_pressure);
-        // xi: the oil-column volume change that makes the same pressure tolerance.
-        let dv = dp * self.params.base.compression_volume / beta;
-        [dp * self.mass0[0] / beta, dp * self.mass0[1] / beta, dv.max(atol * xs * self.float.area), atol * vs]
+        // Travels: what moves a chamber's wall by the same pressure's worth; the
+        // main piston's a hundred times finer, so that over a hundred cycles its
+        // integrated travel stays on the rig's to ~1e-10 m (the chambers' walls
+        // are where the rig puts them, and the oil mass computed from the rig's
+        // geometry agrees with the conserved one to 1e-9).
+        let dx = dp * b.compression_volume / (beta * self.float.area);
+        let dz = 0.01 * dp * b.rebound_volume / (beta * self.a1);
+        vec![dp * self.mass0[0] / beta, dp * self.mass0[1] / beta, dx, atol * vs, dz]
     }
 
     fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
@@ -332,11 +355,11 @@ impl Model for ExtendedUnit {
         self.static_pressure
     }
 
-    fn outputs(&self, y: &[f64; 4], k: Kinematics) -> Outputs {
+    fn outputs(&self, y: &[f64], k: Kinematics) -> Outputs {
         let b = &self.params.base;
         let (z, zd, zdd) = (-k.s, -k.v, -k.a);
-        let p = self.static_pressure;
-        let (c1, c2, vn) = self.chambers(z, y, [p, p]);
+        // A reported sample needs its pressures to 1e-10, not to the last digit.
+        let (c1, c2, vn) = self.chambers_within(y, None, 1e-10);
         let m_dot = self.flow(&c1, &c2).mass;
         let (stop, stop_loss) = self.stops.force(z, zd);
         let f_c = c2.pressure * self.a2 - c1.pressure * self.a1 + b.piston_friction * zd + b.piston_mass * zdd + stop;
@@ -347,35 +370,41 @@ impl Model for ExtendedUnit {
             p1: c1.pressure,
             p2: c2.pressure,
             p_gas: self.gas.pressure_at(vn),
-            x_float: self.float_travel(z, y),
+            x_float: y[X],
             v_float: y[XDOT],
             flow: m_dot / rho_up,
             power_loss: throttling + b.piston_friction * zd * zd + b.float_friction * y[XDOT] * y[XDOT] + stop_loss,
+            invalid: self.invalid_in(&c1, &c2, vn),
         }
     }
 
     /// A pressure below the vapour pressure (with no air the oil can be driven there) or a volume at zero.
-    fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)> {
-        let p = self.static_pressure;
-        let (c1, c2, vn) = self.chambers(z, y, [p, p]);
-        let floor = self.oil.vapour_pressure;
-        let checks = [("p1", c1.pressure - floor, c1.pressure), ("p2", c2.pressure - floor, c2.pressure)];
-        if let Some((name, _, value)) = checks.into_iter().find(|(_, margin, _)| !(*margin > 0.0)) {
-            return Some((name, value));
+    fn invalid_quantity(&self, _z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
+        if self.oil.air_volume > 0.0 {
+            // With free air no density maps below the vapour pressure (components::oil):
+            // only a volume can leave the domain, and that needs no pressure solve.
+            let [v1, v2, vn] = self.volumes(y);
+            let volumes = [("rebound_volume", v1), ("compression_volume", v2), ("gas_volume", vn)];
+            return volumes.into_iter().find(|(_, v)| !(*v > 0.0));
         }
-        let vols = [("rebound_volume", c1.volume), ("compression_volume", c2.volume), ("gas_volume", vn)];
-        vols.into_iter().find(|(_, v)| !(*v > 0.0))
+        let (c1, c2, vn) = self.chambers(y, None);
+        self.invalid_in(&c1, &c2, vn)
     }
 
     fn solve(
         &self,
         excitation: &dyn Excitation,
-        atol: &[f64; 4],
+        atol: &[f64],
         times: &[f64],
         opts: &SolverOptions,
-        observer: &mut dyn Observer<4>,
+        observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        solver::solve(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state(), atol, times, opts, observer)
+        let atol: &State = atol.try_into().expect("one tolerance a state");
+        let system = ExtendedSystem::new(self, excitation);
+        let z0 = -excitation.kinematics(0.0).s;
+        let mut y0 = [0.0; STATES];
+        y0[ZETA] = z0;
+        solver::solve(&system, 0.0, y0, atol, times, opts, Observing(observer))
     }
 }
 
@@ -414,9 +443,14 @@ mod tests {
         ])
     }
 
-    fn states(u: &ExtendedUnit) -> Vec<[f64; 4]> {
+    fn states(u: &ExtendedUnit) -> Vec<State> {
         let m = u.mass0;
-        vec![[0.0; 4], [1e-5 * m[0], -1e-5 * m[0], 3e-7, 0.3], [-2e-3 * m[0], 2e-3 * m[0], -2e-6, -0.5], [3e-4 * m[0], -3e-4 * m[0], 1e-5, 1.0]]
+        vec![
+            [0.0; STATES],
+            [1e-5 * m[0], -1e-5 * m[0], 0.01, 0.3, 0.0064],
+            [-2e-3 * m[0], 2e-3 * m[0], -0.02, -0.5, -0.0128],
+            [3e-4 * m[0], -3e-4 * m[0], 0.004, 1.0, 0.0026],
+        ]
     }
 
     #[test]
@@ -426,35 +460,39 @@ mod tests {
             for y in states(&u) {
                 for t in [0.0, 0.07, 0.21] {
                     let sys = ExtendedSystem::new(&u, &sine);
-                    let mut j = [[0.0; 4]; 4];
+                    let mut j = [[0.0; STATES]; STATES];
                     sys.jacobian(t, &y, &mut j);
-                    let steps = [1e-12 * u.mass0[0], 1e-12 * u.mass0[1], 3e-16, 1e-7];
-                    for c in 0..4 {
+                    let steps = [1e-12 * u.mass0[0], 1e-12 * u.mass0[1], 1e-13, 1e-7, 1e-13];
+                    for c in 0..STATES {
                         let (mut yp, mut ym) = (y, y);
                         yp[c] += steps[c];
                         ym[c] -= steps[c];
-                        let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+                        let (mut fp, mut fm) = ([0.0; STATES], [0.0; STATES]);
                         sys.rhs(t, &yp, &mut fp);
                         sys.rhs(t, &ym, &mut fm);
-                        for r in 0..4 {
+                        // The pressures come out of a Newton solve to ~1e-14 of themselves:
+                        // that, on the scale of each row's terms, over the step.
+                        let term_scale = [1.0, 1.0, 1.0, u.float.area * u.static_pressure / u.float.mass, 1.0];
+                        for r in 0..STATES {
                             let fd = (fp[r] - fm[r]) / (2.0 * steps[c]);
-                            let rounding = 16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) / steps[c];
+                            let rounding = (16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) + 1e-13 * term_scale[r]) / steps[c];
                             // 1e-3: at dp = 0 a step small against the 1 Pa transition moves a
                             // chamber volume by only 3e-13 of itself, near the limit of doubles.
                             let tol = 1e-3 * fd.abs().max(j[r][c].abs()) + rounding;
                             assert!((fd - j[r][c]).abs() <= tol, "J[{r}][{c}] at {y:?}, t {t}: {} vs {fd}", j[r][c]);
                         }
                     }
-                    let (mut f, mut d) = ([0.0; 4], [0.0; 4]);
+                    let (mut f, mut d) = ([0.0; STATES], [0.0; STATES]);
                     sys.rhs(t, &y, &mut f);
                     sys.time_derivative(t, &y, &f, &mut d);
-                    let h = 1e-12; // moves Z by ~6e-13 m: small against the 1 Pa transition at dp = 0
-                    let (mut fp, mut fm) = ([0.0; 4], [0.0; 4]);
+                    let h = 1e-6;
+                    let (mut fp, mut fm) = ([0.0; STATES], [0.0; STATES]);
                     sys.rhs(t + h, &y, &mut fp);
                     sys.rhs(t - h, &y, &mut fm);
-                    for r in 0..4 {
+                    let term_scale = [1.0, 1.0, 1.0, u.float.area * u.static_pressure / u.float.mass, 1.0];
+                    for r in 0..STATES {
                         let fd = (fp[r] - fm[r]) / (2.0 * h);
-                        let rounding = 16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) / h;
+                        let rounding = (16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) + 1e-13 * term_scale[r]) / h;
                         assert!((fd - d[r]).abs() <= 1e-3 * fd.abs().max(d[r].abs()) + rounding, "f_t[{r}] at {y:?}, t {t}: {} vs {fd}", d[r]);
                     }
                 }
@@ -465,7 +503,7 @@ mod tests {
     #[test]
     fn the_static_state_is_the_initial_state_and_the_force_the_paper_s() {
         let u = unit(&[]);
-        let out = u.outputs(&[0.0; 4], Kinematics { s: 0.0, v: 0.0, a: 0.0 });
+        let out = u.outputs(&[0.0; STATES], Kinematics { s: 0.0, v: 0.0, a: 0.0 });
         let paper = -(10e6 + 1.316 * 9.81 / 0.003216) * 0.005026;
         assert!((out.force / paper - 1.0).abs() < 1e-12);
         assert!((u.static_force(0.0) / paper - 1.0).abs() < 1e-12);

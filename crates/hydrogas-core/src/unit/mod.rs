@@ -1,7 +1,8 @@
 //! Units: the components assembled into models that the solver can run.
 //! Model "paper" is MODEL.md section 3 as written; model "extended" conserves
-//! oil mass and adds entrained air, valves and end stops. Both are 4-state
-//! systems behind one [`Model`] interface, so any unit runs any excitation.
+//! oil mass and adds entrained air, valves and end stops. Both sit behind one
+//! [`Model`] interface (states as slices, each model its own number), so any
+//! unit runs any excitation.
 
 pub mod extended;
 pub mod paper;
@@ -13,6 +14,24 @@ use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
 use crate::params::PaperParameters;
 use crate::solver::{Observer, SolverFailure, SolverOptions, SolverStats};
+
+/// What a run's recorder sees of a model's states, whatever their number.
+pub trait Observe {
+    fn sample(&mut self, k: usize, t: f64, y: &[f64]);
+    fn step(&mut self, t: f64, y: &[f64]);
+}
+
+/// Hands a solver's fixed-size states to an [`Observe`].
+pub(crate) struct Observing<'a>(pub &'a mut dyn Observe);
+
+impl<const N: usize> Observer<N> for Observing<'_> {
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N]) {
+        self.0.sample(k, t, y)
+    }
+    fn step(&mut self, t: f64, y: &[f64; N]) {
+        self.0.step(t, y)
+    }
+}
 
 /// What a run reports at a sample besides the motion (SI units).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,13 +47,14 @@ pub struct Outputs {
     pub flow: f64,
     /// Power dissipated in the passages, frictions and end stops (W).
     pub power_loss: f64,
+    /// The first quantity outside the model's validity here, with its value.
+    pub invalid: Option<(&'static str, f64)>,
 }
 
 /// A unit model as the simulation sees it.
 pub trait Model: Sync {
-    fn initial_state(&self) -> [f64; 4];
     /// Absolute tolerances of the states for a run under `excitation`.
-    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> [f64; 4];
+    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> Vec<f64>;
     fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error>;
     /// `(s_min, s_max)` (m, extension positive) before a chamber or the gas empties.
     fn stroke(&self) -> (f64, f64);
@@ -42,17 +62,17 @@ pub trait Model: Sync {
     fn static_force(&self, s: f64) -> f64;
     /// Oil pressure at the static position (Pa).
     fn static_pressure(&self) -> f64;
-    fn outputs(&self, y: &[f64; 4], k: Kinematics) -> Outputs;
+    fn outputs(&self, y: &[f64], k: Kinematics) -> Outputs;
     /// The first quantity outside the model's validity at travel `z`, with its value.
-    fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)>;
+    fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)>;
     /// Integrates the unit under `excitation` from its initial state.
     fn solve(
         &self,
         excitation: &dyn Excitation,
-        atol: &[f64; 4],
+        atol: &[f64],
         times: &[f64],
         opts: &SolverOptions,
-        observer: &mut dyn Observer<4>,
+        observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure>;
 }
 

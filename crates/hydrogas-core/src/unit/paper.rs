@@ -10,8 +10,8 @@ use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
 use std::cell::Cell;
 use crate::params::PaperParameters;
-use crate::solver::{self, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
-use super::{float_scales, Model, Outputs};
+use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
+use super::{float_scales, Model, Observe, Observing, Outputs};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
@@ -245,15 +245,15 @@ impl<E: Excitation + ?Sized> OdeSystem<4> for PaperSystem<'_, E> {
     }
 }
 
-impl Model for PaperUnit {
-    fn initial_state(&self) -> [f64; 4] {
-        PaperUnit::initial_state(self)
-    }
+fn state(y: &[f64]) -> &[f64; 4] {
+    y.try_into().expect("the paper model has four states")
+}
 
-    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, _rtol: f64) -> [f64; 4] {
+impl Model for PaperUnit {
+    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, _rtol: f64) -> Vec<f64> {
         let (xs, vs) = float_scales(&self.params, excitation);
         let p = self.gas.pressure;
-        [atol * p, atol * p, atol * xs, atol * vs]
+        vec![atol * p, atol * p, atol * xs, atol * vs]
     }
 
     fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
@@ -272,7 +272,8 @@ impl Model for PaperUnit {
         PaperUnit::static_pressure(self)
     }
 
-    fn outputs(&self, y: &[f64; 4], k: Kinematics) -> Outputs {
+    fn outputs(&self, y: &[f64], k: Kinematics) -> Outputs {
+        let y = state(y);
         let (zd, zdd) = (-k.v, -k.a);
         let q = self.flow(y);
         let p = &self.params;
@@ -285,22 +286,24 @@ impl Model for PaperUnit {
             v_float: y[XDOT],
             flow: q,
             power_loss: q * (y[P2] - y[P1]) + p.piston_friction * zd * zd + p.float_friction * y[XDOT] * y[XDOT],
+            invalid: PaperUnit::invalid_quantity(self, -k.s, y),
         }
     }
 
-    fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)> {
-        PaperUnit::invalid_quantity(self, z, y)
+    fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
+        PaperUnit::invalid_quantity(self, z, state(y))
     }
 
     fn solve(
         &self,
         excitation: &dyn Excitation,
-        atol: &[f64; 4],
+        atol: &[f64],
         times: &[f64],
         opts: &SolverOptions,
-        observer: &mut dyn Observer<4>,
+        observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        solver::solve(&PaperSystem::new(self, excitation), 0.0, self.initial_state(), atol, times, opts, observer)
+        let system = PaperSystem::new(self, excitation);
+        solver::solve(&system, 0.0, self.initial_state(), state(atol), times, opts, Observing(observer))
     }
 }
 
