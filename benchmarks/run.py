@@ -172,6 +172,19 @@ def main() -> int:
         print(f"core ({best['solver']}, rtol {best['rtol']:g}, {best['max_force_error_N']:.3g} N) is {ratio:.0f}x faster than "
               f"{r['solver']} at rtol {r['rtol']:g} ({r['max_force_error_N']:.3g} N)")
 
+    # The extended model (issue: at most 2x the paper model on the plan), same settings.
+    sines_plan = [hg.Sine(f, a) for f, a in PLAN]
+    models = {"paper (bmr)": unit, "extended, neutral extras": unit.with_overrides({"model": "extended"}),
+              "extended (bmr-extended)": hg.load_unit("bmr-extended")}
+    info["models_plan_s"] = {}
+    print()
+    for name, u in models.items():
+        seconds, runs = best_time(lambda u=u: [hg.simulate(u, s, CYCLES, PPC) for s in sines_plan], 5)
+        steps = sum(r.stats["accepted_steps"] + r.stats["rejected_steps"] for r in runs)
+        info["models_plan_s"][name] = {"seconds": seconds, "steps": steps}
+        ratio = seconds / info["models_plan_s"]["paper (bmr)"]["seconds"]
+        print(f"{name}: the plan in {seconds * 1e3:.1f} ms, {steps} steps, {ratio:.2f}x the paper model")
+
     single, _ = best_time(lambda: hg.simulate(unit, hg.Sine(2.0, 0.025), CYCLES, PPC), 50)
     sines = [hg.Sine(f, a) for f, a in PLAN]
     batch, _ = best_time(lambda: hg.simulate_batch(unit, sines, CYCLES, PPC), 10)
