@@ -17,6 +17,19 @@ def _periodic_mean(values: np.ndarray) -> float:
     return float(np.mean(values[:-1]))
 
 
+def peaks(velocity, force, damping_force) -> dict[str, float]:
+    """Peak force, damping force and velocity in rebound (max) and compression (min)."""
+    v, f, d = (np.asarray(x) for x in (velocity, force, damping_force))
+    return {
+        "force_rebound": float(f.max()),
+        "force_compression": float(f.min()),
+        "damping_force_rebound": float(d.max()),
+        "damping_force_compression": float(d.min()),
+        "velocity_rebound": float(v.max()),
+        "velocity_compression": float(v.min()),
+    }
+
+
 def cycle_metrics(time, displacement, velocity, force, damping_force, frequency: float, amplitude: float) -> dict:
     """Loop characteristics of one closed cycle of ``s = A sin(omega t)``.
 
@@ -37,13 +50,14 @@ def cycle_metrics(time, displacement, velocity, force, damping_force, frequency:
     phase = omega * t  # s = A sin(omega t) in absolute time
     storage = 2 * _periodic_mean(f * np.sin(phase)) / amplitude if amplitude > 0 else math.nan
     loss = 2 * _periodic_mean(f * np.cos(phase)) / amplitude if amplitude > 0 else math.nan
+    p = peaks(v, f, d)
     return {
-        "peak_velocity_rebound_m_s": float(v.max()),
-        "peak_velocity_compression_m_s": float(v.min()),
-        "peak_damping_force_rebound_n": float(d.max()),
-        "peak_damping_force_compression_n": float(d.min()),
-        "peak_force_rebound_n": float(f.max()),
-        "peak_force_compression_n": float(f.min()),
+        "peak_velocity_rebound_m_s": p["velocity_rebound"],
+        "peak_velocity_compression_m_s": p["velocity_compression"],
+        "peak_damping_force_rebound_n": p["damping_force_rebound"],
+        "peak_damping_force_compression_n": p["damping_force_compression"],
+        "peak_force_rebound_n": p["force_rebound"],
+        "peak_force_compression_n": p["force_compression"],
         "energy_per_cycle_j": energy,
         "equivalent_damping_n_s_m": energy / (math.pi * omega * amplitude**2) if amplitude > 0 else math.nan,
         "dynamic_stiffness_n_m": math.hypot(storage, loss),

@@ -17,6 +17,7 @@ import numpy as np
 from . import _core
 from .errors import ExcitationError, HydrogasError, ParameterError
 from .experiment import Sine
+from .metrics import peaks
 from .parameters import Unit
 
 #: The CSV column contract (SI units), in order.
@@ -110,15 +111,7 @@ class SimulationResult:
 
     def peaks(self) -> dict[str, float]:
         """Peak force in rebound (tension, max) and compression (min), and the damping and velocity peaks."""
-        f, d, v = self.data["force"], self.data["damping_force"], self.data["velocity"]
-        return {
-            "force_rebound": float(f.max()),
-            "force_compression": float(f.min()),
-            "damping_force_rebound": float(d.max()),
-            "damping_force_compression": float(d.min()),
-            "velocity_rebound": float(v.max()),
-            "velocity_compression": float(v.min()),
-        }
+        return peaks(self.data["velocity"], self.data["force"], self.data["damping_force"])
 
 
 def write_csv_atomic(path: "str | Path", table: np.ndarray, header: Sequence[str]) -> None:
