@@ -2,19 +2,17 @@
 //! with the oil's mass conserved exactly, entrained air and a vapour floor,
 //! orifices with a laminar transition, directional valves and end stops.
 //!
-//! States `y = [m_1 - m_1,0, m_2 - m_2,0, X, dX/dt, zeta]`: the oil mass in
-//! each chamber (as its change, so that the error control sees it on the scale
-//! of the pressures it makes), the floating piston's travel and speed, and the
-//! main piston's travel `zeta`, integrated from the rig's velocity
-//! (`d zeta/dt = dZ/dt`). With the travel read from the rig directly, it would
-//! move the chambers' walls inside the stiff pressure-flow coupling as a
-//! position and the solver takes three to five times as many steps; as a state
-//! it enters as a velocity, as in the paper's continuity equations. The mass
-//! balance does not depend on it.
+//! States `y = [q, X, dX/dt, zeta]`: `q` the oil mass moved from the
+//! compression to the rebound chamber, so that the chambers hold `m_1,0 + q`
+//! and `m_2,0 - q` and the oil's mass is conserved by construction; the
+//! floating piston's travel and speed; and the main piston's travel `zeta`,
+//! integrated from the rig's velocity (`d zeta/dt = dZ/dt`). With the travel
+//! read from the rig directly, it would move the chambers' walls inside the
+//! stiff pressure-flow coupling as a position and the solver takes three to
+//! five times as many steps; as a state it enters as a velocity, as in the
+//! paper's continuity equations.
 //!
-//! - Chambers: `dm_1/dt = m_dot`, `dm_2/dt = -m_dot` (`m_dot` the passages'
-//!   mass flow from 2 to 1); their sum is constant, and a Rosenbrock method
-//!   keeps a linear invariant to rounding. Pressure from the specific volume
+//! - Chambers: `dq/dt = m_dot`, the passages' mass flow from 2 to 1. Pressure from the specific volume
 //!   `V_i / m_i` by the oil's state equation (`components::oil`).
 //! - Floating piston and gas: MODEL.md eqs. (4)-(6).
 //! - Force: `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2 + F_stop`, reported as `-F_c`.
@@ -34,13 +32,12 @@ use crate::params::ExtendedParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 use std::cell::Cell;
 
-const M1: usize = 0;
-const M2: usize = 1;
-const X: usize = 2;
-const XDOT: usize = 3;
-const ZETA: usize = 4;
+const Q: usize = 0;
+const X: usize = 1;
+const XDOT: usize = 2;
+const ZETA: usize = 3;
 /// The extended model's number of states.
-pub const STATES: usize = 5;
+pub const STATES: usize = 4;
 type State = [f64; STATES];
 
 #[derive(Clone, Debug, PartialEq)]
@@ -132,7 +129,7 @@ impl ExtendedUnit {
 
     /// Total oil mass of the state `y` (kg).
     pub fn oil_mass(&self, y: &[f64]) -> f64 {
-        (self.mass0[0] + y[M1]) + (self.mass0[1] + y[M2])
+        (self.mass0[0] + y[Q]) + (self.mass0[1] - y[Q])
     }
 
     /// Rebound chamber `V_1 + A_1 zeta`, compression chamber `V_2 - A_2 zeta + A_f X`, gas `V_o - A_f X`.
@@ -152,8 +149,8 @@ impl ExtendedUnit {
     /// to start from; pressures to `rel` of themselves.
     fn chambers_within(&self, y: &[f64], near: Option<(Chamber, Chamber)>, rel: f64) -> (Chamber, Chamber, f64) {
         let [v1, v2, vn] = self.volumes(y);
-        let c1 = self.chamber(v1, self.mass0[0] + y[M1], near.map(|n| n.0), rel);
-        let c2 = self.chamber(v2, self.mass0[1] + y[M2], near.map(|n| n.1), rel);
+        let c1 = self.chamber(v1, self.mass0[0] + y[Q], near.map(|n| n.0), rel);
+        let c2 = self.chamber(v2, self.mass0[1] - y[Q], near.map(|n| n.1), rel);
         (c1, c2, vn)
     }
 
@@ -174,8 +171,7 @@ impl ExtendedUnit {
 
     fn rhs_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, zd: f64, y: &State, dy: &mut State) {
         let m_dot = self.flow(c1, c2).mass;
-        dy[M1] = m_dot;
-        dy[M2] = -m_dot;
+        dy[Q] = m_dot;
         dy[X] = y[XDOT];
         dy[ZETA] = zd;
         dy[XDOT] = self.float.acceleration(c2.pressure, self.gas.pressure_at(vn), y[XDOT], self.params.base.gravity);
@@ -186,19 +182,18 @@ impl ExtendedUnit {
         let af = self.float.area;
         let (dp1_dm1, dp1_dv1) = c1.partials();
         let (dp2_dm2, dp2_dv2) = c2.partials();
-        // d m_dot / d(m_1, m_2, X, zeta): through the pressure drop and the densities.
-        let by_m1 = -f.by_dp * dp1_dm1 + f.by_rho1 / c1.volume;
-        let by_m2 = f.by_dp * dp2_dm2 + f.by_rho2 / c2.volume;
+        // d m_dot / d(q, X, zeta): through the pressure drop and the densities;
+        // q adds to chamber 1's mass and takes from chamber 2's.
+        let by_q = (-f.by_dp * dp1_dm1 + f.by_rho1 / c1.volume) - (f.by_dp * dp2_dm2 + f.by_rho2 / c2.volume);
         let drho2_dv2 = -c2.mass / (c2.volume * c2.volume);
         let drho1_dv1 = -c1.mass / (c1.volume * c1.volume);
         let by_x = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * af;
         let by_zeta = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * -self.a2 + (-f.by_dp * dp1_dv1 + f.by_rho1 * drho1_dv1) * self.a1;
         let dpn_dx = -af * self.gas.pressure_slope(vn, self.gas.pressure_at(vn));
         *j = [[0.0; STATES]; STATES];
-        j[M1] = [by_m1, by_m2, by_x, 0.0, by_zeta];
-        j[M2] = [-by_m1, -by_m2, -by_x, 0.0, -by_zeta];
+        j[Q] = [by_q, by_x, 0.0, by_zeta];
         j[X][XDOT] = 1.0;
-        j[XDOT][M2] = af * dp2_dm2 / self.float.mass;
+        j[XDOT][Q] = -af * dp2_dm2 / self.float.mass;
         j[XDOT][X] = af * (dp2_dv2 * af - dpn_dx) / self.float.mass;
         j[XDOT][XDOT] = -self.float.friction / self.float.mass;
         j[XDOT][ZETA] = af * dp2_dv2 * -self.a2 / self.float.mass;
@@ -288,10 +283,10 @@ impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
 }
 
 impl<E: Excitation + ?Sized> OdeSystem<STATES> for ExtendedSystem<'_, E> {
-    /// The mass changes and the travels count from an arbitrary origin: their
+    /// The moved mass and the travels count from an arbitrary origin: their
     /// absolute tolerances (a pressure's worth) alone apply.
     fn relative_weights(&self) -> State {
-        [0.0, 0.0, 0.0, 1.0, 0.0]
+        [0.0, 0.0, 1.0, 0.0]
     }
 
     fn rhs(&self, t: f64, y: &State, dy: &mut State) {
@@ -316,7 +311,7 @@ impl<E: Excitation + ?Sized> OdeSystem<STATES> for ExtendedSystem<'_, E> {
         if let Some((v, name)) = volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)) {
             return Some(format!("{name} reached {v:.3e} m^3"));
         }
-        let masses = [self.unit.mass0[0] + y[M1], self.unit.mass0[1] + y[M2]];
+        let masses = [self.unit.mass0[0] + y[Q], self.unit.mass0[1] - y[Q]];
         masses.iter().find(|m| !(**m > 0.0)).map(|m| format!("a chamber's oil mass reached {m:.3e} kg"))
     }
 }
@@ -336,7 +331,7 @@ impl Model for ExtendedUnit {
         // geometry agrees with the conserved one to 1e-9).
         let dx = dp * b.compression_volume / (beta * self.float.area);
         let dz = 0.01 * dp * b.rebound_volume / (beta * self.a1);
-        vec![dp * self.mass0[0] / beta, dp * self.mass0[1] / beta, dx, atol * vs, dz]
+        vec![dp * self.mass0[0].min(self.mass0[1]) / beta, dx, atol * vs, dz]
     }
 
     fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
@@ -445,12 +440,7 @@ mod tests {
 
     fn states(u: &ExtendedUnit) -> Vec<State> {
         let m = u.mass0;
-        vec![
-            [0.0; STATES],
-            [1e-5 * m[0], -1e-5 * m[0], 0.01, 0.3, 0.0064],
-            [-2e-3 * m[0], 2e-3 * m[0], -0.02, -0.5, -0.0128],
-            [3e-4 * m[0], -3e-4 * m[0], 0.004, 1.0, 0.0026],
-        ]
+        vec![[0.0; STATES], [1e-5 * m[0], 0.01, 0.3, 0.0064], [-2e-3 * m[0], -0.02, -0.5, -0.0128], [3e-4 * m[0], 0.004, 1.0, 0.0026]]
     }
 
     #[test]
@@ -462,7 +452,7 @@ mod tests {
                     let sys = ExtendedSystem::new(&u, &sine);
                     let mut j = [[0.0; STATES]; STATES];
                     sys.jacobian(t, &y, &mut j);
-                    let steps = [1e-12 * u.mass0[0], 1e-12 * u.mass0[1], 1e-13, 1e-7, 1e-13];
+                    let steps = [1e-12 * u.mass0[0], 1e-13, 1e-7, 1e-13];
                     for c in 0..STATES {
                         let (mut yp, mut ym) = (y, y);
                         yp[c] += steps[c];
@@ -472,7 +462,7 @@ mod tests {
                         sys.rhs(t, &ym, &mut fm);
                         // The pressures come out of a Newton solve to ~1e-14 of themselves:
                         // that, on the scale of each row's terms, over the step.
-                        let term_scale = [1.0, 1.0, 1.0, u.float.area * u.static_pressure / u.float.mass, 1.0];
+                        let term_scale = [1.0, 1.0, u.float.area * u.static_pressure / u.float.mass, 1.0];
                         for r in 0..STATES {
                             let fd = (fp[r] - fm[r]) / (2.0 * steps[c]);
                             let rounding = (16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) + 1e-13 * term_scale[r]) / steps[c];
@@ -489,7 +479,7 @@ mod tests {
                     let (mut fp, mut fm) = ([0.0; STATES], [0.0; STATES]);
                     sys.rhs(t + h, &y, &mut fp);
                     sys.rhs(t - h, &y, &mut fm);
-                    let term_scale = [1.0, 1.0, 1.0, u.float.area * u.static_pressure / u.float.mass, 1.0];
+                    let term_scale = [1.0, 1.0, u.float.area * u.static_pressure / u.float.mass, 1.0];
                     for r in 0..STATES {
                         let fd = (fp[r] - fm[r]) / (2.0 * h);
                         let rounding = (16.0 * f64::EPSILON * fp[r].abs().max(fm[r].abs()) + 1e-13 * term_scale[r]) / h;
