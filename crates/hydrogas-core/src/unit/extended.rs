@@ -57,6 +57,17 @@ pub struct ExtendedUnit {
     pub mass0: [f64; 2],
 }
 
+/// What the right-hand side and the Jacobian share at one state.
+#[derive(Clone, Copy, Debug)]
+struct Eval {
+    c1: Chamber,
+    c2: Chamber,
+    /// Gas volume and pressure.
+    vn: f64,
+    pn: f64,
+    flow: Flow,
+}
+
 /// One chamber's state as the equations need it.
 #[derive(Clone, Copy, Debug)]
 struct Chamber {
@@ -169,16 +180,21 @@ impl ExtendedUnit {
         })
     }
 
-    fn rhs_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, zd: f64, y: &State, dy: &mut State) {
-        let m_dot = self.flow(c1, c2).mass;
+    fn evaluate(&self, y: &State, near: Option<(Chamber, Chamber)>) -> Eval {
+        let (c1, c2, vn) = self.chambers(y, near);
+        Eval { c1, c2, vn, pn: self.gas.pressure_at(vn), flow: self.flow(&c1, &c2) }
+    }
+
+    fn rhs_with(&self, e: &Eval, zd: f64, y: &State, dy: &mut State) {
+        let m_dot = e.flow.mass;
         dy[Q] = m_dot;
         dy[X] = y[XDOT];
         dy[ZETA] = zd;
-        dy[XDOT] = self.float.acceleration(c2.pressure, self.gas.pressure_at(vn), y[XDOT], self.params.base.gravity);
+        dy[XDOT] = self.float.acceleration(e.c2.pressure, e.pn, y[XDOT], self.params.base.gravity);
     }
 
-    fn jacobian_with(&self, c1: &Chamber, c2: &Chamber, vn: f64, j: &mut [State; STATES]) {
-        let f = self.flow(c1, c2);
+    fn jacobian_with(&self, e: &Eval, j: &mut [State; STATES]) {
+        let (c1, c2, f) = (&e.c1, &e.c2, e.flow);
         let af = self.float.area;
         let (dp1_dm1, dp1_dv1) = c1.partials();
         let (dp2_dm2, dp2_dv2) = c2.partials();
@@ -189,7 +205,7 @@ impl ExtendedUnit {
         let drho1_dv1 = -c1.mass / (c1.volume * c1.volume);
         let by_x = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * af;
         let by_zeta = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * -self.a2 + (-f.by_dp * dp1_dv1 + f.by_rho1 * drho1_dv1) * self.a1;
-        let dpn_dx = -af * self.gas.pressure_slope(vn, self.gas.pressure_at(vn));
+        let dpn_dx = -af * self.gas.pressure_slope(e.vn, e.pn);
         *j = [[0.0; STATES]; STATES];
         j[Q] = [by_q, by_x, 0.0, by_zeta];
         j[X][XDOT] = 1.0;
@@ -248,7 +264,7 @@ pub struct ExtendedSystem<'a, E: Excitation + ?Sized> {
     last: Cell<(f64, Kinematics)>,
     /// The last state asked about and what it gave: the Jacobian asks for the
     /// state whose right-hand side was just taken.
-    near: Cell<Option<(State, Chamber, Chamber, f64)>>,
+    near: Cell<Option<(State, Eval)>>,
 }
 
 impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
@@ -267,18 +283,18 @@ impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
         }
     }
 
-    fn state(&self, y: &State) -> (Chamber, Chamber, f64) {
+    fn state(&self, y: &State) -> Eval {
         let near = self.near.get();
-        if let Some((y0, c1, c2, vn)) = near {
+        if let Some((y0, e)) = near {
             if y0 == *y {
-                return (c1, c2, vn);
+                return e;
             }
         }
-        let (c1, c2, vn) = self.unit.chambers(y, near.map(|(_, c1, c2, _)| (c1, c2)));
-        if c1.pressure.is_finite() && c2.pressure.is_finite() {
-            self.near.set(Some((*y, c1, c2, vn)));
+        let e = self.unit.evaluate(y, near.map(|(_, e)| (e.c1, e.c2)));
+        if e.c1.pressure.is_finite() && e.c2.pressure.is_finite() {
+            self.near.set(Some((*y, e)));
         }
-        (c1, c2, vn)
+        e
     }
 }
 
@@ -290,13 +306,13 @@ impl<E: Excitation + ?Sized> OdeSystem<STATES> for ExtendedSystem<'_, E> {
     }
 
     fn rhs(&self, t: f64, y: &State, dy: &mut State) {
-        let (c1, c2, vn) = self.state(y);
-        self.unit.rhs_with(&c1, &c2, vn, -self.kinematics(t).v, y, dy);
+        let e = self.state(y);
+        self.unit.rhs_with(&e, -self.kinematics(t).v, y, dy);
     }
 
     fn jacobian(&self, _t: f64, y: &State, jac: &mut [State; STATES]) {
-        let (c1, c2, vn) = self.state(y);
-        self.unit.jacobian_with(&c1, &c2, vn, jac);
+        let e = self.state(y);
+        self.unit.jacobian_with(&e, jac);
     }
 
     /// Time enters through the rig's velocity alone: `d zeta / dt = dZ/dt`.
