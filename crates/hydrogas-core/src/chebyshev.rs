@@ -40,6 +40,11 @@ impl Chebyshev {
             let scale = exact.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
             let worst = checks.iter().zip(&exact).fold(0.0_f64, |m, (x, e)| m.max((fit.eval(*x) - e).abs()));
             if worst <= rel_tol * scale {
+                // Trailing coefficients far below the tolerance add only work to every evaluation.
+                let mut fit = fit;
+                while fit.coeffs.len() > 2 && fit.coeffs.last().is_some_and(|c| c.abs() < 0.01 * rel_tol * scale) {
+                    fit.coeffs.pop();
+                }
                 return Some(fit);
             }
             n *= 2;
@@ -81,6 +86,7 @@ mod tests {
         }
         let gas = |s: f64| (1.0 / (1.0 + 0.5 * s)).powf(1.35);
         let fit = Chebyshev::fit_to(&gas, -0.9, 0.9, 1e-13).unwrap();
+        assert!(fit.len() < 64, "trailing terms dropped: {}", fit.len());
         for i in 0..=1000 {
             let x = -0.9 + 1.8 * i as f64 / 1000.0;
             assert!((fit.eval(x) - gas(x)).abs() < 1e-12, "{x}");
