@@ -157,20 +157,13 @@ impl PaperUnit {
     /// with `V_oil = V_1 + V_2 - A_r Z + A_f X` and `P = P_N(X) + m_f g / A_f`;
     /// Newton's method finds `X`, and the force is `-P A_r`.
     pub fn static_force(&self, s: f64) -> f64 {
-        self.static_equilibrium(s, None).0
-    }
-
-    /// [`Self::static_force`] and the floating-piston travel `X` of that
-    /// equilibrium, starting Newton's method from `guess` (a neighbouring
-    /// point's `X`, which saves iterations along a trace).
-    pub fn static_equilibrium(&self, s: f64, guess: Option<f64>) -> (f64, f64) {
         let p = &self.params;
         let z = -s;
         let af = self.float.area;
         let p0 = self.static_pressure();
         let v_oil0 = p.rebound_volume + p.compression_volume;
         let beta = self.oil.bulk_modulus;
-        let mut x = guess.unwrap_or(p.rod_area * z / af); // incompressible-oil guess
+        let mut x = p.rod_area * z / af; // incompressible-oil guess
         let mut pressure = p0;
         for _ in 0..50 {
             let vn = self.gas.volume_after(af * x);
@@ -189,7 +182,7 @@ impl PaperUnit {
                 break;
             }
         }
-        (-pressure * p.rod_area, x)
+        -pressure * p.rod_area
     }
 }
 
@@ -409,9 +402,6 @@ mod tests {
         let expected = -unit.float.balancing_pressure(unit.gas_pressure(x), p.gravity) * p.rod_area;
         let got = unit.static_force(-0.05);
         assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
-        // A warm start from a neighbour lands on the same equilibrium.
-        let (warm, _) = unit.static_equilibrium(-0.05, Some(x * 0.99));
-        assert!((warm / got - 1.0).abs() < 1e-13, "{warm} vs {got}");
     }
 
     #[test]
