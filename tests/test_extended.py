@@ -48,13 +48,14 @@ def test_with_neutral_extras_it_is_the_paper_model_but_for_the_paper_s_mass_loss
 
 
 def liquid_specific_volume(p, unit):
-    """The oil's state equation written out again (components/oil.rs's docstring)."""
+    """The oil's state equation written out again (components/oil.rs's docstring):
+    the liquid's volume linear in pressure about the static state, plus free air."""
     rho, beta = unit["oil.density"], unit["oil.bulk_modulus"]
     ps = unit["gas.pressure"] + unit["floating_piston.mass"] * unit["gravity"] / unit["floating_piston.area"]
     alpha, n = unit["oil.air_fraction"], unit["oil.air_polytropic_index"]
     patm, pv = unit["oil.atmospheric_pressure"], unit["oil.vapour_pressure"]
-    liquid = np.exp(-(p - ps) / beta) / rho
-    c_a = alpha / ((1 - alpha) * rho * math.exp(-(ps - patm) / beta))
+    liquid = (1 - (p - ps) / beta) / rho
+    c_a = alpha / (1 - alpha) * (1 - (patm - ps) / beta) / rho
     return liquid + c_a * ((patm - pv) / (p - pv)) ** (1 / n)
 
 

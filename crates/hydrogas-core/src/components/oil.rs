@@ -1,22 +1,27 @@
-//! The oil as a barotropic fluid: liquid of constant bulk modulus with
-//! entrained air, in the form fluid-power tools use (the liquid's exponential
-//! density law plus a polytropic free-air volume; e.g. Simscape's isothermal
-//! liquid with entrained air, and Gholizadeh, Burton and Schoenau, Int. J.
-//! Fluid Power 12(1), 2011, for the air-release models it simplifies).
+//! The oil as a barotropic fluid: a liquid with entrained air, in the form
+//! fluid-power tools use (a liquid of given bulk modulus plus a polytropic
+//! free-air volume; e.g. Simscape's isothermal liquid with entrained air, and
+//! Gholizadeh, Burton and Schoenau, Int. J. Fluid Power 12(1), 2011, for the
+//! air-release models it simplifies).
 //!
 //! Per unit mass of liquid the mixture occupies
-//! `v(P) = exp(-(P - P_s) / beta) / rho_s + c_a ((p_atm - p_v) / (P - p_v))^(1/n)`,
-//! `c_a = alpha / ((1 - alpha) rho_L(p_atm))`, `alpha` the air volume fraction at
-//! atmospheric pressure. The free air expands without bound as `P` falls to the
-//! vapour pressure `p_v`, so no finite density maps below it: the floor of
-//! cavitation. With `alpha = 0` it is the liquid alone, `P = P_s + beta ln(rho / rho_s)`.
+//! `v(P) = v_s (1 - (P - P_s) / beta) + c_a ((p_atm - p_v) / (P - p_v))^(1/n)`:
+//! the liquid's volume falls linearly with pressure about the static state
+//! (`beta` its bulk modulus there, the paper's `beta`; a constant tangent
+//! modulus instead would differ by `((P - P_s)/beta)^2`, under 1e-4 here), and
+//! `c_a = alpha v_L(p_atm) / (1 - alpha)`, `alpha` the free-air volume fraction
+//! at atmospheric pressure. The free air expands without bound as `P` falls to
+//! the vapour pressure `p_v`, so no finite density maps below it: the floor of
+//! cavitation. For isothermal air (`n = 1`) `v(P)` is a quadratic's root away
+//! from `P`: the chambers' pressures need no iteration, which is what makes
+//! the extended model cheap enough to run every step.
 
 /// The oil's equation of state and what the chambers need of it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Oil {
     /// `rho_s` (kg/m^3), the liquid's density at `P_s`.
     pub density: f64,
-    /// `beta` (Pa), the liquid's bulk modulus.
+    /// `beta` (Pa), the liquid's bulk modulus at `P_s`.
     pub bulk_modulus: f64,
     /// `P_s` (Pa), the pressure at which the liquid has `rho_s` (the static pressure).
     pub reference_pressure: f64,
@@ -33,12 +38,12 @@ pub struct Oil {
 impl Oil {
     /// A liquid with the air fraction `alpha` (at `p_atm`) entrained.
     pub fn new(density: f64, bulk_modulus: f64, reference_pressure: f64, alpha: f64, air_index: f64, p_atm: f64, p_v: f64) -> Self {
-        let liquid_at_atm = density * (-(reference_pressure - p_atm) / bulk_modulus).exp();
+        let liquid_at_atm = (1.0 - (p_atm - reference_pressure) / bulk_modulus) / density;
         Oil {
             density,
             bulk_modulus,
             reference_pressure,
-            air_volume: alpha / ((1.0 - alpha) * liquid_at_atm),
+            air_volume: alpha * liquid_at_atm / (1.0 - alpha),
             air_index,
             atmospheric_pressure: p_atm,
             vapour_pressure: p_v,
@@ -49,13 +54,17 @@ impl Oil {
         self.air_volume > 0.0
     }
 
-    /// The free air's volume term `c_a ((p_atm - p_v)/(P - p_v))^(1/n)` and its derivative in `P`.
-    /// The air term, its derivative and second derivative in `P`.
+    /// The free air's volume term `c_a ((p_atm - p_v)/(P - p_v))^(1/n)`, its
+    /// first and second derivatives in `P`.
     fn air(&self, p: f64) -> (f64, f64, f64) {
         let inv_above = 1.0 / (p - self.vapour_pressure);
         let ratio = (self.atmospheric_pressure - self.vapour_pressure) * inv_above;
         // Isothermal air (n = 1) is the common case: spare it a powf.
-        let (v, inv_n) = if self.air_index == 1.0 { (self.air_volume * ratio, 1.0) } else { (self.air_volume * ratio.powf(1.0 / self.air_index), 1.0 / self.air_index) };
+        let (v, inv_n) = if self.air_index == 1.0 {
+            (self.air_volume * ratio, 1.0)
+        } else {
+            (self.air_volume * ratio.powf(1.0 / self.air_index), 1.0 / self.air_index)
+        };
         let dv = -v * inv_n * inv_above;
         (v, dv, -dv * (inv_n + 1.0) * inv_above)
     }
@@ -68,10 +77,9 @@ impl Oil {
 
     /// `v(P)`, `dv/dP` and `d2v/dP2`.
     fn specific_volume_curved(&self, p: f64) -> (f64, f64, f64) {
-        // Multiplications by reciprocals: this runs twice a right-hand side.
-        let inv_b = 1.0 / self.bulk_modulus;
-        let liquid = (-(p - self.reference_pressure) * inv_b).exp() * (1.0 / self.density);
-        let (mut v, mut dv, mut d2v) = (liquid, -liquid * inv_b, liquid * inv_b * inv_b);
+        let vs = 1.0 / self.density;
+        let slope = -vs / self.bulk_modulus;
+        let (mut v, mut dv, mut d2v) = (vs + slope * (p - self.reference_pressure), slope, 0.0);
         if self.has_air() {
             let (a, da, d2a) = self.air(p);
             v += a;
@@ -87,25 +95,25 @@ impl Oil {
         -v / dv
     }
 
-    /// `P` (Pa) at the specific volume `v`, with `dv/dP` there. `near` is a
-    /// neighbouring solution `(v, P, dv/dP)` (the last one of a run): its
-    /// tangent predicts `P`, and Newton's method corrects it, most often in
-    /// one step. Without one, the liquid's own law gives the first guess.
+    /// `P` (Pa) at the specific volume `v`, with `dv/dP` there. Without air or
+    /// with isothermal air, in closed form; else by Newton's method from `near`,
+    /// a neighbouring solution `(v, P, dv/dP)` (its tangent predicts `P`), or
+    /// from the isothermal root.
     pub fn pressure(&self, v: f64, near: Option<(f64, f64, f64)>) -> (f64, f64) {
         self.pressure_within(v, near, 2e-14)
     }
 
-    /// [`Self::pressure`] to a relative accuracy `rel` of `P - p_v` (the
-    /// solver's right-hand sides want the last digits; a reported sample does not).
+    /// [`Self::pressure`] with Newton's method (non-isothermal air) converged to
+    /// `rel` of `P - p_v` (the solver's right-hand sides want the last digits).
     pub fn pressure_within(&self, v: f64, near: Option<(f64, f64, f64)>, rel: f64) -> (f64, f64) {
-        if !self.has_air() {
-            let p = self.reference_pressure - self.bulk_modulus * (v * self.density).ln();
-            return (p, -v / self.bulk_modulus);
+        let closed = self.isothermal_root(v);
+        if !self.has_air() || self.air_index == 1.0 {
+            return (closed, self.specific_volume(closed).1);
         }
         let pv = self.vapour_pressure;
         let mut p = match near {
             Some((v0, p0, dv0)) => p0 + (v - v0) / dv0,
-            None => self.linearised_inverse(v),
+            None => closed,
         };
         // Newton's method on v(P) - v, convex and falling in P: from below the
         // root it climbs to it without passing it; from above, one step lands
@@ -134,25 +142,29 @@ impl Oil {
         (p, dv)
     }
 
-    /// `P` at `v` for the liquid's law linearised about `P_s` and isothermal
-    /// air, where it is the root of a quadratic: a first guess that Newton's
-    /// method finishes in a step or two (it is exact to `((P - P_s)/beta)^2`).
-    fn linearised_inverse(&self, v: f64) -> f64 {
+    /// `P` at `v` with the air taken as isothermal: exact for `n = 1` (and no
+    /// air), a first guess otherwise. In `q = P - p_v`,
+    /// `v_s (1 - (q + p_v - P_s)/beta) + c / q = v` is the quadratic
+    /// `(v_s/beta) q^2 - a q - c = 0`, `a = v_s (1 + (P_s - p_v)/beta) - v`, `c = c_a (p_atm - p_v)`.
+    fn isothermal_root(&self, v: f64) -> f64 {
         let (b, pv, vs) = (self.bulk_modulus, self.vapour_pressure, 1.0 / self.density);
-        // Isothermal free air at the atmospheric state: c = c_a (p_atm - p_v).
+        if !self.has_air() {
+            return self.reference_pressure + b * (1.0 - v / vs);
+        }
         let c = self.air_volume * (self.atmospheric_pressure - pv);
-        // vs (1 - (P - P_s)/b) + c / (P - p_v) = v, in q = P - p_v:
-        // (vs/b) q^2 - (vs (1 + (P_s - p_v)/b) - v) q - c = 0.
         let a2 = vs / b;
         let a1 = vs * (1.0 + (self.reference_pressure - pv) / b) - v;
-        let q = (a1 + (a1 * a1 + 4.0 * a2 * c).sqrt()) / (2.0 * a2);
+        let root = (a1 * a1 + 4.0 * a2 * c).sqrt();
+        // The positive root, in the form that does not cancel.
+        let q = if a1 >= 0.0 { (a1 + root) / (2.0 * a2) } else { 2.0 * c / (root - a1) };
         pv + q
     }
 
     /// Specific enthalpy `h(P) = int v dP` (J/kg, to a constant): a throttle
     /// from `P_up` to `P_down` dissipates `m_dot (h(P_up) - h(P_down))`.
     pub fn enthalpy(&self, p: f64) -> f64 {
-        let liquid = -self.bulk_modulus / self.density * (-(p - self.reference_pressure) / self.bulk_modulus).exp();
+        let dp = p - self.reference_pressure;
+        let liquid = (dp - 0.5 * dp * dp / self.bulk_modulus) / self.density;
         if !self.has_air() {
             return liquid;
         }
@@ -170,6 +182,17 @@ mod tests {
 
     fn aerated() -> Oil {
         Oil::new(870.0, 1.3e9, 1.0e7, 0.01, 1.2, 101_325.0, 2000.0)
+    }
+
+    #[test]
+    fn isothermal_air_inverts_in_closed_form() {
+        let oil = Oil::new(870.0, 1.3e9, 1.0e7, 0.005, 1.0, 101_325.0, 2000.0);
+        for p in [2000.001, 2001.0, 3e4, 1e6, 1e7, 5e7] {
+            let (v, dv) = oil.specific_volume(p);
+            let (back, dv_back) = oil.pressure(v, None);
+            assert!(((back - p) / (p - 2000.0)).abs() < 1e-9, "{p}: {back}");
+            assert!((dv_back / dv - 1.0).abs() < 1e-6);
+        }
     }
 
     #[test]
@@ -193,9 +216,13 @@ mod tests {
         let oil = aerated();
         let b = |p| oil.effective_bulk_modulus(p);
         assert!(b(1e5) < b(1e6) && b(1e6) < b(1e7) && b(1e7) < 1.3e9);
-        assert!(b(6e7) > 0.99 * 1.3e9);
+        // Far above the static pressure the air is gone: the liquid's own modulus.
         let liquid = Oil::new(870.0, 1.3e9, 1.0e7, 0.0, 1.2, 101_325.0, 0.0);
-        assert!((liquid.effective_bulk_modulus(3e5) - 1.3e9).abs() < 1e-3);
+        assert!((b(6e7) / liquid.effective_bulk_modulus(6e7) - 1.0).abs() < 2e-3); // the air left: 9e-4
+        // The liquid alone: beta at the static pressure, the secant law's v / v_s about it.
+        let liquid = Oil::new(870.0, 1.3e9, 1.0e7, 0.0, 1.2, 101_325.0, 0.0);
+        assert!((liquid.effective_bulk_modulus(1.0e7) / 1.3e9 - 1.0).abs() < 1e-12);
+        assert!((liquid.effective_bulk_modulus(3e5) / (1.3e9 + 1.0e7 - 3e5) - 1.0).abs() < 1e-12);
     }
 
     #[test]

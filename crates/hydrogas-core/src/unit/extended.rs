@@ -513,10 +513,11 @@ mod tests {
         let paper = -(10e6 + 1.316 * 9.81 / 0.003216) * 0.005026;
         assert!((out.force / paper - 1.0).abs() < 1e-12);
         assert!((u.static_force(0.0) / paper - 1.0).abs() < 1e-12);
-        // Neutral oil: the static curve is the paper's.
+        // Neutral oil: the static curve is the paper's, but for the liquid's secant
+        // (not tangent) modulus: a difference of order ((P - P_s)/beta)^2, 6e-6 at 50 mm.
         let p = crate::unit::PaperUnit::new(PaperParameters::bmr());
         for s in [-0.05, -0.01, 0.03] {
-            assert!((u.static_force(s) / p.static_force(s) - 1.0).abs() < 1e-9, "{s}");
+            assert!((u.static_force(s) / p.static_force(s) - 1.0).abs() < 1e-5, "{s}");
         }
     }
 }
