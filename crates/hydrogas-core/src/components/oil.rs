@@ -33,21 +33,36 @@ pub struct Oil {
     pub atmospheric_pressure: f64,
     /// `p_v` (Pa), the floor.
     pub vapour_pressure: f64,
+    /// Constants of the closed-form inverse, derived once (see `isothermal_root`).
+    roots: RootConstants,
+}
+
+/// The liquid's `dv/dP = -v_s/beta`, `c = c_a (p_atm - p_v)`,
+/// `k = v_s (1 + (P_s - p_v)/beta)`, `1 / (2 a_2)` and `4 a_2 c` (`a_2 = v_s/beta`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct RootConstants {
+    liquid_slope: f64,
+    c: f64,
+    k: f64,
+    inv_2a2: f64,
+    four_a2c: f64,
 }
 
 impl Oil {
     /// A liquid with the air fraction `alpha` (at `p_atm`) entrained.
     pub fn new(density: f64, bulk_modulus: f64, reference_pressure: f64, alpha: f64, air_index: f64, p_atm: f64, p_v: f64) -> Self {
         let liquid_at_atm = (1.0 - (p_atm - reference_pressure) / bulk_modulus) / density;
-        Oil {
-            density,
-            bulk_modulus,
-            reference_pressure,
-            air_volume: alpha * liquid_at_atm / (1.0 - alpha),
-            air_index,
-            atmospheric_pressure: p_atm,
-            vapour_pressure: p_v,
-        }
+        let air_volume = alpha * liquid_at_atm / (1.0 - alpha);
+        let vs = 1.0 / density;
+        let c = air_volume * (p_atm - p_v);
+        let roots = RootConstants {
+            liquid_slope: -vs / bulk_modulus,
+            c,
+            k: vs * (1.0 + (reference_pressure - p_v) / bulk_modulus),
+            inv_2a2: bulk_modulus / (2.0 * vs),
+            four_a2c: 4.0 * vs / bulk_modulus * c,
+        };
+        Oil { density, bulk_modulus, reference_pressure, air_volume, air_index, atmospheric_pressure: p_atm, vapour_pressure: p_v, roots }
     }
 
     fn has_air(&self) -> bool {
@@ -107,8 +122,13 @@ impl Oil {
     /// `rel` of `P - p_v` (the solver's right-hand sides want the last digits).
     pub fn pressure_within(&self, v: f64, near: Option<(f64, f64, f64)>, rel: f64) -> (f64, f64) {
         let closed = self.isothermal_root(v);
-        if !self.has_air() || self.air_index == 1.0 {
-            return (closed, self.specific_volume(closed).1);
+        if !self.has_air() {
+            return (closed, self.roots.liquid_slope);
+        }
+        if self.air_index == 1.0 {
+            // dv/dP = -v_s/beta - c / q^2
+            let inv_q = 1.0 / (closed - self.vapour_pressure);
+            return (closed, self.roots.liquid_slope - self.roots.c * inv_q * inv_q);
         }
         let pv = self.vapour_pressure;
         let mut p = match near {
@@ -147,17 +167,15 @@ impl Oil {
     /// `v_s (1 - (q + p_v - P_s)/beta) + c / q = v` is the quadratic
     /// `(v_s/beta) q^2 - a q - c = 0`, `a = v_s (1 + (P_s - p_v)/beta) - v`, `c = c_a (p_atm - p_v)`.
     fn isothermal_root(&self, v: f64) -> f64 {
-        let (b, pv, vs) = (self.bulk_modulus, self.vapour_pressure, 1.0 / self.density);
+        let r = &self.roots;
+        let a1 = r.k - v;
         if !self.has_air() {
-            return self.reference_pressure + b * (1.0 - v / vs);
+            return self.vapour_pressure + a1 * 2.0 * r.inv_2a2;
         }
-        let c = self.air_volume * (self.atmospheric_pressure - pv);
-        let a2 = vs / b;
-        let a1 = vs * (1.0 + (self.reference_pressure - pv) / b) - v;
-        let root = (a1 * a1 + 4.0 * a2 * c).sqrt();
+        let root = (a1 * a1 + r.four_a2c).sqrt();
         // The positive root, in the form that does not cancel.
-        let q = if a1 >= 0.0 { (a1 + root) / (2.0 * a2) } else { 2.0 * c / (root - a1) };
-        pv + q
+        let q = if a1 >= 0.0 { (a1 + root) * r.inv_2a2 } else { 2.0 * r.c / (root - a1) };
+        self.vapour_pressure + q
     }
 
     /// Specific enthalpy `h(P) = int v dP` (J/kg, to a constant): a throttle
