@@ -260,6 +260,38 @@ mod tests {
     }
 
     #[test]
+    fn a_tabulated_sine_drives_the_unit_as_the_sine_does() {
+        use crate::excitation::Tabulated;
+        let unit = bmr();
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let knots: Vec<f64> = (0..=1500).map(|i| i as f64 * 1e-3).collect();
+        let table = Tabulated::new(knots.clone(), knots.iter().map(|t| sine.kinematics(*t).s).collect()).unwrap();
+        let times = sine.sample_times(2, 200);
+        let a = simulate(&unit, &sine, &times, &RunOptions::default()).unwrap();
+        let b = simulate(&unit, &table, &times, &RunOptions::default()).unwrap();
+        let worst = a.force.iter().zip(&b.force).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(worst < 2.0, "{worst} N"); // a 12.8 kN loop; the spline's sine is not exactly the sine
+    }
+
+    #[test]
+    fn a_motion_that_starts_off_centre_starts_from_equilibrium_there() {
+        use crate::excitation::Tabulated;
+        use crate::params::ExtendedParameters;
+        use crate::unit::ExtendedUnit;
+        let t: Vec<f64> = (0..=100).map(|i| i as f64 * 0.01).collect();
+        let held = Tabulated::new(t.clone(), vec![-0.03; t.len()]).unwrap();
+        let paper = bmr();
+        let extended = ExtendedUnit::new(ExtendedParameters::neutral(PaperParameters::bmr()));
+        for unit in [&paper as &dyn Model, &extended as &dyn Model] {
+            let trace = simulate(unit, &held, &t, &RunOptions::default()).unwrap();
+            let expected = unit.static_force(-0.03);
+            for f in &trace.force {
+                assert!((f / expected - 1.0).abs() < 1e-9, "{f} vs {expected}");
+            }
+        }
+    }
+
+    #[test]
     fn travel_past_the_stroke_is_refused_before_any_work() {
         let sine = Sine { frequency: 1.0, amplitude: 0.25 };
         let err = simulate(&bmr(), &sine, &sine.sample_times(1, 10), &RunOptions::default()).unwrap_err();

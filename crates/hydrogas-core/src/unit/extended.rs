@@ -218,7 +218,7 @@ impl ExtendedUnit {
     /// Static equilibrium at `s`: one pressure in both chambers, all the oil
     /// (`M`) compressed by it: `M v(P) = V_1 + V_2 - A_r Z + A_f X`,
     /// `P = P_N(X) + m_f g / A_f`; Newton's method in `X`. Returns `(F_c, P)`.
-    fn static_state(&self, s: f64) -> (f64, f64) {
+    fn static_state(&self, s: f64) -> (f64, f64, f64) {
         let b = &self.params.base;
         let z = -s;
         let af = self.float.area;
@@ -240,7 +240,21 @@ impl ExtendedUnit {
             }
         }
         let stop = self.stops.force(z, 0.0).0;
-        (pressure * b.rod_area + stop, pressure)
+        (pressure * b.rod_area + stop, pressure, x)
+    }
+
+    /// At rest and in equilibrium at travel `z`: both chambers at the static
+    /// pressure there, holding the oil that fills them at it.
+    fn initial_state_at(&self, z: f64) -> State {
+        let mut y = [0.0; STATES];
+        if z != 0.0 {
+            let (_, pressure, x) = self.static_state(-z);
+            let v1 = self.params.base.rebound_volume + self.a1 * z;
+            y[Q] = v1 / self.oil.specific_volume(pressure).0 - self.mass0[0];
+            y[X] = x;
+        }
+        y[ZETA] = z;
+        y
     }
 }
 
@@ -412,9 +426,7 @@ impl Model for ExtendedUnit {
     ) -> Result<SolverStats, SolverFailure> {
         let atol: &State = atol.try_into().expect("one tolerance a state");
         let system = ExtendedSystem::new(self, excitation);
-        let z0 = -excitation.kinematics(0.0).s;
-        let mut y0 = [0.0; STATES];
-        y0[ZETA] = z0;
+        let y0 = self.initial_state_at(-excitation.kinematics(0.0).s);
         solver::solve(&system, 0.0, y0, atol, times, opts, Observing(observer))
     }
 }

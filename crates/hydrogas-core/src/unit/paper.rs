@@ -157,8 +157,13 @@ impl PaperUnit {
     /// with `V_oil = V_1 + V_2 - A_r Z + A_f X` and `P = P_N(X) + m_f g / A_f`;
     /// Newton's method finds `X`, and the force is `-P A_r`.
     pub fn static_force(&self, s: f64) -> f64 {
+        -self.static_state(-s).0 * self.params.rod_area
+    }
+
+    /// The static equilibrium at main-piston travel `z`: the common oil
+    /// pressure and the floating piston's travel `(P, X)`.
+    fn static_state(&self, z: f64) -> (f64, f64) {
         let p = &self.params;
-        let z = -s;
         let af = self.float.area;
         let p0 = self.static_pressure();
         let v_oil0 = p.rebound_volume + p.compression_volume;
@@ -182,7 +187,16 @@ impl PaperUnit {
                 break;
             }
         }
-        -pressure * p.rod_area
+        (pressure, x)
+    }
+
+    /// At rest and in equilibrium at travel `z` (at mid-stroke, MODEL.md section 3's start).
+    pub fn initial_state_at(&self, z: f64) -> [f64; 4] {
+        if z == 0.0 {
+            return self.initial_state();
+        }
+        let (p, x) = self.static_state(z);
+        [p, p, x, 0.0]
     }
 }
 
@@ -296,7 +310,8 @@ impl Model for PaperUnit {
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
         let system = PaperSystem::new(self, excitation);
-        solver::solve(&system, 0.0, self.initial_state(), state(atol), times, opts, Observing(observer))
+        let y0 = self.initial_state_at(-excitation.kinematics(0.0).s);
+        solver::solve(&system, 0.0, y0, state(atol), times, opts, Observing(observer))
     }
 }
 

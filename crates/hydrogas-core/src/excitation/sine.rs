@@ -1,31 +1,8 @@
-//! What the test rig imposes on the unit: its displacement over time.
-//! Reported in MODEL.md section 2's convention, extension positive
-//! (`s = -Z`); the models turn it into `Z` themselves.
+//! The MTS rig's sine.
 
+use super::{Excitation, Kinematics};
 use crate::error::Error;
 use std::f64::consts::PI;
-
-/// Displacement `s` (m), velocity `ds/dt` (m/s) and acceleration (m/s^2) at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Kinematics {
-    pub s: f64,
-    pub v: f64,
-    pub a: f64,
-}
-
-/// An imposed motion. Implementations must be smooth enough for a stiff
-/// solver (continuous acceleration) and cheap: they are called every stage.
-pub trait Excitation: Sync {
-    fn kinematics(&self, t: f64) -> Kinematics;
-    /// Lowest and highest `s` (m) the motion reaches.
-    fn travel(&self) -> (f64, f64);
-    /// Typical angular rate (rad/s), for the solver's absolute tolerances.
-    fn rate_scale(&self) -> f64;
-    /// How a message names this motion ("amplitude 0.05 m at 2 Hz").
-    fn describe(&self) -> String;
-    /// Checks the motion itself, before any unit sees it.
-    fn validate(&self) -> Result<(), Error>;
-}
 
 /// The MTS rig's sine, MODEL.md section 5: `s(t) = A sin(2 pi f t)`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,0 +1,189 @@
+//! A measured displacement history (a rig file's), as a natural cubic spline:
+//! displacement, velocity and acceleration all continuous (C2), each the
+//! derivative of the one before, so the model is driven by exactly what the
+//! rig did rather than by an idealised sine.
+
+use super::{Excitation, Kinematics};
+use crate::error::Error;
+
+/// `s(t)` through the samples `(t_i, s_i)`: cubic between samples, with the
+/// second derivatives `m_i` of the natural spline (`m_0 = m_n = 0`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tabulated {
+    t: Vec<f64>,
+    s: Vec<f64>,
+    m: Vec<f64>,
+    travel: (f64, f64),
+    rate: f64,
+}
+
+impl Tabulated {
+    /// The spline through `(time, displacement)`: at least four samples,
+    /// finite, time strictly increasing.
+    pub fn new(time: Vec<f64>, displacement: Vec<f64>) -> Result<Self, Error> {
+        let n = time.len();
+        if n != displacement.len() {
+            return Err(Error::excitation(format!("{n} times but {} displacements", displacement.len())));
+        }
+        if n < 4 {
+            return Err(Error::excitation(format!("a tabulated motion needs at least 4 samples, got {n}")));
+        }
+        if let Some(i) = (0..n).find(|&i| !time[i].is_finite() || !displacement[i].is_finite()) {
+            return Err(Error::excitation(format!("sample {i} is not a finite number (t = {}, s = {})", time[i], displacement[i])));
+        }
+        if let Some(i) = (1..n).find(|&i| time[i] <= time[i - 1]) {
+            return Err(Error::excitation(format!("time must increase: sample {i} at {} s follows {} s", time[i], time[i - 1])));
+        }
+        let m = natural_second_derivatives(&time, &displacement);
+        let mut table = Tabulated { t: time, s: displacement, m, travel: (0.0, 0.0), rate: 0.0 };
+        table.travel = table.extremes();
+        let vmax = (0..n - 1).map(|i| table.kinematics(table.t[i]).v.abs()).fold(0.0, f64::max);
+        let span = (table.travel.1 - table.travel.0).max(2e-3);
+        let duration = table.t[n - 1] - table.t[0];
+        table.rate = (2.0 * vmax / span).max(2.0 * std::f64::consts::PI / duration);
+        Ok(table)
+    }
+
+    /// First and last sample times.
+    pub fn span(&self) -> (f64, f64) {
+        (self.t[0], self.t[self.t.len() - 1])
+    }
+
+    /// Lowest and highest `s` of the spline: its samples and any turning point inside a piece.
+    fn extremes(&self) -> (f64, f64) {
+        let (mut lo, mut hi) = self.s.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        for i in 0..self.t.len() - 1 {
+            let h = self.t[i + 1] - self.t[i];
+            // s'(t) on the piece is a quadratic in u = (t - t_i): find its roots inside.
+            let (m0, m1) = (self.m[i], self.m[i + 1]);
+            let a = (m1 - m0) / (2.0 * h);
+            let b = m0;
+            let c = (self.s[i + 1] - self.s[i]) / h - h * (2.0 * m0 + m1) / 6.0;
+            let roots: Vec<f64> = if a.abs() < 1e-300 {
+                if b.abs() > 0.0 { vec![-c / b] } else { vec![] }
+            } else {
+                let d = b * b - 4.0 * a * c;
+                if d < 0.0 { vec![] } else { vec![(-b + d.sqrt()) / (2.0 * a), (-b - d.sqrt()) / (2.0 * a)] }
+            };
+            for u in roots.into_iter().filter(|u| *u > 0.0 && *u < h) {
+                let v = self.kinematics(self.t[i] + u).s;
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        (lo, hi)
+    }
+
+    fn piece(&self, t: f64) -> usize {
+        let last = self.t.len() - 2;
+        match self.t.binary_search_by(|x| x.partial_cmp(&t).expect("finite times")) {
+            Ok(i) => i.min(last),
+            Err(0) => 0,
+            Err(i) => (i - 1).min(last),
+        }
+    }
+}
+
+/// Second derivatives of the natural cubic spline through `(t, s)` (Thomas' algorithm).
+fn natural_second_derivatives(t: &[f64], s: &[f64]) -> Vec<f64> {
+    let n = t.len();
+    let mut m = vec![0.0; n];
+    // Interior equations: h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (d_i - d_{i-1}).
+    let h: Vec<f64> = (0..n - 1).map(|i| t[i + 1] - t[i]).collect();
+    let d: Vec<f64> = (0..n - 1).map(|i| (s[i + 1] - s[i]) / h[i]).collect();
+    let mut diag = vec![0.0; n];
+    let mut rhs = vec![0.0; n];
+    for i in 1..n - 1 {
+        diag[i] = 2.0 * (h[i - 1] + h[i]);
+        rhs[i] = 6.0 * (d[i] - d[i - 1]);
+    }
+    for i in 2..n - 1 {
+        let w = h[i - 1] / diag[i - 1];
+        diag[i] -= w * h[i - 1];
+        rhs[i] -= w * rhs[i - 1];
+    }
+    for i in (1..n - 1).rev() {
+        let next = if i + 1 < n - 1 { h[i] * m[i + 1] } else { 0.0 };
+        m[i] = (rhs[i] - next) / diag[i];
+    }
+    m
+}
+
+impl Excitation for Tabulated {
+    fn kinematics(&self, t: f64) -> Kinematics {
+        let i = self.piece(t);
+        let (t0, t1) = (self.t[i], self.t[i + 1]);
+        let h = t1 - t0;
+        let (a, b) = ((t1 - t) / h, (t - t0) / h);
+        let (m0, m1) = (self.m[i], self.m[i + 1]);
+        let (s0, s1) = (self.s[i], self.s[i + 1]);
+        let s = a * s0 + b * s1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h / 6.0;
+        let v = (s1 - s0) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h / 6.0;
+        let acc = a * m0 + b * m1;
+        Kinematics { s, v, a: acc }
+    }
+
+    fn travel(&self) -> (f64, f64) {
+        self.travel
+    }
+
+    fn rate_scale(&self) -> f64 {
+        self.rate
+    }
+
+    fn describe(&self) -> String {
+        let (t0, t1) = self.span();
+        format!("tabulated motion of {} samples over {:.4} s", self.t.len(), t1 - t0)
+    }
+
+    fn validate(&self) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::excitation::Sine;
+
+    #[test]
+    fn a_densely_sampled_sine_is_followed_with_its_derivatives() {
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let t: Vec<f64> = (0..=2000).map(|i| i as f64 * 0.5e-3).collect();
+        let s: Vec<f64> = t.iter().map(|t| sine.kinematics(*t).s).collect();
+        let table = Tabulated::new(t, s).unwrap();
+        for k in 100..900 {
+            let t = k as f64 * 1.0123e-3;
+            let (a, b) = (table.kinematics(t), sine.kinematics(t));
+            assert!((a.s - b.s).abs() < 1e-10, "s at {t}");
+            assert!((a.v - b.v).abs() < 1e-7, "v at {t}");
+            assert!((a.a - b.a).abs() < 1e-3 * 4.0, "a at {t}: {} {}", a.a, b.a);
+        }
+        let (lo, hi) = table.travel();
+        assert!((lo + 0.025).abs() < 1e-9 && (hi - 0.025).abs() < 1e-9, "{lo} {hi}");
+    }
+
+    #[test]
+    fn velocity_and_acceleration_are_the_spline_s_derivatives() {
+        let t = vec![0.0, 0.1, 0.25, 0.3, 0.5, 0.55];
+        let s = vec![0.0, 0.01, -0.005, 0.002, 0.02, 0.018];
+        let table = Tabulated::new(t, s.clone()).unwrap();
+        assert!((table.kinematics(0.25).s + 0.005).abs() < 1e-15);
+        for t in [0.05, 0.2, 0.26, 0.4, 0.52] {
+            let h = 1e-6;
+            let (p, m, k) = (table.kinematics(t + h), table.kinematics(t - h), table.kinematics(t));
+            assert!(((p.s - m.s) / (2.0 * h) - k.v).abs() < 1e-6);
+            assert!(((p.v - m.v) / (2.0 * h) - k.a).abs() < 1e-4);
+        }
+        // Continuous acceleration across a knot (C2).
+        let (l, r) = (table.kinematics(0.3 - 1e-12), table.kinematics(0.3 + 1e-12));
+        assert!((l.a - r.a).abs() < 1e-6);
+    }
+
+    #[test]
+    fn malformed_tables_are_refused() {
+        assert!(Tabulated::new(vec![0.0, 1.0, 2.0], vec![0.0; 3]).unwrap_err().to_string().contains("at least 4"));
+        assert!(Tabulated::new(vec![0.0, 1.0, 1.0, 2.0], vec![0.0; 4]).unwrap_err().to_string().contains("time must increase"));
+        assert!(Tabulated::new(vec![0.0, 1.0, 2.0, 3.0], vec![0.0, f64::NAN, 0.0, 0.0]).unwrap_err().to_string().contains("sample 1"));
+    }
+}
