@@ -13,7 +13,7 @@ reads parameter files, runs experiments and hands back named arrays.
 
 from ._core import __version__
 from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
-from .experiment import Sine
+from .experiment import Sine, Tabulated
 from .parameters import ParameterInfo, Unit, available_units, load_unit, parameter_table
 from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, simulate_batch
 from .static import StaticCurve, static_curve
@@ -31,6 +31,7 @@ __all__ = [
     "SolverError",
     "SolverSettings",
     "StaticCurve",
+    "Tabulated",
     "PlanResult",
     "TestPlan",
     "cycle_metrics",

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _core
 from .errors import ExcitationError, HydrogasError, ParameterError
-from .experiment import Sine
+from .experiment import Sine, Tabulated
 from .metrics import peaks
 from .parameters import Unit
 
@@ -144,14 +144,20 @@ def _settings(solver: SolverSettings | None, rtol: float | None) -> SolverSettin
 
 def simulate(
     unit: Unit,
-    experiment: Sine,
+    experiment: "Sine | Tabulated",
     cycles: int = 5,
     points_per_cycle: int = 720,
     *,
     rtol: float | None = None,
     solver: SolverSettings | None = None,
+    times=None,
 ) -> SimulationResult:
-    """Runs ``unit`` under ``experiment`` from its static equilibrium at mid-stroke.
+    """Runs ``unit`` under ``experiment`` from its static equilibrium at the
+    motion's first position (mid-stroke for a sine).
+
+    A `Sine` runs ``cycles`` periods sampled ``points_per_cycle`` times each; a
+    `Tabulated` motion runs over its own span, sampled at ``times`` (default:
+    the table's own times); ``cycles`` and ``points_per_cycle`` do not apply.
 
     Examples
     --------
@@ -161,6 +167,8 @@ def simulate(
     >>> round(p["force_compression"] / 1e3, 1), round(p["force_rebound"] / 1e3, 1)
     (-57.2, -44.4)
     """
+    if isinstance(experiment, Tabulated):
+        return _simulate_table(unit, experiment, _settings(solver, rtol), times)
     _check_counts(cycles, points_per_cycle)
     settings = _settings(solver, rtol)
     data = _core.simulate_sine(
@@ -170,7 +178,20 @@ def simulate(
     return _result(data, experiment, cycles, points_per_cycle, unit)
 
 
-def _result(data: dict, experiment: Sine, cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
+def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, times) -> SimulationResult:
+    t0 = table.time[0]
+    sample = table.time if times is None else np.ascontiguousarray(times, dtype=float)
+    if sample.ndim != 1 or len(sample) < 2 or np.any(np.diff(sample) <= 0) or not np.all(np.isfinite(sample)):
+        raise ExcitationError("times: must be an increasing 1-d array of at least 2 finite times")
+    data = _core.simulate_table(
+        unit._core, table.time - t0, table.displacement, sample - t0,
+        settings.rtol, settings.atol, settings.step_budget,
+    )
+    data["time"] = data["time"] + t0
+    return _result(data, table, 1, len(sample) - 1, unit)
+
+
+def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
     stats = data.pop("stats")
     bad = data.pop("invalid")
     invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}

@@ -3,7 +3,7 @@
 //! release the GIL; a panic comes back as an exception, never a crash.
 
 use hydrogas_core::error::Error;
-use hydrogas_core::excitation::{Excitation, Sine};
+use hydrogas_core::excitation::{Excitation, Sine, Tabulated};
 use hydrogas_core::params::{ExtendedParameters, PaperParameters, EXTENDED_PARAMETERS, PAPER_PARAMETERS, VALVE_PARAMETERS};
 use hydrogas_core::simulate::{self, Job, RunOptions, Trace};
 use hydrogas_core::unit::{AnyUnit, ExtendedUnit, Model, PaperUnit};
@@ -164,6 +164,34 @@ fn simulate_sine<'py>(
     trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
 }
 
+/// Runs a tabulated displacement `(time, displacement)` and samples it at `sample_times`.
+#[pyfunction]
+#[pyo3(signature = (unit, time, displacement, sample_times, rtol, atol=None, step_budget=2_000_000))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_table<'py>(
+    py: Python<'py>,
+    unit: &CoreUnit,
+    time: PyReadonlyArray1<'py, f64>,
+    displacement: PyReadonlyArray1<'py, f64>,
+    sample_times: PyReadonlyArray1<'py, f64>,
+    rtol: f64,
+    atol: Option<f64>,
+    step_budget: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, s, times) = (time.as_slice()?.to_vec(), displacement.as_slice()?.to_vec(), sample_times.as_slice()?.to_vec());
+    let opts = run_options(rtol, atol, step_budget);
+    let result = run_released(py, || {
+        let table = Tabulated::new(t, s)?;
+        let (t0, t1) = table.span();
+        if times.first().is_some_and(|x| *x < t0) || times.last().is_some_and(|x| *x > t1) {
+            return Err(Error::excitation(format!("sample times must lie within the table's {t0} s to {t1} s")));
+        }
+        unit.model().check_travel(&table)?;
+        simulate::simulate(unit.model(), &table, &times, &opts)
+    })?;
+    trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
+}
+
 /// Runs many sines in parallel over the cores; a list of dicts, or of the
 /// exception each failed point raised.
 #[pyfunction]
@@ -222,6 +250,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CoreUnit>()?;
     m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
