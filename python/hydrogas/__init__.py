@@ -19,6 +19,7 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
+from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
 
 __all__ = [
     "COLUMNS",
@@ -33,6 +34,11 @@ __all__ = [
     "StaticCurve",
     "Tabulated",
     "PlanResult",
+    "RigDataError",
+    "RigRecord",
+    "read_mts793",
+    "read_table",
+    "write_mts793",
     "TestPlan",
     "cycle_metrics",
     "run_test_plan",
