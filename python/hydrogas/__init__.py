@@ -19,6 +19,7 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
+from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
 
 __all__ = [
@@ -34,6 +35,10 @@ __all__ = [
     "StaticCurve",
     "Tabulated",
     "PlanResult",
+    "Comparison",
+    "compare",
+    "dominant_frequency",
+    "steady_window",
     "RigDataError",
     "RigRecord",
     "read_mts793",

@@ -184,6 +184,48 @@ def cmd_demo(args) -> int:
     return _run_plan(args)
 
 
+def _read_record(path: str, fmt: str):
+    from .rigdata import read_mts793, read_table
+
+    if not Path(path).is_file():
+        raise HydrogasError(f"rig file '{path}': no such file")
+    kind = fmt if fmt != "auto" else ("mts" if Path(path).read_text(errors="replace")[:7] == "MTS793|" else "csv")
+    return read_mts793(path) if kind == "mts" else read_table(path)
+
+
+def cmd_compare(args) -> int:
+    import pandas as pd
+
+    from .compare import compare, plot_comparison
+    from .plotting import save_figure
+    from .report import _csv
+
+    unit = _load(args)
+    records = [_read_record(p, args.format) for p in args.files]
+    for r in records:
+        lo, hi = unit.stroke()
+        if r.displacement.min() <= lo or r.displacement.max() >= hi:
+            raise HydrogasError(f"{r.source}: the record's travel leaves the unit's stroke ({lo * 1e3:.1f} to {hi * 1e3:.1f} mm)")
+    out = check_output_dir(args.output)
+    rows = []
+    for r in records:
+        c = compare(unit, r, skip_cycles=args.skip_cycles)
+        stem = Path(r.source).stem
+        save_figure(plot_comparison(c), out / f"compare_{stem}", ("png", "svg"))
+        rows.append({"file": r.source, **c.metrics})
+    table = pd.DataFrame(rows)
+    _csv(table, out / "comparison.csv")
+    for row in rows:
+        print(f"{Path(row['file']).name}: {row['frequency_hz']:.3g} Hz, {row['steady_cycles']} steady cycles, "
+              f"NRMS force error {100 * row['nrms_force_error']:.2f} %, peak error rebound {row['peak_force_error_rebound_n'] / 1e3:+.3f} kN "
+              f"compression {row['peak_force_error_compression_n'] / 1e3:+.3f} kN, energy/cycle measured "
+              f"{row['energy_per_cycle_measured_j']:.1f} J simulated {row['energy_per_cycle_simulated_j']:.1f} J")
+        if not row["valid"]:
+            print(f"  the simulation left the model's validity: {row['invalid_quantity']} at t = {row['invalid_time_s']:.4f} s")
+    print(f"wrote {out / 'comparison.csv'} and {len(rows)} figure(s)")
+    return 0
+
+
 def cmd_params_show(args) -> int:
     from .parameters import parameter_table, spec_of
 
@@ -252,6 +294,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cycles", type=int, default=5)
     p.add_argument("--output", required=True, help="folder to write into (made if missing)")
     p.set_defaults(run=cmd_test_plan)
+
+    p = sub.add_parser("compare", help="simulate the motion of rig files and compare the forces over their steady cycles")
+    _unit_options(p)
+    p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files (time, displacement, force in SI)")
+    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto")
+    p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
+    p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
+    p.set_defaults(run=cmd_compare)
 
     p = sub.add_parser("demo", help="the main job: the paper's plan on the BMR unit, with its report")
     _unit_options(p)
