@@ -117,6 +117,22 @@ def step_cost() -> dict:
     return json.loads(out.stdout)
 
 
+def fit_benchmark() -> float:
+    """Seconds for the nine-record, three-parameter fit of the test suite's rig data."""
+    truth = hg.load_unit("bmr")
+    rng = np.random.default_rng(11)
+    records = []
+    for f in (1.0, 2.0, 3.0):
+        for a in (0.01, 0.02, 0.03):
+            r = hg.simulate(truth, hg.Sine(f, a), cycles=4, points_per_cycle=720)
+            noise = rng.normal(0.0, 0.01 * np.ptp(r.force), len(r.force))
+            records.append(hg.RigRecord(r.time + 0.37, 1.003 * r.displacement, r.force + noise))
+    start = truth.with_overrides({"orifice.discharge_coefficient": 0.6, "gas.pressure": "9.5 MPa", "oil.bulk_modulus": 1.1e9})
+    t = time.perf_counter()
+    hg.fit(start, records, ["orifice.discharge_coefficient", "gas.pressure", "oil.bulk_modulus"])
+    return time.perf_counter() - t
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one tolerance, no Radau: a minute instead of several")
@@ -198,6 +214,10 @@ def main() -> int:
         subprocess.run([sys.executable, "-m", "hydrogas", "test-plan", "--output", tmp], check=True, capture_output=True)
         info["test_plan_command_s"] = time.perf_counter() - t
     print(f"`hydrogas test-plan` on the paper's plan, figures and report included: {info['test_plan_command_s']:.1f} s")
+
+    # Issue: a nine-file, three-parameter fit in at most 20 s.
+    info["fit_nine_files_s"] = fit_benchmark()
+    print(f"fit of orifice.discharge_coefficient, gas.pressure, oil.bulk_modulus to 9 rig files: {info['fit_nine_files_s']:.1f} s")
 
     cost = step_cost()
     info["step_cost"] = cost

@@ -19,6 +19,8 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
+from . import examples
+from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
 
@@ -36,6 +38,9 @@ __all__ = [
     "Tabulated",
     "PlanResult",
     "Comparison",
+    "Estimate",
+    "FitResult",
+    "fit",
     "compare",
     "dominant_frequency",
     "steady_window",

@@ -226,6 +226,56 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def _parse_bounds(items: list[str] | None) -> dict[str, tuple[str, str]]:
+    out = {}
+    for item in items or []:
+        key, sep, rng = item.partition("=")
+        lo, sep2, hi = rng.partition(":")
+        if not sep or not sep2 or not key.strip() or not lo.strip() or not hi.strip():
+            raise HydrogasError(f"--bounds {item!r}: expected KEY=LO:HI, such as gas.pressure=8MPa:12MPa")
+        out[key.strip()] = (lo.strip(), hi.strip())
+    return out
+
+
+def cmd_fit(args) -> int:
+    import pandas as pd
+
+    from .compare import compare, plot_comparison
+    from .fit import fit
+    from .plotting import save_figure
+    from .files import write_text_atomic
+    from .report import _csv
+
+    unit = _load(args)
+    params = [p.strip() for p in args.params.split(",") if p.strip()]
+    bounds = _parse_bounds(args.bounds)
+    for key in bounds:
+        if key not in params:
+            raise HydrogasError(f"--bounds {key}: not among --params")
+    records = [_read_record(p, args.format) for p in args.files]
+    out = check_output_dir(args.output)
+    with _progress_bar(60, "fit") as bar:
+        result = fit(unit, records, params, bounds=bounds, loss=args.loss, progress=lambda n: bar.update(1))
+    rows = [{"parameter": e.key, "initial": e.initial, "estimate": e.value, "ci95_low": e.low, "ci95_high": e.high} for e in result.estimates]
+    _csv(pd.DataFrame(rows), out / "estimates.csv")
+    keys = [e.key for e in result.estimates]
+    _csv(pd.DataFrame(result.correlation, index=keys, columns=keys).reset_index(names="parameter"), out / "correlation.csv")
+    errors = [{"file": r.source, "rms_error_before": b, "rms_error_after": a} for r, b, a in zip(records, result.rms_before, result.rms_after)]
+    _csv(pd.DataFrame(errors), out / "errors.csv")
+    for r in records:
+        save_figure(plot_comparison(compare(result.unit, r)), out / f"fit_{Path(r.source).stem}", ("png", "svg"))
+    write_text_atomic(out / "fitted.toml", result.unit.to_toml())
+    print(f"fitted {', '.join(params)} to {len(records)} record(s) in {result.evaluations} evaluations:")
+    for e in result.estimates:
+        print(f"  {e.key:32s} {e.value:.6g}  (95 % interval {e.low:.6g} to {e.high:.6g}; started at {e.initial:.6g})")
+    for r, b, a in zip(records, result.rms_before, result.rms_after):
+        print(f"  {Path(r.source).name}: RMS force error {100 * b:.2f} % -> {100 * a:.2f} % of its range")
+    for w in result.warnings:
+        print(f"warning: {w}")
+    print(f"wrote {out / 'fitted.toml'} (for --unit), estimates.csv, correlation.csv, errors.csv and the figures")
+    return 0
+
+
 def cmd_params_show(args) -> int:
     from .parameters import parameter_table, spec_of
 
@@ -302,6 +352,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
     p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
     p.set_defaults(run=cmd_compare)
+
+    p = sub.add_parser("fit", help="identify a unit's parameters from rig files (bounded least squares)")
+    _unit_options(p)
+    p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
+    p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus")
+    p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (default a factor of 3 either way)")
+    p.add_argument("--loss", default="linear", help="linear, soft_l1, huber, cauchy or arctan (robust to outliers)")
+    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto")
+    p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
+    p.set_defaults(run=cmd_fit)
 
     p = sub.add_parser("demo", help="the main job: the paper's plan on the BMR unit, with its report")
     _unit_options(p)

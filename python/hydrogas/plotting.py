@@ -5,12 +5,11 @@ drawn dashed and grey and say so in the legend.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from .files import write_atomic
 from .simulation import SimulationResult
 
 INVALID_STYLE = {"color": "0.6", "linestyle": "--"}
@@ -25,24 +24,13 @@ def _pyplot():
     return plt
 
 
-def _save_one(fig, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent if str(path.parent) else ".")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def save_figure(fig, path: "str | Path", formats: tuple[str, ...] | None = None) -> list[Path]:
     """Saves ``fig`` at ``path`` (or, with ``formats``, at ``path`` with each
     suffix), each file whole or not at all; closes the figure."""
     path = Path(path)
     targets = [path] if formats is None else [path.with_suffix("." + f) for f in formats]
     for target in targets:
-        _save_one(fig, target)
+        write_atomic(target, lambda tmp: fig.savefig(tmp, dpi=110))
     _pyplot().close(fig)
     return targets
 

@@ -7,8 +7,6 @@ import base64
 import datetime as _dt
 import html
 import math
-import os
-import tempfile
 from pathlib import Path
 from typing import Callable
 
@@ -16,6 +14,7 @@ import numpy as np
 
 from . import __version__
 from .experiment import Sine
+from .files import write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
 from .simulation import SimulationResult, simulate
@@ -39,19 +38,8 @@ _SHOWN = [
 ]
 
 
-def _write_text_atomic(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _csv(frame, path: Path) -> None:
-    _write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
+    write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
 
 
 def _point(result: PlanResult, frequency: float, amplitude: float) -> SimulationResult:
@@ -125,7 +113,7 @@ def write_test_plan(result: PlanResult, directory: "str | Path", progress: Calla
         written += paths
         png = next(p for p in paths if p.suffix == ".png")
         embedded.append((stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii")))
-    _write_text_atomic(out / "report.html", _html(result, embedded))
+    write_text_atomic(out / "report.html", _html(result, embedded))
     written.append(out / "report.html")
     return written
 

@@ -13,9 +13,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
-import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -23,6 +20,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from .errors import HydrogasError
+from .files import write_text_atomic
 from .quantities import to_si
 
 #: The channels read by default, by what they mean to the product.
@@ -230,11 +228,7 @@ def write_mts793(
             cells = [f"{v * c:.12g}".replace(".", decimal) for v, c in zip((t[k], s[k], f[k]), scale)]
             out.append("\t".join(cells))
         out.append("")
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent if str(path.parent) else ".")
-    with os.fdopen(fd, "w", encoding="utf-8") as handle:
-        handle.write("\n".join(out))
-    os.replace(tmp, path)
+    write_text_atomic(path, "\n".join(out))
 
 
 __all__ = ["MTS_CHANNELS", "RigDataError", "RigRecord", "read_mts793", "read_table", "write_mts793"]

@@ -6,8 +6,6 @@ only wraps the arrays that come back.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -17,6 +15,7 @@ import numpy as np
 from . import _core
 from .errors import ExcitationError, HydrogasError, ParameterError
 from .experiment import Sine, Tabulated
+from .files import write_atomic
 from .metrics import peaks
 from .parameters import Unit
 
@@ -116,16 +115,7 @@ class SimulationResult:
 
 def write_csv_atomic(path: "str | Path", table: np.ndarray, header: Sequence[str]) -> None:
     """Writes ``table`` as CSV with ``header``; the file appears whole or not at all."""
-    path = Path(path)
-    directory = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=directory)
-    try:
-        with os.fdopen(fd, "w", newline="") as out:
-            np.savetxt(out, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, lambda tmp: np.savetxt(tmp, table, delimiter=",", header=",".join(header), comments="", fmt="%.10g"))
 
 
 def _check_counts(cycles: int, points_per_cycle: int) -> None:
