@@ -47,6 +47,21 @@ def test_the_compare_command_writes_its_table_and_figures(tmp_path, record):
     assert "NRMS force error" in r.stdout
 
 
+def test_the_compare_command_reads_csv_with_its_columns_units_and_signs(tmp_path, bmr):
+    run = hg.simulate(bmr, hg.Sine(2.0, 0.02), cycles=3, points_per_cycle=200)
+    path = tmp_path / "rig.csv"
+    # A rig that counts compression positive, in mm and kN.
+    pd.DataFrame({"t": run.time, "x": -run.displacement * 1e3, "F": -run.force / 1e3}).to_csv(path, index=False, float_format="%.12g")
+    r = subprocess.run([sys.executable, "-m", "hydrogas", "compare", str(path), "--columns", "time=t,displacement=x,force=F",
+                        "--units", "displacement=mm,force=kN", "--convention", "compression-positive", "--output", str(tmp_path / "c")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert pd.read_csv(tmp_path / "c" / "comparison.csv")["nrms_force_error"][0] < 1e-4
+    bad = subprocess.run([sys.executable, "-m", "hydrogas", "compare", str(path), "--columns", "speed=t", "--output", str(tmp_path / "d")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--columns 'speed=t'" in bad.stderr
+
+
 def test_the_compare_command_refuses_a_missing_or_broken_file(tmp_path):
     bad = tmp_path / "bad.dat"
     bad.write_text("MTS793|MPT|ENU|1|9|.|/|:|1|0|0|A\n")

@@ -89,6 +89,8 @@ def test_the_fit_command_writes_a_unit_that_loads(tmp_path, rig_files):
     estimates = pd.read_csv(out / "estimates.csv")
     assert list(estimates["parameter"]) == ["gas.pressure", "rig.displacement_scale"]
     assert (out / "correlation.csv").exists() and (out / "errors.csv").exists()
+    before, after = pd.read_csv(out / "comparison_before.csv"), pd.read_csv(out / "comparison_after.csv")
+    assert (after["nrms_force_error"] < before["nrms_force_error"]).all()
     assert (out / "fit_rig_0.png").exists()
     bad = subprocess.run([sys.executable, "-m", "hydrogas", "fit", files[0], "--params", "gas.pressure",
                           "--bounds", "gas.pressure=5MPa", "--output", str(tmp_path / "o")], capture_output=True, text=True)

@@ -184,13 +184,42 @@ def cmd_demo(args) -> int:
     return _run_plan(args)
 
 
-def _read_record(path: str, fmt: str):
+def _mapping(text: str | None, what: str) -> dict[str, str]:
+    """``"time=t,force=load"`` -> ``{"time": "t", "force": "load"}`` for time, displacement, force."""
+    out = {}
+    for item in (text or "").split(","):
+        if not item.strip():
+            continue
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or key not in ("time", "displacement", "force") or not value.strip():
+            raise HydrogasError(f"{what} {item!r}: expected time=..., displacement=... or force=...")
+        out[key] = value.strip()
+    return out
+
+
+def _read_record(path: str, args):
     from .rigdata import read_mts793, read_table
 
     if not Path(path).is_file():
         raise HydrogasError(f"rig file '{path}': no such file")
-    kind = fmt if fmt != "auto" else ("mts" if Path(path).read_text(errors="replace")[:7] == "MTS793|" else "csv")
-    return read_mts793(path) if kind == "mts" else read_table(path)
+    kind = args.format
+    if kind == "auto":
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            kind = "mts" if handle.read(7) == "MTS793|" else "csv"
+    if kind == "mts":
+        return read_mts793(path, channels=_mapping(args.channels, "--channels"), convention=args.convention)
+    return read_table(path, columns=_mapping(args.columns, "--columns"), units=_mapping(args.units, "--units"),
+                      convention=args.convention)
+
+
+def _rig_options(p):
+    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto", help="file kind (auto: by its first line)")
+    p.add_argument("--channels", help="MTS channel names, e.g. 'displacement=LVDT,force=Load Cell'")
+    p.add_argument("--columns", help="CSV column names, e.g. 'time=t,displacement=x,force=F'")
+    p.add_argument("--units", help="CSV units, e.g. 'displacement=mm,force=kN' (default SI)")
+    p.add_argument("--convention", choices=["mts", "compression-positive"], default="mts",
+                   help="the file's signs (mts: extension and tension positive, as the product's)")
 
 
 def cmd_compare(args) -> int:
@@ -201,7 +230,7 @@ def cmd_compare(args) -> int:
     from .report import _csv
 
     unit = _load(args)
-    records = [_read_record(p, args.format) for p in args.files]
+    records = [_read_record(p, args) for p in args.files]
     for r in records:
         lo, hi = unit.stroke()
         if r.displacement.min() <= lo or r.displacement.max() >= hi:
@@ -252,7 +281,7 @@ def cmd_fit(args) -> int:
     for key in bounds:
         if key not in params:
             raise HydrogasError(f"--bounds {key}: not among --params")
-    records = [_read_record(p, args.format) for p in args.files]
+    records = [_read_record(p, args) for p in args.files]
     out = check_output_dir(args.output)
     with _progress_bar(60, "fit") as bar:
         result = fit(unit, records, params, bounds=bounds, loss=args.loss, progress=lambda n: bar.update(1))
@@ -262,8 +291,12 @@ def cmd_fit(args) -> int:
     _csv(pd.DataFrame(result.correlation, index=keys, columns=keys).reset_index(names="parameter"), out / "correlation.csv")
     errors = [{"file": r.source, "rms_error_before": b, "rms_error_after": a} for r, b, a in zip(records, result.rms_before, result.rms_after)]
     _csv(pd.DataFrame(errors), out / "errors.csv")
-    for r in records:
-        save_figure(plot_comparison(compare(result.unit, r)), out / f"fit_{Path(r.source).stem}", ("png", "svg"))
+    for label, which in (("before", unit), ("after", result.unit)):
+        comparisons = [compare(which, r) for r in records]
+        _csv(pd.DataFrame([{"file": c.record.source, **c.metrics} for c in comparisons]), out / f"comparison_{label}.csv")
+        if label == "after":
+            for c in comparisons:
+                save_figure(plot_comparison(c), out / f"fit_{Path(c.record.source).stem}", ("png", "svg"))
     write_text_atomic(out / "fitted.toml", result.unit.to_toml())
     print(f"fitted {', '.join(params)} to {len(records)} record(s) in {result.evaluations} evaluations:")
     for e in result.estimates:
@@ -272,7 +305,8 @@ def cmd_fit(args) -> int:
         print(f"  {Path(r.source).name}: RMS force error {100 * b:.2f} % -> {100 * a:.2f} % of its range")
     for w in result.warnings:
         print(f"warning: {w}")
-    print(f"wrote {out / 'fitted.toml'} (for --unit), estimates.csv, correlation.csv, errors.csv and the figures")
+    print(f"wrote {out / 'fitted.toml'} (for --unit), estimates.csv, correlation.csv, errors.csv, "
+          "comparison_before.csv, comparison_after.csv and the figures")
     return 0
 
 
@@ -347,8 +381,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("compare", help="simulate the motion of rig files and compare the forces over their steady cycles")
     _unit_options(p)
-    p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files (time, displacement, force in SI)")
-    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto")
+    p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
+    _rig_options(p)
     p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
     p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
     p.set_defaults(run=cmd_compare)
@@ -359,7 +393,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus")
     p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (default a factor of 3 either way)")
     p.add_argument("--loss", default="linear", help="linear, soft_l1, huber, cauchy or arctan (robust to outliers)")
-    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto")
+    _rig_options(p)
     p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
     p.set_defaults(run=cmd_fit)
 
