@@ -2,7 +2,6 @@
 oil mass, never falls below the vapour pressure, and shows the asymmetry the
 paper measured."""
 
-import math
 
 import numpy as np
 import pytest

@@ -54,6 +54,7 @@ __all__ = [
     "run_test_plan",
     "Unit",
     "__version__",
+    "examples",
     "available_units",
     "load_unit",
     "parameter_table",

@@ -10,7 +10,6 @@ scale for all records, as from one sensor): a rig whose displacement reads
 
 from __future__ import annotations
 
-import math
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass

@@ -10,7 +10,6 @@ import math
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
 
 from . import __version__
 from .experiment import Sine
