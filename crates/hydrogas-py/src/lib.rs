@@ -192,6 +192,72 @@ fn simulate_table<'py>(
     trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
 }
 
+/// The gas charge alone under the rod's sine `s = A sin(2 pi f t)` (its volume
+/// `V_o + A_r s`), with heat transfer through `time_constant` (s; infinite for
+/// none): a dict of time, displacement, force (`-P A_r`), pressure, temperature.
+#[pyfunction]
+#[pyo3(signature = (pressure, volume, rod_area, gamma, time_constant, temperature, frequency, amplitude, cycles, points_per_cycle, rtol=1e-9))]
+#[allow(clippy::too_many_arguments)]
+fn gas_loop<'py>(
+    py: Python<'py>,
+    pressure: f64,
+    volume: f64,
+    rod_area: f64,
+    gamma: f64,
+    time_constant: f64,
+    temperature: f64,
+    frequency: f64,
+    amplitude: f64,
+    cycles: usize,
+    points_per_cycle: usize,
+    rtol: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use hydrogas_core::components::thermal_gas::{GasUnderVolume, ThermalGas};
+    use hydrogas_core::solver::{samples, solve, SolverOptions};
+    let checks = [("gas.pressure", pressure), ("gas.volume", volume), ("piston.rod_area", rod_area), ("temperature", temperature), ("frequency", frequency)];
+    if let Some((key, v)) = checks.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+        return Err(to_py_err(py, Error::parameter(key, format!("must be positive and finite, got {v}"))));
+    }
+    if !(gamma > 1.0 && gamma.is_finite()) {
+        return Err(to_py_err(py, Error::parameter("gamma", format!("the heat capacity ratio must exceed 1, got {gamma}"))));
+    }
+    if !(time_constant > 0.0) {
+        return Err(to_py_err(py, Error::parameter("time_constant", format!("must be positive, got {time_constant} s"))));
+    }
+    if !(amplitude >= 0.0 && rod_area * amplitude < volume) {
+        return Err(to_py_err(py, Error::excitation(format!("amplitude {amplitude} m would empty the gas volume"))));
+    }
+    let gas = ThermalGas { gamma, time_constant, wall_temperature: temperature, mass_r: pressure * volume / temperature };
+    let omega = 2.0 * std::f64::consts::PI * frequency;
+    let sine = Sine { frequency, amplitude };
+    let times = sine.sample_times(cycles, points_per_cycle);
+    let out = run_released(py, || {
+        let sys = GasUnderVolume {
+            gas,
+            volume: |t: f64| {
+                let (s, c) = (omega * t).sin_cos();
+                (volume + rod_area * amplitude * s, rod_area * amplitude * omega * c, -rod_area * amplitude * omega * omega * s)
+            },
+        };
+        let mut cols: [Vec<f64>; 5] = Default::default();
+        let opts = SolverOptions { rtol, ..Default::default() };
+        let result = solve(&sys, 0.0, [temperature], &[rtol * temperature], &times, &opts, samples(|_, t, y: &[f64; 1]| {
+            let s = amplitude * (omega * t).sin();
+            let p = gas.pressure(y[0], volume + rod_area * s);
+            for (c, v) in cols.iter_mut().zip([t, s, -p * rod_area, p, y[0]]) {
+                c.push(v);
+            }
+        }));
+        result.map(|_| cols).map_err(Error::from)
+    })?;
+    let cols = out.map_err(|e| to_py_err(py, e))?;
+    let d = PyDict::new(py);
+    for (name, values) in ["time", "displacement", "force", "pressure", "temperature"].into_iter().zip(cols) {
+        d.set_item(name, values.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
 /// Runs many sines in parallel over the cores; a list of dicts, or of the
 /// exception each failed point raised.
 #[pyfunction]
@@ -251,6 +317,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
+    m.add_function(wrap_pyfunction!(gas_loop, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -7,4 +7,5 @@ pub mod floating_piston;
 pub mod gas;
 pub mod oil;
 pub mod orifice;
+pub mod thermal_gas;
 pub mod valve;
