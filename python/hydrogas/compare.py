@@ -6,8 +6,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
-
 import numpy as np
 
 from .errors import HydrogasError
@@ -114,8 +112,3 @@ def plot_comparison(c: Comparison):
     fig.suptitle(f"{Path(c.record.source).name}: {c.frequency:.3g} Hz, last {c.cycles} cycle(s); "
                  f"NRMS error {100 * c.metrics['nrms_force_error']:.2f} % of the measured range")
     return fig
-
-
-def compare_files(unit: Unit, records: Sequence[RigRecord], **kw) -> list[Comparison]:
-    """`compare` for every record, in order."""
-    return [compare(unit, r, **kw) for r in records]

@@ -138,11 +138,6 @@ impl ExtendedUnit {
         }
     }
 
-    /// Total oil mass of the state `y` (kg).
-    pub fn oil_mass(&self, y: &[f64]) -> f64 {
-        (self.mass0[0] + y[Q]) + (self.mass0[1] - y[Q])
-    }
-
     /// Rebound chamber `V_1 + A_1 zeta`, compression chamber `V_2 - A_2 zeta + A_f X`, gas `V_o - A_f X`.
     fn volumes(&self, y: &[f64]) -> [f64; 3] {
         let b = &self.params.base;
