@@ -337,10 +337,13 @@ def cmd_gas_spring(args) -> int:
 
 
 def cmd_params_show(args) -> int:
-    from .parameters import parameter_table, spec_of
+    from .parameters import gas_parameter_table, parameter_table, spec_of
 
     unit = _load(args)
     keys = [p.key for p in parameter_table(unit.model)]
+    if unit.gas != "polytropic":
+        keys = [k for k in keys if k != "gas.polytropic_index" or k in unit.values]
+        keys += [p.key for p in gas_parameter_table() if unit.gas == "thermal" or p.key != "gas.heat_capacity_ratio"]
     keys += sorted(k for k in unit.values if k not in keys)
     rows = []
     for key in keys:
@@ -352,7 +355,8 @@ def cmd_params_show(args) -> int:
             shown = f"{value:.6g}" if math.isfinite(value) else "none"
         rows.append((key, spec.symbol, shown, spec.unit, spec.description + ("" if key in unit.values else " (default)")))
     widths = [max(len(r[i]) for r in rows + [("key", "symbol", "value", "unit", "")]) for i in range(4)]
-    print(f"# {unit.name} ({unit.model} model){' - ' + unit.description if unit.description else ''}")
+    gas = "" if unit.gas == "polytropic" else f", gas model {unit.gas}"
+    print(f"# {unit.name} ({unit.model} model{gas}){' - ' + unit.description if unit.description else ''}")
     print(f"{'key':<{widths[0]}}  {'symbol':<{widths[1]}}  {'value':>{widths[2]}}  {'unit':<{widths[3]}}  description")
     for r in rows:
         print(f"{r[0]:<{widths[0]}}  {r[1]:<{widths[1]}}  {r[2]:>{widths[2]}}  {r[3]:<{widths[3]}}  {r[4]}")

@@ -1,7 +1,8 @@
 """Parameter sets: TOML files keyed by MODEL.md's dotted names, units accepted.
 
-A file holds metadata (``name``, ``model``, ``description``) and the
-parameters as tables (``[gas] pressure = "10 MPa"``) or dotted keys. Values
+A file holds metadata (``name``, ``model``, ``description``), the gas model
+(``gas.model``: ``polytropic``, ``thermal`` or ``real``) and the parameters
+as tables (``[gas] pressure = "10 MPa"``) or dotted keys. Values
 are converted to SI here, once; the core checks that they make a unit.
 Errors name the file and line of the offending key and suggest the nearest
 valid name for a misspelt one.
@@ -25,6 +26,9 @@ from .quantities import to_si
 
 METADATA_KEYS = ("name", "model", "description")
 MODELS = ("paper", "extended")
+#: The gas models (``gas.model``): the paper's polytropic gas, an ideal gas with
+#: heat transfer, and real-gas nitrogen with heat transfer.
+GAS_MODELS = ("polytropic", "thermal", "real")
 BUILT_IN = {"bmr": "bmr.toml", "bmr-extended": "bmr-extended.toml"}
 #: A valve's direction, as a file writes it, and as the core takes it.
 DIRECTIONS = {"compression": 1.0, "rebound": -1.0}
@@ -52,12 +56,26 @@ def parameter_table(model: str = "paper") -> list[ParameterInfo]:
 _SPECS = {p.key: p for p in parameter_table("paper")}
 _EXTRA_SPECS = {p.key: p for p in parameter_table("extended")[len(_SPECS):]}
 _VALVE_SPECS = {p.key: p for p in (ParameterInfo(*row) for row in _core.parameter_table("valve"))}
+_GAS_SPECS = {p.key: p for p in (ParameterInfo(*row) for row in _core.parameter_table("gas"))}
+
+
+def gas_parameter_table() -> list[ParameterInfo]:
+    """The thermal and real gas models' parameters (``default`` NaN: see its description)."""
+    return list(_GAS_SPECS.values())
+
+
+def check_gas_model(raw, where: str = "parameter 'gas.model'") -> str:
+    if raw not in GAS_MODELS:
+        raise ParameterError(f"{where}: unknown gas model {raw!r} (known: {', '.join(GAS_MODELS)})", "gas.model")
+    return raw
 
 
 def spec_of(key: str, model: str = "extended") -> ParameterInfo:
     """The table row of ``key`` (``valve.<name>.<key>`` included) for ``model``; ParameterError if none."""
     if key in _SPECS:
         return _SPECS[key]
+    if key in _GAS_SPECS:
+        return _GAS_SPECS[key]
     if model == "extended":
         if key in _EXTRA_SPECS:
             return _EXTRA_SPECS[key]
@@ -65,7 +83,7 @@ def spec_of(key: str, model: str = "extended") -> ParameterInfo:
         if len(parts) == 3 and parts[0] == "valve" and parts[1] and parts[2] in _VALVE_SPECS:
             row = _VALVE_SPECS[parts[2]]
             return ParameterInfo(key, row.symbol, row.unit, row.description, row.default)
-    known = list(_SPECS) + (list(_EXTRA_SPECS) + [f"valve.NAME.{k}" for k in _VALVE_SPECS] if model == "extended" else [])
+    known = list(_SPECS) + list(_GAS_SPECS) + ["gas.model"] + (list(_EXTRA_SPECS) + [f"valve.NAME.{k}" for k in _VALVE_SPECS] if model == "extended" else [])
     near = difflib.get_close_matches(key, known, n=1)
     hint = f" (did you mean '{near[0]}'?)" if near else ""
     only = " (valid only in the extended model)" if model == "paper" and (key in _EXTRA_SPECS or key.startswith("valve.")) else ""
@@ -106,19 +124,22 @@ class Unit:
         *,
         name: str = "custom",
         model: str = "paper",
+        gas: str = "polytropic",
         description: str = "",
         source: str | None = None,
     ):
         if model not in MODELS:
             raise ParameterError(f"parameter 'model': unknown model {model!r} (known: {', '.join(MODELS)})", "model")
+        check_gas_model(gas)
         for key in values:
             spec_of(key, model)
         self._values = MappingProxyType({k: float(v) for k, v in values.items()})
         self.name = name
         self.model = model
+        self.gas = gas
         self.description = description
         self.source = source
-        self._core = _core.CoreUnit(dict(self._values), model)
+        self._core = _core.CoreUnit(dict(self._values), model, gas)
 
     @property
     def values(self) -> Mapping[str, float]:
@@ -130,16 +151,19 @@ class Unit:
         return self._values.get(key, spec.default)
 
     def __repr__(self) -> str:
-        return f"Unit(name={self.name!r}, model={self.model!r})"
+        gas = "" if self.gas == "polytropic" else f", gas={self.gas!r}"
+        return f"Unit(name={self.name!r}, model={self.model!r}{gas})"
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> "Unit":
-        """A copy with some parameters replaced (values may carry units)."""
+        """A copy with some parameters replaced (values may carry units); the
+        keys ``model`` and ``gas.model`` switch the unit's or the gas's model."""
         values = dict(self._values)
         model = overrides.get("model", self.model)
+        gas = check_gas_model(overrides.get("gas.model", self.gas))
         for key, raw in overrides.items():
-            if key != "model":
+            if key not in ("model", "gas.model"):
                 values[key] = value_of(key, raw, model)
-        return Unit(values, name=self.name, model=model, description=self.description, source=self.source)
+        return Unit(values, name=self.name, model=model, gas=gas, description=self.description, source=self.source)
 
     def stroke(self) -> tuple[float, float]:
         """``(s_min, s_max)``: travel (m, extension positive) before a chamber or the gas empties."""
@@ -159,6 +183,8 @@ class Unit:
         if self.description:
             lines.append(f'description = "{self.description}"')
         tables: dict[str, list[str]] = {}
+        if self.gas != "polytropic":
+            tables["gas"] = [f'model = "{self.gas}"']
         names = {v: k for k, v in DIRECTIONS.items()}
         for key, value in self._values.items():
             table, _, leaf = key.rpartition(".")
@@ -249,13 +275,15 @@ def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | 
     model = meta.get("model", "paper")
     if model not in MODELS:
         raise ParameterError(f"{where('model')}: unknown model {model!r} (known: {', '.join(MODELS)})", "model")
+    gas = check_gas_model(flat.pop("gas.model", "polytropic"), where("gas.model"))
     values: dict[str, float] = {}
     for key, raw in flat.items():
         try:
             values[key] = value_of(key, raw, model)
         except ParameterError as exc:
             raise ParameterError(f"{where(key)}: {exc}", key) from None
-    missing = [k for k in _SPECS if k not in values]
+    optional = {"gas.polytropic_index"} if gas != "polytropic" else set()
+    missing = [k for k in _SPECS if k not in values and k not in optional]
     if missing:
         raise ParameterError(f"{label}: missing parameter{'s' if len(missing) > 1 else ''} {', '.join(missing)}", missing[0])
     try:
@@ -263,6 +291,7 @@ def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | 
             values,
             name=meta.get("name", path.stem),
             model=model,
+            gas=gas,
             description=meta.get("description", ""),
             source=label,
         )

@@ -38,7 +38,7 @@ fn main() {
     let sys = PaperSystem::new(&unit, &sine);
     let atol = {
         let xs = unit.params.rod_area / unit.float.area * sine.amplitude.max(1e-3);
-        let p = unit.gas.pressure;
+        let p = unit.gas.static_pressure();
         [opts.atol * p, opts.atol * p, opts.atol * xs, opts.atol * xs * sine.omega()]
     };
     let solver_opts = SolverOptions { rtol: opts.rtol, ..Default::default() };

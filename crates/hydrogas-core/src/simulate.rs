@@ -65,9 +65,12 @@ pub struct Trace {
     pub x_float: Vec<f64>,
     /// `dX/dt` (m/s).
     pub v_float: Vec<f64>,
+    /// Gas temperature (K); empty for a charge without one (polytropic).
+    pub gas_temperature: Vec<f64>,
     /// Orifice flow `Q` (m^3/s), compression to rebound chamber positive.
     pub flow: Vec<f64>,
-    /// Power dissipated in the passages, frictions and end stops (W).
+    /// Power the unit loses (W): dissipated in the passages, frictions and
+    /// end stops, and the heat a thermal charge gives its wall.
     pub power_loss: Vec<f64>,
     pub stats: SolverStats,
     /// The first instant the run left the model's validity, if it did.
@@ -96,6 +99,7 @@ impl Trace {
             p_gas: v(),
             x_float: v(),
             v_float: v(),
+            gas_temperature: Vec::new(),
             flow: v(),
             power_loss: v(),
             stats: SolverStats::default(),
@@ -174,6 +178,7 @@ impl Observe for Recorder<'_> {
         tr.p_gas.push(out.p_gas);
         tr.x_float.push(out.x_float);
         tr.v_float.push(out.v_float);
+        tr.gas_temperature.extend(out.gas_temperature);
         tr.flow.push(out.flow);
         tr.power_loss.push(out.power_loss);
         self.note(t, out.invalid);

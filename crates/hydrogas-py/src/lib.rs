@@ -4,9 +4,9 @@
 
 use hydrogas_core::error::Error;
 use hydrogas_core::excitation::{Excitation, Sine, Tabulated};
-use hydrogas_core::params::{ExtendedParameters, PaperParameters, EXTENDED_PARAMETERS, PAPER_PARAMETERS, VALVE_PARAMETERS};
+use hydrogas_core::params::{EXTENDED_PARAMETERS, GAS_PARAMETERS, PAPER_PARAMETERS, VALVE_PARAMETERS};
 use hydrogas_core::simulate::{self, Job, RunOptions, Trace};
-use hydrogas_core::unit::{AnyUnit, ExtendedUnit, Model, PaperUnit};
+use hydrogas_core::unit::{AnyUnit, Model};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -66,13 +66,9 @@ impl CoreUnit {
 #[pymethods]
 impl CoreUnit {
     #[new]
-    #[pyo3(signature = (values, model="paper"))]
-    fn new(py: Python<'_>, values: BTreeMap<String, f64>, model: &str) -> PyResult<Self> {
-        let unit = match model {
-            "paper" => PaperParameters::from_map(&values).map(|p| AnyUnit::Paper(PaperUnit::new(p))),
-            "extended" => ExtendedParameters::from_map(&values).map(|p| AnyUnit::Extended(Box::new(ExtendedUnit::new(p)))),
-            other => Err(Error::parameter("model", format!("unknown model '{other}' (known: paper, extended)"))),
-        };
+    #[pyo3(signature = (values, model="paper", gas="polytropic"))]
+    fn new(py: Python<'_>, values: BTreeMap<String, f64>, model: &str, gas: &str) -> PyResult<Self> {
+        let unit = AnyUnit::build(&values, model, gas);
         Ok(CoreUnit { unit: unit.map_err(|e| to_py_err(py, e))? })
     }
 
@@ -118,6 +114,9 @@ fn trace_to_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDi
     ];
     for (name, values) in columns {
         d.set_item(name, values.into_pyarray(py))?;
+    }
+    if !trace.gas_temperature.is_empty() {
+        d.set_item("gas_temperature", trace.gas_temperature.into_pyarray(py))?;
     }
     match &trace.invalid {
         Some(bad) => d.set_item("invalid", (bad.time, bad.quantity, bad.value))?,
@@ -194,7 +193,8 @@ fn simulate_table<'py>(
 
 /// The gas charge alone under the rod's sine `s = A sin(2 pi f t)` (its volume
 /// `V_o + A_r s`), with heat transfer through `time_constant` (s; infinite for
-/// none): a dict of time, displacement, force (`-P A_r`), pressure, temperature.
+/// none), an ideal gas of ratio `gamma` or (`gamma` None) real nitrogen: a
+/// dict of time, displacement, force (`-P A_r`), pressure, temperature.
 #[pyfunction]
 #[pyo3(signature = (pressure, volume, rod_area, gamma, time_constant, temperature, frequency, amplitude, cycles, points_per_cycle, rtol=1e-9))]
 #[allow(clippy::too_many_arguments)]
@@ -203,7 +203,7 @@ fn gas_loop<'py>(
     pressure: f64,
     volume: f64,
     rod_area: f64,
-    gamma: f64,
+    gamma: Option<f64>,
     time_constant: f64,
     temperature: f64,
     frequency: f64,
@@ -212,22 +212,27 @@ fn gas_loop<'py>(
     points_per_cycle: usize,
     rtol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use hydrogas_core::components::thermal_gas::{GasUnderVolume, ThermalGas};
+    use hydrogas_core::components::thermal_gas::{Equation, GasUnderVolume, ThermalGas};
     use hydrogas_core::solver::{samples, solve, SolverOptions};
     let checks = [("gas.pressure", pressure), ("gas.volume", volume), ("piston.rod_area", rod_area), ("temperature", temperature), ("frequency", frequency)];
     if let Some((key, v)) = checks.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
         return Err(to_py_err(py, Error::parameter(key, format!("must be positive and finite, got {v}"))));
     }
-    if !(gamma > 1.0 && gamma.is_finite()) {
-        return Err(to_py_err(py, Error::parameter("gamma", format!("the heat capacity ratio must exceed 1, got {gamma}"))));
-    }
+    let equation = match gamma {
+        Some(gamma) if !(gamma > 1.0 && gamma.is_finite()) => {
+            return Err(to_py_err(py, Error::parameter("gamma", format!("the heat capacity ratio must exceed 1, got {gamma}"))));
+        }
+        Some(gamma) => Equation::Ideal { gamma },
+        None => Equation::Nitrogen,
+    };
     if !(time_constant > 0.0) {
         return Err(to_py_err(py, Error::parameter("time_constant", format!("must be positive, got {time_constant} s"))));
     }
     if !(amplitude >= 0.0 && rod_area * amplitude < volume) {
         return Err(to_py_err(py, Error::excitation(format!("amplitude {amplitude} m would empty the gas volume"))));
     }
-    let gas = ThermalGas { gamma, time_constant, wall_temperature: temperature, mass_r: pressure * volume / temperature };
+    let gas = ThermalGas::charged(equation, pressure, volume, temperature, temperature, time_constant)
+        .ok_or_else(|| to_py_err(py, Error::parameter("gas.pressure", format!("no nitrogen density at {pressure} Pa and {temperature} K"))))?;
     let omega = 2.0 * std::f64::consts::PI * frequency;
     let sine = Sine { frequency, amplitude };
     let times = sine.sample_times(cycles, points_per_cycle);
@@ -293,16 +298,40 @@ fn simulate_sine_batch<'py>(
 }
 
 /// `(key, symbol, SI unit, description, default)` rows: the paper model's
-/// (default NaN: required), the extended model's extras, and a valve's keys
-/// (`valve.<name>.<key>`).
+/// (default NaN: required), the extended model's extras, the thermal gas
+/// models' keys, and a valve's keys (`valve.<name>.<key>`).
 #[pyfunction]
 fn parameter_table(which: &str) -> PyResult<Vec<(&'static str, &'static str, &'static str, &'static str, f64)>> {
     Ok(match which {
         "paper" => PAPER_PARAMETERS.iter().map(|s| (s.key, s.symbol, s.unit, s.description, f64::NAN)).collect(),
         "extended" => EXTENDED_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
+        "gas" => GAS_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
         "valve" => VALVE_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
         other => return Err(pyo3::exceptions::PyValueError::new_err(format!("no parameter table '{other}'"))),
     })
+}
+
+/// Real-gas nitrogen at densities `rho` (kg/m^3) and temperatures (K), by
+/// the exact equation of state and by the table the units run on: a dict of
+/// pressure (Pa), internal_energy (J/kg), cv (J/(kg K)), and the table's
+/// table_pressure and table_cv.
+#[pyfunction]
+fn nitrogen_properties<'py>(py: Python<'py>, rho: PyReadonlyArray1<'py, f64>, temperature: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+    use hydrogas_core::components::{nitrogen, nitrogen_table};
+    let (rho, temperature) = (rho.as_slice()?.to_vec(), temperature.as_slice()?.to_vec());
+    if rho.len() != temperature.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err("rho and temperature must have one length"));
+    }
+    let pairs: Vec<(f64, f64)> = rho.into_iter().zip(temperature).collect();
+    let column = |f: &dyn Fn(f64, f64) -> f64| pairs.iter().map(|(r, t)| f(*r, *t)).collect::<Vec<f64>>();
+    let d = PyDict::new(py);
+    d.set_item("pressure", column(&nitrogen::pressure).into_pyarray(py))?;
+    d.set_item("internal_energy", column(&nitrogen::internal_energy).into_pyarray(py))?;
+    d.set_item("cv", column(&nitrogen::isochoric_heat_capacity).into_pyarray(py))?;
+    let table_pressure = |r: f64, t: f64| r * nitrogen::R * t * (1.0 + nitrogen_table::excess_and_heating(r, t).0);
+    d.set_item("table_pressure", column(&table_pressure).into_pyarray(py))?;
+    d.set_item("table_cv", column(&|r, t| nitrogen::R * nitrogen_table::heat_capacity(r, t)).into_pyarray(py))?;
+    Ok(d)
 }
 
 /// The solver's default `(rtol, atol)`.
@@ -319,6 +348,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
     m.add_function(wrap_pyfunction!(gas_loop, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
+    m.add_function(wrap_pyfunction!(nitrogen_properties, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

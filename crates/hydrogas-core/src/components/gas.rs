@@ -1,4 +1,7 @@
-//! The nitrogen charge as a polytropic gas.
+//! The nitrogen charge: the paper's polytropic gas, and [`Charge`], the gas
+//! as a unit holds it (polytropic, or with its temperature as a state).
+
+use super::thermal_gas::{GasState, ThermalGas};
 
 /// MODEL.md eqs. (5) and (6): `P_N = P_o (V_o / V_N)^kappa`, `V_N = V_o - A_f X`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,6 +38,96 @@ impl PolytropicGas {
             self.pressure * self.volume * (self.volume / v).ln()
         } else {
             (self.pressure_at(v) * v - self.pressure * self.volume) / (k - 1.0)
+        }
+    }
+}
+
+/// The gas charge under the floating piston, of volume `V_o` at the static position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Charge {
+    Polytropic(PolytropicGas),
+    /// The energy equation (`components::thermal_gas`); its temperature is one more state.
+    Thermal { gas: ThermalGas, pressure: f64, volume: f64, temperature: f64 },
+}
+
+impl Charge {
+    /// `V_N` (m^3) once the oil has displaced `displaced = A_f X` (m^3) into the gas side.
+    pub fn volume_after(&self, displaced: f64) -> f64 {
+        match self {
+            Charge::Polytropic(g) => g.volume_after(displaced),
+            Charge::Thermal { volume, .. } => volume - displaced,
+        }
+    }
+
+    /// `P_o` (Pa), the pressure at the static position.
+    pub fn static_pressure(&self) -> f64 {
+        match self {
+            Charge::Polytropic(g) => g.pressure,
+            Charge::Thermal { pressure, .. } => *pressure,
+        }
+    }
+
+    /// The states the charge adds to a unit: none, or its temperature.
+    pub fn states(&self) -> usize {
+        match self {
+            Charge::Polytropic(_) => 0,
+            Charge::Thermal { .. } => 1,
+        }
+    }
+
+    pub fn thermal(&self) -> Option<&ThermalGas> {
+        match self {
+            Charge::Polytropic(_) => None,
+            Charge::Thermal { gas, .. } => Some(gas),
+        }
+    }
+
+    /// The temperature (K) at the static position, for a charge that has one.
+    pub fn initial_temperature(&self) -> Option<f64> {
+        match self {
+            Charge::Polytropic(_) => None,
+            Charge::Thermal { temperature, .. } => Some(*temperature),
+        }
+    }
+
+    /// `(P_N, dP_N/dV_N)` of the unit held still at gas volume `v`: the
+    /// polytropic law, or the charge at the wall's temperature (a unit held
+    /// still long enough is isothermal).
+    pub fn held(&self, v: f64) -> (f64, f64) {
+        match self {
+            Charge::Polytropic(g) => {
+                let p = g.pressure_at(v);
+                (p, g.pressure_slope(v, p))
+            }
+            Charge::Thermal { gas, .. } => {
+                let s = gas.state(gas.wall_temperature, v);
+                (s.pressure, s.pressure_by_volume)
+            }
+        }
+    }
+
+    /// `P_N` (Pa) at volume `v` and, for a thermal charge, temperature `t`.
+    pub fn pressure(&self, v: f64, t: Option<f64>) -> f64 {
+        match (self, t) {
+            (Charge::Thermal { gas, .. }, Some(t)) => gas.pressure(t, v),
+            (Charge::Polytropic(g), _) => g.pressure_at(v),
+            (Charge::Thermal { .. }, None) => panic!("a thermal charge needs its temperature"),
+        }
+    }
+
+    /// Pressure and heating partials at `(v, t)`: for the polytropic gas
+    /// the pressure and its volume slope alone.
+    pub fn state(&self, v: f64, t: Option<f64>) -> GasState {
+        match (self, t) {
+            (Charge::Thermal { gas, .. }, Some(t)) => gas.state(t, v),
+            _ => {
+                let p = self.pressure(v, t);
+                let slope = match self {
+                    Charge::Polytropic(g) => g.pressure_slope(v, p),
+                    Charge::Thermal { .. } => unreachable!("answered above"),
+                };
+                GasState { pressure: p, pressure_by_volume: slope, pressure_by_temperature: 0.0, heating: 0.0, heating_by_volume: 0.0, heating_by_temperature: 0.0 }
+            }
         }
     }
 }

@@ -5,6 +5,8 @@ pub mod chamber;
 pub mod end_stop;
 pub mod floating_piston;
 pub mod gas;
+pub mod nitrogen;
+pub mod nitrogen_table;
 pub mod oil;
 pub mod orifice;
 pub mod thermal_gas;

@@ -1,38 +1,127 @@
-//! The gas charge with heat transfer: the energy equation of an ideal gas
-//! exchanging heat with a wall at `T_w` through a thermal time constant `tau`
-//! (Pourmovahed and Otis, J. Dyn. Sys. Meas. Control 112(1), 1990):
+//! The gas charge with heat transfer: the energy equation of a closed charge
+//! of mass `m` exchanging heat with a wall at `T_w` through a thermal time
+//! constant `tau` (Pourmovahed and Otis, J. Dyn. Sys. Meas. Control 112(1), 1990):
 //!
-//! `m c_v dT/dt = -P dV/dt + m c_v (T_w - T) / tau`, with `P = m R T / V` and
-//! `c_v = R / (gamma - 1)`, so `dT/dt = -(gamma - 1) T (dV/dt) / V + (T_w - T) / tau`.
+//! `m c_v dT/dt = -T (dP/dT)_rho dV/dt + m c_v (T_w - T) / tau`,
 //!
-//! Slow motion (`omega tau << 1`) is isothermal, fast motion adiabatic (the
-//! polytropic law with `kappa = gamma`); in between the spring rate depends on
-//! the frequency and the loop encloses area (thermal damping).
+//! which is `m du = -P dV + dQ` with `(du/dv)_T = T (dP/dT)_v - P`. With the
+//! heating number `b = (dP/dT)_rho / (rho c_v)` it reads
+//! `dT/dt = -T b (dV/dt) / V + (T_w - T) / tau`. For an ideal gas `b = gamma - 1`
+//! and `P = m R T / V`; for real nitrogen both come from the reference
+//! equation of state (`components::nitrogen`, run through `nitrogen_table`).
+//!
+//! Slow motion (`omega tau << 1`) is isothermal, fast motion adiabatic (for
+//! the ideal gas the polytropic law with `kappa = gamma`); in between the
+//! spring rate depends on the frequency and the loop encloses area (thermal damping).
 
+use super::{nitrogen, nitrogen_table};
 use crate::solver::OdeSystem;
+
+/// How the charge's pressure and heating follow from its density and temperature.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Equation {
+    /// `P = rho R T`, `b = gamma - 1`.
+    Ideal { gamma: f64 },
+    /// Span et al. (2000).
+    Nitrogen,
+}
 
 /// The gas and its heat exchange.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ThermalGas {
-    /// `gamma = c_p / c_v`.
-    pub gamma: f64,
+    pub equation: Equation,
     /// `tau` (s); infinite for no heat transfer.
     pub time_constant: f64,
-    /// `T_w` (K), also the charge temperature at the static state.
+    /// `T_w` (K).
     pub wall_temperature: f64,
-    /// `m R` (J/K) = `P_o V_o / T_w`.
-    pub mass_r: f64,
+    /// `m` (kg).
+    pub mass: f64,
+}
+
+/// Pressure, heating number and their partial derivatives at one `(V, T)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GasState {
+    pub pressure: f64,
+    pub pressure_by_volume: f64,
+    pub pressure_by_temperature: f64,
+    pub heating: f64,
+    pub heating_by_volume: f64,
+    pub heating_by_temperature: f64,
 }
 
 impl ThermalGas {
-    pub fn pressure(&self, temperature: f64, volume: f64) -> f64 {
-        self.mass_r * temperature / volume
+    /// The charge of pressure `p` (Pa) in volume `v` (m^3) at temperature `t` (K);
+    /// `None` if the equation of state has no density there.
+    pub fn charged(equation: Equation, p: f64, v: f64, t: f64, wall_temperature: f64, time_constant: f64) -> Option<Self> {
+        let rho = match equation {
+            Equation::Ideal { .. } => p / (nitrogen::R * t),
+            Equation::Nitrogen => nitrogen::density(p, t)?,
+        };
+        Some(ThermalGas { equation, time_constant, wall_temperature, mass: rho * v })
     }
 
-    /// `dT/dt` for the volume `v` changing at `dv`.
+    /// `(Z - 1, b)` at density `rho` and temperature `t`.
+    fn excess_and_heating(&self, rho: f64, t: f64) -> (f64, f64) {
+        match self.equation {
+            Equation::Ideal { gamma } => (0.0, gamma - 1.0),
+            Equation::Nitrogen => nitrogen_table::excess_and_heating(rho, t),
+        }
+    }
+
+    pub fn pressure(&self, t: f64, v: f64) -> f64 {
+        let rho = self.mass / v;
+        rho * nitrogen::R * t * (1.0 + self.excess_and_heating(rho, t).0)
+    }
+
+    /// [`GasState`] at temperature `t` and volume `v`.
+    pub fn state(&self, t: f64, v: f64) -> GasState {
+        let rho = self.mass / v;
+        let p = match self.equation {
+            Equation::Ideal { gamma } => nitrogen_table::Properties { b: gamma - 1.0, ..Default::default() },
+            Equation::Nitrogen => nitrogen_table::properties(rho, t),
+        };
+        let ideal = rho * nitrogen::R * t;
+        // d/dV at fixed mass is -(rho / V) d/drho.
+        let by_v = -rho / v;
+        GasState {
+            pressure: ideal * (1.0 + p.a),
+            pressure_by_volume: by_v * nitrogen::R * t * (1.0 + p.a + rho * p.a_by_rho),
+            pressure_by_temperature: rho * nitrogen::R * (1.0 + p.a + t * p.a_by_t),
+            heating: p.b,
+            heating_by_volume: by_v * p.b_by_rho,
+            heating_by_temperature: p.b_by_t,
+        }
+    }
+
+    fn exchange_rate(&self) -> f64 {
+        if self.time_constant.is_finite() {
+            1.0 / self.time_constant
+        } else {
+            0.0
+        }
+    }
+
+    /// `dT/dt` at temperature `t` for the volume `v` changing at `dv`.
     pub fn temperature_rate(&self, t: f64, v: f64, dv: f64) -> f64 {
-        let exchange = if self.time_constant.is_finite() { (self.wall_temperature - t) / self.time_constant } else { 0.0 };
-        -(self.gamma - 1.0) * t * dv / v + exchange
+        let b = self.excess_and_heating(self.mass / v, t).1;
+        -t * b * dv / v + (self.wall_temperature - t) * self.exchange_rate()
+    }
+
+    /// Partial derivatives of [`Self::temperature_rate`] by `T`, `V` and `dV/dt`, from `s = state(t, v)`.
+    pub fn temperature_rate_partials(&self, s: &GasState, t: f64, v: f64, dv: f64) -> (f64, f64, f64) {
+        let by_t = -(s.heating + t * s.heating_by_temperature) * dv / v - self.exchange_rate();
+        let by_v = -t * dv * (s.heating_by_volume / v - s.heating / (v * v));
+        let by_dv = -t * s.heating / v;
+        (by_t, by_v, by_dv)
+    }
+
+    /// Heat flow (W) from the gas to the wall: `m c_v (T - T_w) / tau`.
+    pub fn heat_flow(&self, t: f64, v: f64) -> f64 {
+        let cv = match self.equation {
+            Equation::Ideal { gamma } => nitrogen::R / (gamma - 1.0),
+            Equation::Nitrogen => nitrogen::R * nitrogen_table::heat_capacity(self.mass / v, t),
+        };
+        self.mass * cv * (t - self.wall_temperature) * self.exchange_rate()
     }
 }
 
@@ -49,15 +138,18 @@ impl<F: Fn(f64) -> (f64, f64, f64)> OdeSystem<1> for GasUnderVolume<F> {
         dy[0] = self.gas.temperature_rate(y[0], v, dv);
     }
 
-    fn jacobian(&self, t: f64, _y: &[f64; 1], j: &mut [[f64; 1]; 1]) {
+    fn jacobian(&self, t: f64, y: &[f64; 1], j: &mut [[f64; 1]; 1]) {
         let (v, dv, _) = (self.volume)(t);
-        let exchange = if self.gas.time_constant.is_finite() { 1.0 / self.gas.time_constant } else { 0.0 };
-        j[0][0] = -(self.gas.gamma - 1.0) * dv / v - exchange;
+        let s = self.gas.state(y[0], v);
+        j[0][0] = self.gas.temperature_rate_partials(&s, y[0], v, dv).0;
     }
 
+    /// Time enters through `V(t)` and `dV/dt`.
     fn time_derivative(&self, t: f64, y: &[f64; 1], _f: &[f64; 1], d: &mut [f64; 1]) {
         let (v, dv, d2v) = (self.volume)(t);
-        d[0] = -(self.gas.gamma - 1.0) * y[0] * (d2v * v - dv * dv) / (v * v);
+        let s = self.gas.state(y[0], v);
+        let (_, by_v, by_dv) = self.gas.temperature_rate_partials(&s, y[0], v, dv);
+        d[0] = by_v * dv + by_dv * d2v;
     }
 }
 
@@ -67,7 +159,7 @@ mod tests {
     use crate::solver::{samples, solve, SolverOptions};
 
     fn run(tau: f64, omega: f64, cycles: f64) -> Vec<(f64, f64)> {
-        let gas = ThermalGas { gamma: 1.4, time_constant: tau, wall_temperature: 300.0, mass_r: 1e7 * 1.351e-3 / 300.0 };
+        let gas = ThermalGas::charged(Equation::Ideal { gamma: 1.4 }, 1e7, 1.351e-3, 300.0, 300.0, tau).unwrap();
         let (v0, eps) = (1.351e-3, 0.1);
         let sys = GasUnderVolume {
             gas,

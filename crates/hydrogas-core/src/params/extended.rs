@@ -78,7 +78,9 @@ impl ExtendedParameters {
     pub fn from_map(values: &BTreeMap<String, f64>) -> Result<Self, Error> {
         let mut valve_names: Vec<String> = Vec::new();
         for key in values.keys() {
-            let known = PAPER_PARAMETERS.iter().any(|s| s.key == key) || EXTENDED_PARAMETERS.iter().any(|(s, _)| s.key == key);
+            let known = PAPER_PARAMETERS.iter().any(|s| s.key == key)
+                || EXTENDED_PARAMETERS.iter().any(|(s, _)| s.key == key)
+                || super::GasParameters::is_key(key);
             if known {
                 continue;
             }

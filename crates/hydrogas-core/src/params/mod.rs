@@ -5,7 +5,9 @@ use crate::error::Error;
 use std::collections::BTreeMap;
 
 mod extended;
+mod gas;
 pub use extended::{ExtendedParameters, ValveParameters, EXTENDED_PARAMETERS, VALVE_PARAMETERS};
+pub use gas::{GasParameters, GAS_MODELS, GAS_PARAMETERS};
 
 /// What a parameter may be, for its validation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,10 +101,11 @@ pub(crate) fn check(key: &str, kind: Kind, value: f64) -> Result<(), Error> {
 
 impl PaperParameters {
     /// Builds and checks the parameters from dotted keys; every key of
-    /// [`PAPER_PARAMETERS`] must be present and no other.
+    /// [`PAPER_PARAMETERS`] must be present and no other but the gas model's
+    /// ([`GasParameters`] reads those).
     pub fn from_map(values: &BTreeMap<String, f64>) -> Result<Self, Error> {
         for key in values.keys() {
-            if !PAPER_PARAMETERS.iter().any(|s| s.key == key) {
+            if !PAPER_PARAMETERS.iter().any(|s| s.key == key) && !GasParameters::is_key(key) {
                 return Err(Error::parameter(key, "unknown parameter"));
             }
         }

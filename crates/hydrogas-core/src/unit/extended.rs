@@ -14,16 +14,17 @@
 //!
 //! - Chambers: `dq/dt = m_dot`, the passages' mass flow from 2 to 1. Pressure from the specific volume
 //!   `V_i / m_i` by the oil's state equation (`components::oil`).
-//! - Floating piston and gas: MODEL.md eqs. (4)-(6).
+//! - Floating piston and gas: MODEL.md eqs. (4)-(6); a thermal charge adds
+//!   its temperature as a fifth state (`components::thermal_gas`).
 //! - Force: `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2 + F_stop`, reported as `-F_c`.
 //!
 //! With no air, no valves, no stops and `Re_cr = 0` it is the paper's model
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
-use super::{check_travel, float_scales, stroke, Model, Observe, Observing, Outputs};
+use super::{check_travel, fixed, float_scales, stroke, Model, Observe, Observing, Outputs};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
-use crate::components::gas::PolytropicGas;
+use crate::components::gas::{Charge, PolytropicGas};
 use crate::components::oil::Oil;
 use crate::components::valve::{Flow, Opening, Passage};
 use crate::error::Error;
@@ -36,9 +37,8 @@ const Q: usize = 0;
 const X: usize = 1;
 const XDOT: usize = 2;
 const ZETA: usize = 3;
-/// The extended model's number of states.
-pub const STATES: usize = 4;
-type State = [f64; STATES];
+/// The gas temperature, for a thermal charge.
+const TG: usize = 4;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtendedUnit {
@@ -47,7 +47,7 @@ pub struct ExtendedUnit {
     /// The piston orifices first, then the valves.
     pub passages: Vec<Passage>,
     pub float: FloatingPiston,
-    pub gas: PolytropicGas,
+    pub gas: Charge,
     pub stops: EndStops,
     pub a1: f64,
     pub a2: f64,
@@ -90,7 +90,14 @@ impl Chamber {
 }
 
 impl ExtendedUnit {
+    /// The unit with the paper's polytropic gas.
     pub fn new(params: ExtendedParameters) -> Self {
+        let b = params.base;
+        Self::with_charge(params, Charge::Polytropic(PolytropicGas { pressure: b.gas_pressure, volume: b.gas_volume, index: b.polytropic_index }))
+    }
+
+    /// The unit with the charge `gas` (of the parameters' pressure and volume).
+    pub fn with_charge(params: ExtendedParameters, gas: Charge) -> Self {
         let b = params.base;
         let float = FloatingPiston { area: b.float_area, mass: b.float_mass, friction: b.float_friction };
         let static_pressure = float.balancing_pressure(b.gas_pressure, b.gravity);
@@ -128,7 +135,7 @@ impl ExtendedUnit {
             oil,
             passages,
             float,
-            gas: PolytropicGas { pressure: b.gas_pressure, volume: b.gas_volume, index: b.polytropic_index },
+            gas,
             stops: EndStops { compression: params.compression_stop, rebound: params.rebound_stop, stiffness: params.stop_stiffness, damping: params.stop_damping },
             a1: b.piston_area - b.rod_area,
             a2: b.piston_area,
@@ -175,20 +182,23 @@ impl ExtendedUnit {
         })
     }
 
-    fn evaluate(&self, y: &State, near: Option<(Chamber, Chamber)>) -> Eval {
+    fn evaluate(&self, y: &[f64], near: Option<(Chamber, Chamber)>) -> Eval {
         let (c1, c2, vn) = self.chambers(y, near);
-        Eval { c1, c2, vn, pn: self.gas.pressure_at(vn), flow: self.flow(&c1, &c2) }
+        Eval { c1, c2, vn, pn: self.gas.pressure(vn, y.get(TG).copied()), flow: self.flow(&c1, &c2) }
     }
 
-    fn rhs_with(&self, e: &Eval, zd: f64, y: &State, dy: &mut State) {
+    fn rhs_with<const N: usize>(&self, e: &Eval, zd: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let m_dot = e.flow.mass;
         dy[Q] = m_dot;
         dy[X] = y[XDOT];
         dy[ZETA] = zd;
         dy[XDOT] = self.float.acceleration(e.c2.pressure, e.pn, y[XDOT], self.params.base.gravity);
+        if let (Some(gas), Some(&t)) = (self.gas.thermal(), y.get(TG)) {
+            dy[TG] = gas.temperature_rate(t, e.vn, -self.float.area * y[XDOT]);
+        }
     }
 
-    fn jacobian_with(&self, e: &Eval, j: &mut [State; STATES]) {
+    fn jacobian_with<const N: usize>(&self, e: &Eval, y: &[f64; N], j: &mut [[f64; N]; N]) {
         let (c1, c2, f) = (&e.c1, &e.c2, e.flow);
         let af = self.float.area;
         let (dp1_dm1, dp1_dv1) = c1.partials();
@@ -200,14 +210,25 @@ impl ExtendedUnit {
         let drho1_dv1 = -c1.mass / (c1.volume * c1.volume);
         let by_x = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * af;
         let by_zeta = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * -self.a2 + (-f.by_dp * dp1_dv1 + f.by_rho1 * drho1_dv1) * self.a1;
-        let dpn_dx = -af * self.gas.pressure_slope(e.vn, e.pn);
-        *j = [[0.0; STATES]; STATES];
-        j[Q] = [by_q, by_x, 0.0, by_zeta];
+        let temperature = y.get(TG).copied();
+        let gs = self.gas.state(e.vn, temperature);
+        let dpn_dx = -af * gs.pressure_by_volume;
+        *j = [[0.0; N]; N];
+        j[Q][Q] = by_q;
+        j[Q][X] = by_x;
+        j[Q][ZETA] = by_zeta;
         j[X][XDOT] = 1.0;
         j[XDOT][Q] = -af * dp2_dm2 / self.float.mass;
         j[XDOT][X] = af * (dp2_dv2 * af - dpn_dx) / self.float.mass;
         j[XDOT][XDOT] = -self.float.friction / self.float.mass;
         j[XDOT][ZETA] = af * dp2_dv2 * -self.a2 / self.float.mass;
+        if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
+            let (by_t, by_v, by_dv) = gas.temperature_rate_partials(&gs, t, e.vn, -af * y[XDOT]);
+            j[XDOT][TG] = -af * gs.pressure_by_temperature / self.float.mass;
+            j[TG][X] = -af * by_v;
+            j[TG][XDOT] = -af * by_dv;
+            j[TG][TG] = by_t;
+        }
     }
 
     /// Static equilibrium at `s`: one pressure in both chambers, all the oil
@@ -222,10 +243,10 @@ impl ExtendedUnit {
         let mut pressure = self.static_pressure;
         for _ in 0..60 {
             let vn = self.gas.volume_after(af * x);
-            let pn = self.gas.pressure_at(vn);
+            let (pn, slope) = self.gas.held(vn);
             pressure = self.float.balancing_pressure(pn, b.gravity);
             let (v, dv) = self.oil.specific_volume(pressure);
-            let dp_dx = -af * self.gas.pressure_slope(vn, pn);
+            let dp_dx = -af * slope;
             let residual = total * v - (b.rebound_volume + b.compression_volume - b.rod_area * z + af * x);
             let step = residual / (total * dv * dp_dx - af);
             x -= step;
@@ -239,10 +260,17 @@ impl ExtendedUnit {
     }
 
     /// At rest and in equilibrium at travel `z`: both chambers at the static
-    /// pressure there, holding the oil that fills them at it.
-    fn initial_state_at(&self, z: f64) -> State {
-        let mut y = [0.0; STATES];
+    /// pressure there, holding the oil that fills them at it; a thermal
+    /// charge at its own temperature at mid-stroke, at the wall's elsewhere.
+    fn initial_state_at<const N: usize>(&self, z: f64) -> [f64; N] {
+        let mut y = [0.0; N];
+        if let Some(t) = self.gas.initial_temperature() {
+            y[TG] = t;
+        }
         if z != 0.0 {
+            if let Some(gas) = self.gas.thermal() {
+                y[TG] = gas.wall_temperature;
+            }
             let (_, pressure, x) = self.static_state(-z);
             let v1 = self.params.base.rebound_volume + self.a1 * z;
             y[Q] = v1 / self.oil.specific_volume(pressure).0 - self.mass0[0];
@@ -267,16 +295,16 @@ impl ExtendedUnit {
 
 /// An [`ExtendedUnit`] driven by an excitation, with the last pressures kept
 /// to start each chamber's pressure solve close to its answer.
-pub struct ExtendedSystem<'a, E: Excitation + ?Sized> {
+pub struct ExtendedSystem<'a, E: Excitation + ?Sized, const N: usize> {
     unit: &'a ExtendedUnit,
     excitation: &'a E,
     last: Cell<(f64, Kinematics)>,
     /// The last state asked about and what it gave: the Jacobian asks for the
     /// state whose right-hand side was just taken.
-    near: Cell<Option<(State, Eval)>>,
+    near: Cell<Option<([f64; N], Eval)>>,
 }
 
-impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
+impl<'a, E: Excitation + ?Sized, const N: usize> ExtendedSystem<'a, E, N> {
     pub fn new(unit: &'a ExtendedUnit, excitation: &'a E) -> Self {
         ExtendedSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))), near: Cell::new(None) }
     }
@@ -292,7 +320,7 @@ impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
         }
     }
 
-    fn state(&self, y: &State) -> Eval {
+    fn state(&self, y: &[f64; N]) -> Eval {
         let near = self.near.get();
         if let Some((y0, e)) = near {
             if y0 == *y {
@@ -307,30 +335,33 @@ impl<'a, E: Excitation + ?Sized> ExtendedSystem<'a, E> {
     }
 }
 
-impl<E: Excitation + ?Sized> OdeSystem<STATES> for ExtendedSystem<'_, E> {
+/// `N` is 4, or 5 with a thermal charge.
+impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for ExtendedSystem<'_, E, N> {
     /// The moved mass and the travels count from an arbitrary origin: their
     /// absolute tolerances (a pressure's worth) alone apply.
-    fn relative_weights(&self) -> State {
-        [0.0, 0.0, 1.0, 0.0]
+    fn relative_weights(&self) -> [f64; N] {
+        let mut w = [1.0; N];
+        (w[Q], w[X], w[ZETA]) = (0.0, 0.0, 0.0);
+        w
     }
 
-    fn rhs(&self, t: f64, y: &State, dy: &mut State) {
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let e = self.state(y);
         self.unit.rhs_with(&e, -self.kinematics(t).v, y, dy);
     }
 
-    fn jacobian(&self, _t: f64, y: &State, jac: &mut [State; STATES]) {
+    fn jacobian(&self, _t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
         let e = self.state(y);
-        self.unit.jacobian_with(&e, jac);
+        self.unit.jacobian_with(&e, y, jac);
     }
 
     /// Time enters through the rig's velocity alone: `d zeta / dt = dZ/dt`.
-    fn time_derivative(&self, t: f64, _y: &State, _f: &State, dfdt: &mut State) {
-        *dfdt = [0.0; STATES];
+    fn time_derivative(&self, t: f64, _y: &[f64; N], _f: &[f64; N], dfdt: &mut [f64; N]) {
+        *dfdt = [0.0; N];
         dfdt[ZETA] = -self.kinematics(t).a;
     }
 
-    fn domain_error(&self, _t: f64, y: &State) -> Option<String> {
+    fn domain_error(&self, _t: f64, y: &[f64; N]) -> Option<String> {
         let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
         let volumes = self.unit.volumes(y);
         if let Some((v, name)) = volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)) {
@@ -347,7 +378,7 @@ impl Model for ExtendedUnit {
     fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> Vec<f64> {
         let (_, vs) = float_scales(&self.params.base, excitation);
         let b = &self.params.base;
-        let dp = (atol + rtol) * self.gas.pressure;
+        let dp = (atol + rtol) * self.gas.static_pressure();
         let beta = self.oil.effective_bulk_modulus(self.static_pressure);
         // Travels: what moves a chamber's wall by the same pressure's worth; the
         // main piston's a hundred times finer, so that over a hundred cycles its
@@ -356,7 +387,9 @@ impl Model for ExtendedUnit {
         // geometry agrees with the conserved one to 1e-9).
         let dx = dp * b.compression_volume / (beta * self.float.area);
         let dz = 0.01 * dp * b.rebound_volume / (beta * self.a1);
-        vec![dp * self.mass0[0].min(self.mass0[1]) / beta, dx, atol * vs, dz]
+        let mut tol = vec![dp * self.mass0[0].min(self.mass0[1]) / beta, dx, atol * vs, dz];
+        tol.extend(self.gas.initial_temperature().map(|t| atol * t));
+        tol
     }
 
     fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
@@ -385,15 +418,18 @@ impl Model for ExtendedUnit {
         let f_c = c2.pressure * self.a2 - c1.pressure * self.a1 + b.piston_friction * zd + b.piston_mass * zdd + stop;
         let rho_up = if m_dot >= 0.0 { c2.density() } else { c1.density() };
         let throttling = m_dot * (self.oil.enthalpy(c2.pressure) - self.oil.enthalpy(c1.pressure));
+        let temperature = y.get(TG).copied();
+        let heat = self.gas.thermal().zip(temperature).map_or(0.0, |(g, t)| g.heat_flow(t, vn));
         Outputs {
             force: -f_c,
             p1: c1.pressure,
             p2: c2.pressure,
-            p_gas: self.gas.pressure_at(vn),
+            p_gas: self.gas.pressure(vn, temperature),
             x_float: y[X],
             v_float: y[XDOT],
+            gas_temperature: temperature,
             flow: m_dot / rho_up,
-            power_loss: throttling + b.piston_friction * zd * zd + b.float_friction * y[XDOT] * y[XDOT] + stop_loss,
+            power_loss: throttling + b.piston_friction * zd * zd + b.float_friction * y[XDOT] * y[XDOT] + stop_loss + heat,
             invalid: self.invalid_in(&c1, &c2, vn),
         }
     }
@@ -419,10 +455,12 @@ impl Model for ExtendedUnit {
         opts: &SolverOptions,
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        let atol: &State = atol.try_into().expect("one tolerance a state");
-        let system = ExtendedSystem::new(self, excitation);
-        let y0 = self.initial_state_at(-excitation.kinematics(0.0).s);
-        solver::solve(&system, 0.0, y0, atol, times, opts, Observing(observer))
+        let z0 = -excitation.kinematics(0.0).s;
+        let observer = Observing(observer);
+        match self.gas.states() {
+            0 => solver::solve::<4, _>(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
+            _ => solver::solve::<5, _>(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
+        }
     }
 }
 
@@ -432,6 +470,9 @@ mod tests {
     use crate::excitation::Sine;
     use crate::params::PaperParameters;
     use std::collections::BTreeMap;
+
+    const STATES: usize = 4;
+    type State = [f64; STATES];
 
     fn unit(extra: &[(&str, f64)]) -> ExtendedUnit {
         let mut m: BTreeMap<String, f64> = PaperParameters::bmr().to_map();

@@ -12,7 +12,10 @@ pub use paper::{PaperSystem, PaperUnit};
 
 use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
-use crate::params::PaperParameters;
+use crate::components::gas::{Charge, PolytropicGas};
+use crate::components::thermal_gas::ThermalGas;
+use crate::params::{ExtendedParameters, GasParameters, PaperParameters};
+use std::collections::BTreeMap;
 use crate::solver::{Observer, SolverFailure, SolverOptions, SolverStats};
 
 /// What a run's recorder sees of a model's states, whatever their number.
@@ -43,6 +46,8 @@ pub struct Outputs {
     pub p_gas: f64,
     pub x_float: f64,
     pub v_float: f64,
+    /// Gas temperature (K), for a charge that has one.
+    pub gas_temperature: Option<f64>,
     /// Volume flow from the compression to the rebound chamber (m^3/s).
     pub flow: f64,
     /// Power dissipated in the passages, frictions and end stops (W).
@@ -84,12 +89,52 @@ pub enum AnyUnit {
 }
 
 impl AnyUnit {
+    /// The unit of `model` ("paper" or "extended") with gas model `gas`
+    /// ([`crate::params::GAS_MODELS`]) from SI values under MODEL.md's dotted keys.
+    pub fn build(values: &BTreeMap<String, f64>, model: &str, gas: &str) -> Result<AnyUnit, Error> {
+        let gas_params = GasParameters::from_map(values, gas)?;
+        let mut values = values.clone();
+        if gas_params != GasParameters::Polytropic {
+            // The paper's table asks for an index the thermal charge has no use for.
+            values.entry("gas.polytropic_index".to_string()).or_insert(1.0);
+        }
+        match model {
+            "paper" => {
+                let p = PaperParameters::from_map(&values)?;
+                Ok(AnyUnit::Paper(PaperUnit::with_charge(p, charge(&p, &gas_params)?)))
+            }
+            "extended" => {
+                let p = ExtendedParameters::from_map(&values)?;
+                let gas = charge(&p.base, &gas_params)?;
+                Ok(AnyUnit::Extended(Box::new(ExtendedUnit::with_charge(p, gas))))
+            }
+            other => Err(Error::parameter("model", format!("unknown model '{other}' (known: paper, extended)"))),
+        }
+    }
+
     pub fn model(&self) -> &dyn Model {
         match self {
             AnyUnit::Paper(u) => u,
             AnyUnit::Extended(u) => u.as_ref(),
         }
     }
+}
+
+/// The charge of a unit of parameters `p` under gas model `gas`.
+fn charge(p: &PaperParameters, gas: &GasParameters) -> Result<Charge, Error> {
+    match *gas {
+        GasParameters::Polytropic => Ok(Charge::Polytropic(PolytropicGas { pressure: p.gas_pressure, volume: p.gas_volume, index: p.polytropic_index })),
+        GasParameters::Thermal { equation, temperature, wall_temperature, time_constant } => {
+            let gas = ThermalGas::charged(equation, p.gas_pressure, p.gas_volume, temperature, wall_temperature, time_constant)
+                .ok_or_else(|| Error::parameter("gas.pressure", format!("no nitrogen density at {} Pa and {temperature} K", p.gas_pressure)))?;
+            Ok(Charge::Thermal { gas, pressure: p.gas_pressure, volume: p.gas_volume, temperature })
+        }
+    }
+}
+
+/// A state's tolerances as the fixed-size array a solver of `N` states takes.
+pub(crate) fn fixed<const N: usize>(atol: &[f64]) -> &[f64; N] {
+    atol.try_into().expect("one tolerance a state")
 }
 
 /// The floating piston's travel and speed scales: its quasi-static ratio

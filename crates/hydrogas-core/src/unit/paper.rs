@@ -1,22 +1,25 @@
 //! The paper's hydro-gas unit (model "paper", MODEL.md section 3): the
 //! components of `crate::components` assembled into a 4-state system
-//! `y = [P_1, P_2, X, dX/dt]` driven by the imposed main-piston travel `Z(t)`.
+//! `y = [P_1, P_2, X, dX/dt]` driven by the imposed main-piston travel `Z(t)`,
+//! with the gas temperature `T_N` as a fifth state when the charge is thermal.
 
 use crate::components::chamber::OilChamber;
 use crate::components::floating_piston::FloatingPiston;
-use crate::components::gas::PolytropicGas;
+use crate::components::gas::{Charge, PolytropicGas};
 use crate::components::orifice::Orifice;
 use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
 use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
-use super::{float_scales, Model, Observe, Observing, Outputs};
+use super::{fixed, float_scales, Model, Observe, Observing, Outputs};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
 pub const X: usize = 2;
 pub const XDOT: usize = 3;
+/// The gas temperature, for a thermal charge.
+pub const TG: usize = 4;
 
 /// The assembled unit, immutable once built from checked parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,7 +28,7 @@ pub struct PaperUnit {
     pub orifice: Orifice,
     pub oil: OilChamber,
     pub float: FloatingPiston,
-    pub gas: PolytropicGas,
+    pub gas: Charge,
     /// `A_1 = A_p - A_r`, the rebound chamber's annulus.
     pub a1: f64,
     /// `A_2 = A_p`, the compression chamber's full bore.
@@ -40,13 +43,20 @@ struct Travel {
 }
 
 impl PaperUnit {
+    /// The unit with the paper's polytropic gas.
     pub fn new(p: PaperParameters) -> Self {
+        let gas = Charge::Polytropic(PolytropicGas { pressure: p.gas_pressure, volume: p.gas_volume, index: p.polytropic_index });
+        Self::with_charge(p, gas)
+    }
+
+    /// The unit with the charge `gas` (of `p`'s pressure and volume).
+    pub fn with_charge(p: PaperParameters, gas: Charge) -> Self {
         PaperUnit {
             params: p,
             orifice: Orifice::new(p.orifice_count, p.discharge_coefficient, p.orifice_area, p.oil_density),
             oil: OilChamber { bulk_modulus: p.bulk_modulus },
             float: FloatingPiston { area: p.float_area, mass: p.float_mass, friction: p.float_friction },
-            gas: PolytropicGas { pressure: p.gas_pressure, volume: p.gas_volume, index: p.polytropic_index },
+            gas,
             a1: p.piston_area - p.rod_area,
             a2: p.piston_area,
         }
@@ -54,13 +64,19 @@ impl PaperUnit {
 
     /// Oil pressure of the static position: `P_o + m_f g / A_f` in both chambers.
     pub fn static_pressure(&self) -> f64 {
-        self.float.balancing_pressure(self.gas.pressure, self.params.gravity)
+        self.float.balancing_pressure(self.gas.static_pressure(), self.params.gravity)
     }
 
-    /// Mid-stroke, at rest and in equilibrium (MODEL.md section 3).
-    pub fn initial_state(&self) -> [f64; 4] {
+    /// Mid-stroke, at rest and in equilibrium (MODEL.md section 3), the charge at its own temperature.
+    pub fn initial_state<const N: usize>(&self) -> [f64; N] {
         let p = self.static_pressure();
-        [p, p, 0.0, 0.0]
+        let mut y = [0.0; N];
+        y[P1] = p;
+        y[P2] = p;
+        if let Some(t) = self.gas.initial_temperature() {
+            y[TG] = t;
+        }
+        y
     }
 
     /// Rebound chamber `V_1 + A_1 Z`, compression chamber `V_2 - A_2 Z + A_f X`, gas `V_o - A_f X`.
@@ -73,42 +89,48 @@ impl PaperUnit {
         ]
     }
 
-    /// Gas pressure `P_N` for the floating-piston travel `x`.
-    pub fn gas_pressure(&self, x: f64) -> f64 {
-        self.gas.pressure_at(self.gas.volume_after(self.float.area * x))
+    /// Gas pressure `P_N` at state `y` (of either size).
+    pub fn gas_pressure(&self, y: &[f64]) -> f64 {
+        self.gas.pressure(self.gas.volume_after(self.float.area * y[X]), y.get(TG).copied())
     }
 
     /// Orifice volume flow `Q` from the compression to the rebound chamber.
-    pub fn flow(&self, y: &[f64; 4]) -> f64 {
+    pub fn flow(&self, y: &[f64]) -> f64 {
         self.orifice.flow(y[P2] - y[P1])
     }
 
     /// Reported force (N, tension positive): `-F_c` with
     /// `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2` (MODEL.md section 3).
-    pub fn force(&self, y: &[f64; 4], zd: f64, zdd: f64) -> f64 {
+    pub fn force(&self, y: &[f64], zd: f64, zdd: f64) -> f64 {
         let p = &self.params;
         -(y[P2] * self.a2 - y[P1] * self.a1 + p.piston_friction * zd + p.piston_mass * zdd)
     }
 
-    fn rhs_at(&self, tr: Travel, y: &[f64; 4], dy: &mut [f64; 4]) {
+    fn rhs_at<const N: usize>(&self, tr: Travel, y: &[f64; N], dy: &mut [f64; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let q = self.flow(y);
+        let af = self.float.area;
         dy[P1] = self.oil.pressure_rate(v1, q - self.a1 * tr.zd);
-        dy[P2] = self.oil.pressure_rate(v2, self.a2 * tr.zd - q - self.float.area * y[XDOT]);
+        dy[P2] = self.oil.pressure_rate(v2, self.a2 * tr.zd - q - af * y[XDOT]);
         dy[X] = y[XDOT];
-        dy[XDOT] = self.float.acceleration(y[P2], self.gas.pressure_at(vn), y[XDOT], self.params.gravity);
+        let temperature = y.get(TG).copied();
+        dy[XDOT] = self.float.acceleration(y[P2], self.gas.pressure(vn, temperature), y[XDOT], self.params.gravity);
+        if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
+            dy[TG] = gas.temperature_rate(t, vn, -af * y[XDOT]);
+        }
     }
 
-    fn jacobian_at(&self, tr: Travel, y: &[f64; 4], j: &mut [[f64; 4]; 4]) {
+    fn jacobian_at<const N: usize>(&self, tr: Travel, y: &[f64; N], j: &mut [[f64; N]; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let beta = self.oil.bulk_modulus;
         let af = self.float.area;
         let slope = self.orifice.flow_slope(y[P2] - y[P1]);
         let dp2 = self.oil.pressure_rate(v2, self.a2 * tr.zd - self.flow(y) - af * y[XDOT]);
-        let pn = self.gas.pressure_at(vn);
+        let temperature = y.get(TG).copied();
+        let gs = self.gas.state(vn, temperature);
         // dP_N/dX = -A_f dP_N/dV_N
-        let dpn_dx = -af * self.gas.pressure_slope(vn, pn);
-        *j = [[0.0; 4]; 4];
+        let dpn_dx = -af * gs.pressure_by_volume;
+        *j = [[0.0; N]; N];
         j[P1][P1] = -beta * slope / v1;
         j[P1][P2] = beta * slope / v1;
         j[P2][P1] = beta * slope / v2;
@@ -119,21 +141,29 @@ impl PaperUnit {
         j[XDOT][P2] = af / self.float.mass;
         j[XDOT][X] = -af * dpn_dx / self.float.mass;
         j[XDOT][XDOT] = -self.float.friction / self.float.mass;
+        if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
+            let (by_t, by_v, by_dv) = gas.temperature_rate_partials(&gs, t, vn, -af * y[XDOT]);
+            j[XDOT][TG] = -af * gs.pressure_by_temperature / self.float.mass;
+            j[TG][X] = -af * by_v;
+            j[TG][XDOT] = -af * by_dv;
+            j[TG][TG] = by_t;
+        }
     }
 
-    /// `df/dZ` and `df/d(dZ/dt)`, given `dy = f(y)`: the imposed motion enters only the chambers.
-    fn travel_partials(&self, tr: Travel, y: &[f64; 4], dy: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    /// `df/dZ` and `df/d(dZ/dt)` of the two pressures, given `dy = f(y)`: the
+    /// imposed motion enters only the chambers.
+    fn travel_partials(&self, tr: Travel, y: &[f64], dy: &[f64]) -> ([f64; 2], [f64; 2]) {
         let [v1, v2, _] = self.volumes(tr.z, y[X]);
         let beta = self.oil.bulk_modulus;
-        let by_z = [-dy[P1] * self.a1 / v1, dy[P2] * self.a2 / v2, 0.0, 0.0];
-        let by_zd = [-beta * self.a1 / v1, beta * self.a2 / v2, 0.0, 0.0];
+        let by_z = [-dy[P1] * self.a1 / v1, dy[P2] * self.a2 / v2];
+        let by_zd = [-beta * self.a1 / v1, beta * self.a2 / v2];
         (by_z, by_zd)
     }
 
     /// The first quantity of `y` (at main-piston travel `z`) that leaves the
     /// model's validity, with its value: an absolute pressure below zero
     /// (MODEL.md section 6: real oil cavitates first) or a volume at zero.
-    pub fn invalid_quantity(&self, z: f64, y: &[f64; 4]) -> Option<(&'static str, f64)> {
+    pub fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
         let [v1, v2, vn] = self.volumes(z, y[X]);
         let checks = [("p1", y[P1]), ("p2", y[P2]), ("rebound_volume", v1), ("compression_volume", v2), ("gas_volume", vn)];
         checks.into_iter().find(|(_, v)| !(*v > 0.0))
@@ -172,11 +202,11 @@ impl PaperUnit {
         let mut pressure = p0;
         for _ in 0..50 {
             let vn = self.gas.volume_after(af * x);
-            let pn = self.gas.pressure_at(vn);
+            let (pn, slope) = self.gas.held(vn);
             pressure = self.float.balancing_pressure(pn, p.gravity);
             let compressed = v_oil0 * (-(pressure - p0) / beta).exp();
             let residual = compressed - (v_oil0 - p.rod_area * z + af * x);
-            let dp_dx = -af * self.gas.pressure_slope(vn, pn);
+            let dp_dx = -af * slope;
             let slope = -compressed * dp_dx / beta - af;
             let step = residual / slope;
             x -= step;
@@ -190,13 +220,18 @@ impl PaperUnit {
         (pressure, x)
     }
 
-    /// At rest and in equilibrium at travel `z` (at mid-stroke, MODEL.md section 3's start).
-    pub fn initial_state_at(&self, z: f64) -> [f64; 4] {
-        if z == 0.0 {
-            return self.initial_state();
+    /// At rest and in equilibrium at travel `z` (at mid-stroke, MODEL.md
+    /// section 3's start); off mid-stroke a thermal charge at the wall's temperature.
+    pub fn initial_state_at<const N: usize>(&self, z: f64) -> [f64; N] {
+        let mut y = self.initial_state();
+        if z != 0.0 {
+            let (p, x) = self.static_state(z);
+            (y[P1], y[P2], y[X]) = (p, p, x);
+            if let Some(gas) = self.gas.thermal() {
+                y[TG] = gas.wall_temperature;
+            }
         }
-        let (p, x) = self.static_state(z);
-        [p, p, x, 0.0]
+        y
     }
 }
 
@@ -228,39 +263,39 @@ impl<'a, E: Excitation + ?Sized> PaperSystem<'a, E> {
     }
 }
 
-impl<E: Excitation + ?Sized> OdeSystem<4> for PaperSystem<'_, E> {
-    fn rhs(&self, t: f64, y: &[f64; 4], dy: &mut [f64; 4]) {
+/// `N` is 4, or 5 with a thermal charge.
+impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for PaperSystem<'_, E> {
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         self.unit.rhs_at(self.travel(t).0, y, dy);
     }
 
-    fn jacobian(&self, t: f64, y: &[f64; 4], jac: &mut [[f64; 4]; 4]) {
+    fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
         self.unit.jacobian_at(self.travel(t).0, y, jac);
     }
 
-    fn time_derivative(&self, t: f64, y: &[f64; 4], f: &[f64; 4], dfdt: &mut [f64; 4]) {
+    fn time_derivative(&self, t: f64, y: &[f64; N], f: &[f64; N], dfdt: &mut [f64; N]) {
         let (tr, zdd) = self.travel(t);
         let (by_z, by_zd) = self.unit.travel_partials(tr, y, f);
-        for i in 0..4 {
+        *dfdt = [0.0; N];
+        for i in 0..2 {
             dfdt[i] = by_z[i] * tr.zd + by_zd[i] * zdd;
         }
     }
 
-    fn domain_error(&self, t: f64, y: &[f64; 4]) -> Option<String> {
+    fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
         let names = ["rebound chamber", "compression chamber", "gas"];
         let volumes = self.unit.volumes(self.travel(t).0.z, y[X]);
         volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)).map(|(v, name)| format!("{name} volume reached {v:.3e} m^3"))
     }
 }
 
-fn state(y: &[f64]) -> &[f64; 4] {
-    y.try_into().expect("the paper model has four states")
-}
-
 impl Model for PaperUnit {
     fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, _rtol: f64) -> Vec<f64> {
         let (xs, vs) = float_scales(&self.params, excitation);
-        let p = self.gas.pressure;
-        vec![atol * p, atol * p, atol * xs, atol * vs]
+        let p = self.gas.static_pressure();
+        let mut tol = vec![atol * p, atol * p, atol * xs, atol * vs];
+        tol.extend(self.gas.initial_temperature().map(|t| atol * t));
+        tol
     }
 
     fn check_travel(&self, excitation: &dyn Excitation) -> Result<(), Error> {
@@ -280,25 +315,28 @@ impl Model for PaperUnit {
     }
 
     fn outputs(&self, y: &[f64], k: Kinematics) -> Outputs {
-        let y = state(y);
         let (zd, zdd) = (-k.v, -k.a);
         let q = self.flow(y);
         let p = &self.params;
+        let vn = self.gas.volume_after(self.float.area * y[X]);
+        let temperature = y.get(TG).copied();
+        let heat = self.gas.thermal().zip(temperature).map_or(0.0, |(g, t)| g.heat_flow(t, vn));
         Outputs {
             force: self.force(y, zd, zdd),
             p1: y[P1],
             p2: y[P2],
-            p_gas: self.gas_pressure(y[X]),
+            p_gas: self.gas.pressure(vn, temperature),
             x_float: y[X],
             v_float: y[XDOT],
+            gas_temperature: temperature,
             flow: q,
-            power_loss: q * (y[P2] - y[P1]) + p.piston_friction * zd * zd + p.float_friction * y[XDOT] * y[XDOT],
+            power_loss: q * (y[P2] - y[P1]) + p.piston_friction * zd * zd + p.float_friction * y[XDOT] * y[XDOT] + heat,
             invalid: PaperUnit::invalid_quantity(self, -k.s, y),
         }
     }
 
     fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
-        PaperUnit::invalid_quantity(self, z, state(y))
+        PaperUnit::invalid_quantity(self, z, y)
     }
 
     fn solve(
@@ -310,8 +348,12 @@ impl Model for PaperUnit {
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
         let system = PaperSystem::new(self, excitation);
-        let y0 = self.initial_state_at(-excitation.kinematics(0.0).s);
-        solver::solve(&system, 0.0, y0, state(atol), times, opts, Observing(observer))
+        let z0 = -excitation.kinematics(0.0).s;
+        let observer = Observing(observer);
+        match self.gas.states() {
+            0 => solver::solve::<4, _>(&system, 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
+            _ => solver::solve::<5, _>(&system, 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
+        }
     }
 }
 
@@ -381,7 +423,7 @@ mod tests {
     #[test]
     fn the_initial_state_is_an_equilibrium_with_the_static_load() {
         let unit = bmr();
-        let y = unit.initial_state();
+        let y = unit.initial_state::<4>();
         let mut dy = [0.0; 4];
         unit.rhs_at(Travel { z: 0.0, zd: 0.0 }, &y, &mut dy);
         assert!(dy[P1] == 0.0 && dy[P2] == 0.0 && dy[X] == 0.0 && dy[XDOT].abs() < 1e-9, "{dy:?}");
@@ -402,7 +444,7 @@ mod tests {
         // dX/dZ = A_r / (A_f + V_oil P'(X) / beta)
         let f = |z: f64, x: f64| {
             let vn = unit.gas.volume_after(af * x);
-            let dpdx = -af * unit.gas.pressure_slope(vn, unit.gas.pressure_at(vn));
+            let dpdx = -af * unit.gas.held(vn).1;
             let v_oil = p.rebound_volume + p.compression_volume - p.rod_area * z + af * x;
             p.rod_area / (af + v_oil * dpdx / p.bulk_modulus)
         };
@@ -414,7 +456,7 @@ mod tests {
             x += dz / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
             z += dz;
         }
-        let expected = -unit.float.balancing_pressure(unit.gas_pressure(x), p.gravity) * p.rod_area;
+        let expected = -unit.float.balancing_pressure(unit.gas_pressure(&[0.0, 0.0, x, 0.0]), p.gravity) * p.rod_area;
         let got = unit.static_force(-0.05);
         assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
     }
