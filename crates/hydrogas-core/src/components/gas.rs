@@ -108,9 +108,14 @@ impl Charge {
 
     /// `P_N` (Pa) at volume `v` and, for a thermal charge, temperature `t`.
     pub fn pressure(&self, v: f64, t: Option<f64>) -> f64 {
+        self.pressure_and_heating(v, t).0
+    }
+
+    /// `P_N` and the heating number `b` (0 for the polytropic gas) at `(v, t)`.
+    pub fn pressure_and_heating(&self, v: f64, t: Option<f64>) -> (f64, f64) {
         match (self, t) {
-            (Charge::Thermal { gas, .. }, Some(t)) => gas.pressure(t, v),
-            (Charge::Polytropic(g), _) => g.pressure_at(v),
+            (Charge::Thermal { gas, .. }, Some(t)) => gas.pressure_and_heating(t, v),
+            (Charge::Polytropic(g), _) => (g.pressure_at(v), 0.0),
             (Charge::Thermal { .. }, None) => panic!("a thermal charge needs its temperature"),
         }
     }

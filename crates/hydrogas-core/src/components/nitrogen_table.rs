@@ -18,7 +18,7 @@ const T_LO: f64 = 180.0;
 const COLUMNS: usize = 80; // 0-800 kg/m^3
 const ROWS: usize = 52; // 180-700 K
 
-/// `a`, `b`, `c_v / R` and the partial derivatives of `a` and `b`.
+/// `a`, `b` and their partial derivatives.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Properties {
     pub a: f64,
@@ -27,7 +27,6 @@ pub struct Properties {
     pub b: f64,
     pub b_by_rho: f64,
     pub b_by_t: f64,
-    pub cv: f64,
 }
 
 /// One tile: for each number, monomial coefficients `c[i][j]` of `u^i w^j`
@@ -100,43 +99,52 @@ impl Tile {
     }
 
     fn local(&self, rho: f64, t: f64) -> (f64, f64) {
-        (2.0 * (rho - self.rho0) / TILE_RHO - 1.0, 2.0 * (t - self.t0) / TILE_T - 1.0)
+        ((rho - self.rho0) * (2.0 / TILE_RHO) - 1.0, (t - self.t0) * (2.0 / TILE_T) - 1.0)
     }
 
-    /// `(f, df/du, df/dw)` of number `f` at `(u, w)`.
-    fn eval(&self, f: usize, u: f64, w: f64) -> (f64, f64, f64) {
-        let c = &self.coeffs[f];
-        let (mut value, mut by_u, mut by_w) = (0.0, 0.0, 0.0);
+    /// The first `K` numbers at `(u, w)`: independent Horner chains, which
+    /// the processor runs side by side for little more than the cost of one.
+    fn values<const K: usize>(&self, u: f64, w: f64) -> [f64; K] {
+        let mut value = [0.0; K];
         for i in (0..NODES).rev() {
-            let (mut q, mut dq) = (0.0, 0.0);
+            let mut q = [0.0; K];
             for j in (0..NODES).rev() {
-                dq = dq * w + q;
-                q = q * w + c[i][j];
+                for f in 0..K {
+                    q[f] = q[f] * w + self.coeffs[f][i][j];
+                }
             }
-            by_u = by_u * u + value;
-            value = value * u + q;
-            by_w = by_w * u + dq;
-        }
-        (value, by_u, by_w)
-    }
-
-    fn value(&self, f: usize, u: f64, w: f64) -> f64 {
-        let c = &self.coeffs[f];
-        let mut value = 0.0;
-        for i in (0..NODES).rev() {
-            let mut q = 0.0;
-            for j in (0..NODES).rev() {
-                q = q * w + c[i][j];
+            for f in 0..K {
+                value[f] = value[f] * u + q[f];
             }
-            value = value * u + q;
         }
         value
+    }
+
+    /// `(f, df/du, df/dw)` of the first `K` numbers at `(u, w)`.
+    fn values_and_slopes<const K: usize>(&self, u: f64, w: f64) -> [(f64, f64, f64); K] {
+        let mut out = [(0.0, 0.0, 0.0); K];
+        for i in (0..NODES).rev() {
+            let (mut q, mut dq) = ([0.0; K], [0.0; K]);
+            for j in (0..NODES).rev() {
+                for f in 0..K {
+                    dq[f] = dq[f] * w + q[f];
+                    q[f] = q[f] * w + self.coeffs[f][i][j];
+                }
+            }
+            for f in 0..K {
+                let (value, by_u, by_w) = &mut out[f];
+                *by_u = *by_u * u + *value;
+                *value = *value * u + q[f];
+                *by_w = *by_w * u + dq[f];
+            }
+        }
+        out
     }
 }
 
 fn tile(rho: f64, t: f64) -> Option<&'static Tile> {
-    let column = (rho / TILE_RHO).floor();
-    let row = ((t - T_LO) / TILE_T).floor();
+    let column = (rho * (1.0 / TILE_RHO)).floor();
+    let row = ((t - T_LO) * (1.0 / TILE_T)).floor();
     if !(column >= 0.0 && row >= 0.0 && (column as usize) < COLUMNS && (row as usize) < ROWS) {
         return None;
     }
@@ -144,12 +152,27 @@ fn tile(rho: f64, t: f64) -> Option<&'static Tile> {
     Some(table()[row * COLUMNS + column].get_or_init(|| Tile::build(column, row)))
 }
 
-/// `(a, b)` at density `rho` (kg/m^3) and temperature `t` (K).
+/// `[a, b, c_v / R]` at density `rho` (kg/m^3) and temperature `t` (K).
+pub fn numbers(rho: f64, t: f64) -> [f64; 3] {
+    match tile(rho, t) {
+        Some(tile) => {
+            let (u, w) = tile.local(rho, t);
+            tile.values::<3>(u, w)
+        }
+        None => {
+            let (a, b) = nitrogen::excess_and_heating(rho, t);
+            [a, b, nitrogen::isochoric_heat_capacity(rho, t) / nitrogen::R]
+        }
+    }
+}
+
+/// `(a, b)` at `(rho, t)`.
 pub fn excess_and_heating(rho: f64, t: f64) -> (f64, f64) {
     match tile(rho, t) {
         Some(tile) => {
             let (u, w) = tile.local(rho, t);
-            (tile.value(0, u, w), tile.value(1, u, w))
+            let [a, b] = tile.values::<2>(u, w);
+            (a, b)
         }
         None => nitrogen::excess_and_heating(rho, t),
     }
@@ -157,13 +180,7 @@ pub fn excess_and_heating(rho: f64, t: f64) -> (f64, f64) {
 
 /// `c_v / R` at `(rho, t)`.
 pub fn heat_capacity(rho: f64, t: f64) -> f64 {
-    match tile(rho, t) {
-        Some(tile) => {
-            let (u, w) = tile.local(rho, t);
-            tile.value(2, u, w)
-        }
-        None => nitrogen::isochoric_heat_capacity(rho, t) / nitrogen::R,
-    }
+    numbers(rho, t)[2]
 }
 
 /// Everything, with the partial derivatives (by central differences of the
@@ -173,9 +190,8 @@ pub fn properties(rho: f64, t: f64) -> Properties {
         Some(tile) => {
             let (u, w) = tile.local(rho, t);
             let (su, sw) = (2.0 / TILE_RHO, 2.0 / TILE_T);
-            let (a, au, aw) = tile.eval(0, u, w);
-            let (b, bu, bw) = tile.eval(1, u, w);
-            Properties { a, a_by_rho: au * su, a_by_t: aw * sw, b, b_by_rho: bu * su, b_by_t: bw * sw, cv: tile.value(2, u, w) }
+            let [(a, au, aw), (b, bu, bw)] = tile.values_and_slopes::<2>(u, w);
+            Properties { a, a_by_rho: au * su, a_by_t: aw * sw, b, b_by_rho: bu * su, b_by_t: bw * sw }
         }
         None => {
             let (a, b) = nitrogen::excess_and_heating(rho, t);
@@ -187,7 +203,7 @@ pub fn properties(rho: f64, t: f64) -> Properties {
             };
             let (a_by_rho, b_by_rho) = diff(hr, 0.0);
             let (a_by_t, b_by_t) = diff(0.0, ht);
-            Properties { a, a_by_rho, a_by_t, b, b_by_rho, b_by_t, cv: nitrogen::isochoric_heat_capacity(rho, t) / nitrogen::R }
+            Properties { a, a_by_rho, a_by_t, b, b_by_rho, b_by_t }
         }
     }
 }

@@ -69,8 +69,14 @@ impl ThermalGas {
     }
 
     pub fn pressure(&self, t: f64, v: f64) -> f64 {
+        self.pressure_and_heating(t, v).0
+    }
+
+    /// `(P, b)` at temperature `t` and volume `v`, from one look-up.
+    pub fn pressure_and_heating(&self, t: f64, v: f64) -> (f64, f64) {
         let rho = self.mass / v;
-        rho * nitrogen::R * t * (1.0 + self.excess_and_heating(rho, t).0)
+        let (a, b) = self.excess_and_heating(rho, t);
+        (rho * nitrogen::R * t * (1.0 + a), b)
     }
 
     /// [`GasState`] at temperature `t` and volume `v`.
@@ -103,7 +109,11 @@ impl ThermalGas {
 
     /// `dT/dt` at temperature `t` for the volume `v` changing at `dv`.
     pub fn temperature_rate(&self, t: f64, v: f64, dv: f64) -> f64 {
-        let b = self.excess_and_heating(self.mass / v, t).1;
+        self.temperature_rate_with(self.excess_and_heating(self.mass / v, t).1, t, v, dv)
+    }
+
+    /// [`Self::temperature_rate`] with the heating number `b` at `(t, v)` known.
+    pub fn temperature_rate_with(&self, b: f64, t: f64, v: f64, dv: f64) -> f64 {
         -t * b * dv / v + (self.wall_temperature - t) * self.exchange_rate()
     }
 
@@ -115,13 +125,18 @@ impl ThermalGas {
         (by_t, by_v, by_dv)
     }
 
-    /// Heat flow (W) from the gas to the wall: `m c_v (T - T_w) / tau`.
-    pub fn heat_flow(&self, t: f64, v: f64) -> f64 {
-        let cv = match self.equation {
-            Equation::Ideal { gamma } => nitrogen::R / (gamma - 1.0),
-            Equation::Nitrogen => nitrogen::R * nitrogen_table::heat_capacity(self.mass / v, t),
+    /// The pressure (Pa) and the heat flow (W) from the gas to the wall,
+    /// `m c_v (T - T_w) / tau`, at temperature `t` and volume `v`.
+    pub fn pressure_and_heat_flow(&self, t: f64, v: f64) -> (f64, f64) {
+        let rho = self.mass / v;
+        let (a, cv) = match self.equation {
+            Equation::Ideal { gamma } => (0.0, nitrogen::R / (gamma - 1.0)),
+            Equation::Nitrogen => {
+                let [a, _, cv] = nitrogen_table::numbers(rho, t);
+                (a, nitrogen::R * cv)
+            }
         };
-        self.mass * cv * (t - self.wall_temperature) * self.exchange_rate()
+        (rho * nitrogen::R * t * (1.0 + a), self.mass * cv * (t - self.wall_temperature) * self.exchange_rate())
     }
 }
 

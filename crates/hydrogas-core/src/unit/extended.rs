@@ -62,9 +62,10 @@ pub struct ExtendedUnit {
 struct Eval {
     c1: Chamber,
     c2: Chamber,
-    /// Gas volume and pressure.
+    /// Gas volume, pressure and heating number.
     vn: f64,
     pn: f64,
+    heating: f64,
     flow: Flow,
 }
 
@@ -184,7 +185,8 @@ impl ExtendedUnit {
 
     fn evaluate(&self, y: &[f64], near: Option<(Chamber, Chamber)>) -> Eval {
         let (c1, c2, vn) = self.chambers(y, near);
-        Eval { c1, c2, vn, pn: self.gas.pressure(vn, y.get(TG).copied()), flow: self.flow(&c1, &c2) }
+        let (pn, heating) = self.gas.pressure_and_heating(vn, y.get(TG).copied());
+        Eval { c1, c2, vn, pn, heating, flow: self.flow(&c1, &c2) }
     }
 
     fn rhs_with<const N: usize>(&self, e: &Eval, zd: f64, y: &[f64; N], dy: &mut [f64; N]) {
@@ -194,7 +196,7 @@ impl ExtendedUnit {
         dy[ZETA] = zd;
         dy[XDOT] = self.float.acceleration(e.c2.pressure, e.pn, y[XDOT], self.params.base.gravity);
         if let (Some(gas), Some(&t)) = (self.gas.thermal(), y.get(TG)) {
-            dy[TG] = gas.temperature_rate(t, e.vn, -self.float.area * y[XDOT]);
+            dy[TG] = gas.temperature_rate_with(e.heating, t, e.vn, -self.float.area * y[XDOT]);
         }
     }
 
@@ -419,12 +421,15 @@ impl Model for ExtendedUnit {
         let rho_up = if m_dot >= 0.0 { c2.density() } else { c1.density() };
         let throttling = m_dot * (self.oil.enthalpy(c2.pressure) - self.oil.enthalpy(c1.pressure));
         let temperature = y.get(TG).copied();
-        let heat = self.gas.thermal().zip(temperature).map_or(0.0, |(g, t)| g.heat_flow(t, vn));
+        let (p_gas, heat) = match (self.gas.thermal(), temperature) {
+            (Some(g), Some(t)) => g.pressure_and_heat_flow(t, vn),
+            _ => (self.gas.pressure(vn, None), 0.0),
+        };
         Outputs {
             force: -f_c,
             p1: c1.pressure,
             p2: c2.pressure,
-            p_gas: self.gas.pressure(vn, temperature),
+            p_gas,
             x_float: y[X],
             v_float: y[XDOT],
             gas_temperature: temperature,

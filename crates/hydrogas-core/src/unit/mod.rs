@@ -5,6 +5,8 @@
 //! unit runs any excitation.
 
 pub mod extended;
+#[cfg(test)]
+mod gas_tests;
 pub mod paper;
 
 pub use extended::{ExtendedSystem, ExtendedUnit};

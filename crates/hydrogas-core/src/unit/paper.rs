@@ -114,9 +114,10 @@ impl PaperUnit {
         dy[P2] = self.oil.pressure_rate(v2, self.a2 * tr.zd - q - af * y[XDOT]);
         dy[X] = y[XDOT];
         let temperature = y.get(TG).copied();
-        dy[XDOT] = self.float.acceleration(y[P2], self.gas.pressure(vn, temperature), y[XDOT], self.params.gravity);
+        let (pn, heating) = self.gas.pressure_and_heating(vn, temperature);
+        dy[XDOT] = self.float.acceleration(y[P2], pn, y[XDOT], self.params.gravity);
         if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
-            dy[TG] = gas.temperature_rate(t, vn, -af * y[XDOT]);
+            dy[TG] = gas.temperature_rate_with(heating, t, vn, -af * y[XDOT]);
         }
     }
 
@@ -320,12 +321,15 @@ impl Model for PaperUnit {
         let p = &self.params;
         let vn = self.gas.volume_after(self.float.area * y[X]);
         let temperature = y.get(TG).copied();
-        let heat = self.gas.thermal().zip(temperature).map_or(0.0, |(g, t)| g.heat_flow(t, vn));
+        let (p_gas, heat) = match (self.gas.thermal(), temperature) {
+            (Some(g), Some(t)) => g.pressure_and_heat_flow(t, vn),
+            _ => (self.gas.pressure(vn, None), 0.0),
+        };
         Outputs {
             force: self.force(y, zd, zdd),
             p1: y[P1],
             p2: y[P2],
-            p_gas: self.gas.pressure(vn, temperature),
+            p_gas,
             x_float: y[X],
             v_float: y[XDOT],
             gas_temperature: temperature,
