@@ -7,7 +7,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-stamp
-PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm pytest hypothesis playwright pillow
+PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm pytest hypothesis playwright pillow coolprop
 
 .PHONY: setup build browser demo test test-rust test-python bench clean
 

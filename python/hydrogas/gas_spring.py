@@ -5,6 +5,8 @@ against frequency, between the isothermal and the adiabatic spring.
 The charge is driven through the rod's displacement with the oil taken as
 incompressible (gas volume ``V_o + A_r s``); its temperature is a state, and
 heat flows to the wall (at the charge temperature) through ``time_constant``.
+The gas is ideal with heat capacity ratio ``gamma``, or (``gamma=None``)
+real-gas nitrogen by its reference equation of state.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from .parameters import Unit
 from .quantities import to_si
 
 
-def gas_loop(unit: Unit, frequency, amplitude, time_constant, *, gamma: float = 1.4, temperature="293.15 K",
+def gas_loop(unit: Unit, frequency, amplitude, time_constant, *, gamma: float | None = 1.4, temperature="293.15 K",
              cycles: int = 6, points_per_cycle: int = 400) -> dict:
     """The gas alone under ``s = amplitude sin(2 pi frequency t)``: arrays of time,
     displacement, force (``-P A_r``), pressure, temperature (last cycle included)."""
@@ -27,17 +29,23 @@ def gas_loop(unit: Unit, frequency, amplitude, time_constant, *, gamma: float = 
     a = to_si(amplitude, "m", "amplitude")
     tau = math.inf if time_constant in (None, math.inf) else to_si(time_constant, "s", "time_constant")
     temp = to_si(temperature, "K", "temperature")
-    return _core.gas_loop(unit["gas.pressure"], unit["gas.volume"], unit["piston.rod_area"], float(gamma), tau, temp,
+    ratio = None if gamma is None else float(gamma)
+    return _core.gas_loop(unit["gas.pressure"], unit["gas.volume"], unit["piston.rod_area"], ratio, tau, temp,
                           f, a, int(cycles), int(points_per_cycle))
 
 
-def limits(unit: Unit, gamma: float = 1.4) -> tuple[float, float]:
-    """Isothermal and adiabatic mid-stroke rates of the gas spring, ``P A_r^2 / V`` and ``gamma`` times it (N/m)."""
-    k = unit["gas.pressure"] * unit["piston.rod_area"] ** 2 / unit["gas.volume"]
-    return k, gamma * k
+def limits(unit: Unit, gamma: float | None = 1.4, temperature="293.15 K") -> tuple[float, float]:
+    """Isothermal and adiabatic mid-stroke rates of the gas spring (N/m): for the
+    ideal gas ``P A_r^2 / V`` and ``gamma`` times it; for real nitrogen the
+    gas alone with instant and with no heat exchange."""
+    if gamma is not None:
+        k = unit["gas.pressure"] * unit["piston.rod_area"] ** 2 / unit["gas.volume"]
+        return k, gamma * k
+    rates = [response(unit, [1.0], tau, gamma=None, temperature=temperature)["storage_stiffness_n_m"][0] for tau in ("1 us", math.inf)]
+    return rates[0], rates[1]
 
 
-def response(unit: Unit, frequencies, time_constant, *, amplitude="1 mm", gamma: float = 1.4, temperature="293.15 K"):
+def response(unit: Unit, frequencies, time_constant, *, amplitude="1 mm", gamma: float | None = 1.4, temperature="293.15 K"):
     """Dynamic stiffness of the gas alone at each frequency: a DataFrame of
     frequency, storage and loss stiffness, their modulus, the loss angle and the
     energy dissipated per cycle (the first harmonic of the last of six cycles)."""
@@ -63,22 +71,22 @@ def plot_gas_spring(unit: Unit, time_constant, amplitude, table, *, gamma: float
 
     plt = _pyplot()
     a = to_si(amplitude, "m", "amplitude")
-    p0, v0, ar = unit["gas.pressure"], unit["gas.volume"], unit["piston.rod_area"]
-    s = np.linspace(-a, a, 201)
     fig1, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
-    ax.plot(-s * 1e3, p0 * v0 / (v0 + ar * s) * ar / 1e3, "k--", lw=1, label="isothermal")
-    ax.plot(-s * 1e3, p0 * (v0 / (v0 + ar * s)) ** gamma * ar / 1e3, "k:", lw=1.2, label=f"adiabatic (gamma {gamma:g})")
+    for tau, style, label in (("1 us", "k--", "isothermal"), (math.inf, "k:", "adiabatic" + ("" if gamma is None else f" (gamma {gamma:g})"))):
+        edge = gas_loop(unit, 1.0, a, tau, gamma=gamma, temperature=temperature, cycles=1)
+        ax.plot(-edge["displacement"] * 1e3, -edge["force"] / 1e3, style, lw=1.1, label=label)
     for f in (0.01, 10.0):
         loop = gas_loop(unit, f, a, time_constant, gamma=gamma, temperature=temperature)
         n = 401
         ax.plot(-loop["displacement"][-n:] * 1e3, -loop["force"][-n:] / 1e3, lw=1.4, label=f"thermal model, {f:g} Hz")
     ax.set_xlabel("travel [mm] (compression +)")
     ax.set_ylabel("gas force on the rod [kN]")
-    ax.set_title(f"The gas spring, thermal time constant {to_si(time_constant, 's', 'time_constant'):g} s")
+    gas = "real-gas nitrogen" if gamma is None else "ideal gas"
+    ax.set_title(f"The gas spring ({gas}), thermal time constant {to_si(time_constant, 's', 'time_constant'):g} s")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig2, (ak, al) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
-    iso, adi = limits(unit, gamma)
+    iso, adi = limits(unit, gamma, temperature)
     ak.semilogx(table["frequency_hz"], table["storage_stiffness_n_m"] / 1e3, "o-", ms=3, label="storage K'")
     ak.semilogx(table["frequency_hz"], table["dynamic_stiffness_n_m"] / 1e3, "-", lw=1, label="|K*|")
     ak.axhline(iso / 1e3, color="k", ls="--", lw=0.8, label="isothermal")

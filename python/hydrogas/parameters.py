@@ -90,9 +90,15 @@ def spec_of(key: str, model: str = "extended") -> ParameterInfo:
     raise ParameterError(f"parameter '{key}': unknown parameter{only or hint}", key)
 
 
+#: Keys that may be infinite (``inf``: none of it), as TOML writes a bare ``inf``.
+MAY_BE_INFINITE = ("gas.time_constant",)
+
+
 def value_of(key: str, raw, model: str) -> float:
     """``raw`` (number, string with unit, or a valve direction) in SI for ``key``."""
     spec = spec_of(key, model)
+    if key in MAY_BE_INFINITE and (raw == math.inf or (isinstance(raw, str) and raw.strip().lower() in ("inf", "infinite", "none"))):
+        return math.inf
     if key.endswith(".direction") and key.startswith("valve."):
         if raw not in DIRECTIONS:
             raise ParameterError(f"parameter '{key}': must be \"compression\" or \"rebound\", got {raw!r}", key)
@@ -192,7 +198,7 @@ class Unit:
             if key.startswith("valve.") and leaf == "direction":
                 text = f'"{names[value]}"'
             else:
-                text = repr(value) if unit == "1" else f'"{value!r} {unit}"'
+                text = repr(value) if unit == "1" or math.isinf(value) else f'"{value!r} {unit}"'
             if table:
                 tables.setdefault(table, []).append(f"{leaf} = {text}")
             else:

@@ -1,7 +1,7 @@
 """Values with units, converted once to SI (the core works in SI only).
 
 A bare number is SI; a string is a number and a unit, ``"12 MPa"``,
-``"25 mm"``, ``"1.3e9 Pa"``, ``"2 L"``. pint does the parsing and the
+``"25 mm"``, ``"1.3e9 Pa"``, ``"2 L"``, ``"20 degC"``. pint does the parsing and the
 dimension check.
 """
 
@@ -17,7 +17,8 @@ from .errors import ParameterError
 def _registry():
     import pint  # imported on first use: it costs a fifth of a second
 
-    return pint.UnitRegistry()
+    # Offset units read as their absolute value: "20 degC" is 293.15 K.
+    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 
 def to_si(value: object, si_unit: str, what: str) -> float:

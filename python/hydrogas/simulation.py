@@ -24,9 +24,12 @@ COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "
 #: Further traces the result carries (not in the CSV): floating-piston speed,
 #: orifice volume flow, and the power dissipated in passages, frictions and end stops.
 EXTRA_COLUMNS = ("v_float", "flow", "power_loss")
+#: The column a thermal or real gas charge adds to the CSV and the DataFrame.
+GAS_TEMPERATURE = "gas_temperature"
 UNITS = {
     "time": "s", "displacement": "m", "velocity": "m/s", "force": "N", "damping_force": "N",
     "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "x_float": "m", "v_float": "m/s", "flow": "m^3/s", "power_loss": "W",
+    GAS_TEMPERATURE: "K",
 }
 
 DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()
@@ -59,7 +62,9 @@ class SimulationResult:
     """Traces of one run at its sample times, SI, as named numpy arrays.
 
     ``time, displacement, velocity, force, damping_force, p1, p2, p_gas,
-    x_float`` (the CSV contract) plus ``v_float`` and ``flow``. Displacement,
+    x_float`` (the CSV contract) plus ``v_float``, ``flow`` and
+    ``power_loss`` (dissipation and the heat a thermal charge gives its wall),
+    and ``gas_temperature`` (K) for a thermal or real gas. Displacement,
     velocity and force are positive in extension (tension), as on the rig.
     """
 
@@ -97,16 +102,21 @@ class SimulationResult:
         """The steady cycle the paper reads off a test: the last one."""
         return self.cycle(-1)
 
+    def columns(self) -> tuple[str, ...]:
+        """The CSV's columns: the contract, then ``gas_temperature`` where the charge has one."""
+        return COLUMNS + ((GAS_TEMPERATURE,) if GAS_TEMPERATURE in self.data else ())
+
     def to_pandas(self, extra: bool = False):
-        """A DataFrame of the CSV columns (and ``v_float``, ``flow`` when ``extra``)."""
+        """A DataFrame of the CSV columns (and ``v_float``, ``flow``, ``power_loss`` when ``extra``)."""
         import pandas as pd
 
-        names = COLUMNS + (EXTRA_COLUMNS if extra else ())
+        names = self.columns() + (EXTRA_COLUMNS if extra else ())
         return pd.DataFrame({name: self.data[name] for name in names})
 
     def to_csv(self, path: "str | Path") -> None:
         """Writes the CSV contract, whole or not at all (written aside, then renamed)."""
-        write_csv_atomic(path, np.column_stack([self.data[c] for c in COLUMNS]), COLUMNS)
+        names = self.columns()
+        write_csv_atomic(path, np.column_stack([self.data[c] for c in names]), names)
 
     def peaks(self) -> dict[str, float]:
         """Peak force in rebound (tension, max) and compression (min), and the damping and velocity peaks."""
