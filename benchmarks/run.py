@@ -133,6 +133,51 @@ def fit_benchmark() -> float:
     return time.perf_counter() - t
 
 
+def plan_time(unit, sines, repeat: int = 5) -> dict:
+    """Best of ``repeat`` runs of the plan, one point after another, at the defaults."""
+    seconds, runs = best_time(lambda: [hg.simulate(unit, s, CYCLES, PPC) for s in sines], repeat)
+    return {"seconds": seconds, "steps": sum(r.stats["accepted_steps"] + r.stats["rejected_steps"] for r in runs)}
+
+
+def gas_models(sines) -> dict:
+    """The plan under each gas model in each unit model, against that model's polytropic gas."""
+    out = {}
+    for base in ("bmr", "bmr-extended"):
+        polytropic = plan_time(hg.load_unit(base), sines)
+        out[f"{base}, polytropic"] = polytropic
+        for gas, extra in (("thermal", {"gas.time_constant": "1.5 s"}), ("real", {"gas.time_constant": "1.5 s"}), ("real", {})):
+            row = plan_time(hg.load_unit(base, overrides={"gas.model": gas, **extra}), sines)
+            row["ratio"] = row["seconds"] / polytropic["seconds"]
+            label = f"{base}, {gas}" + (", tau 1.5 s" if extra else ", adiabatic")
+            out[label] = row
+            print(f"{label}: the plan in {row['seconds'] * 1e3:.1f} ms, {row['steps']} steps, "
+                  f"{row['ratio']:.2f}x the polytropic gas ({polytropic['seconds'] * 1e3:.1f} ms)")
+    return out
+
+
+def nitrogen_costs() -> dict:
+    """ns per pressure of real nitrogen at (rho, T): the core's table and exact
+    equation (timed in the core), and CoolProp's nitrogen called from Python."""
+    import CoolProp
+
+    out = subprocess.run(
+        ["cargo", "run", "--quiet", "--release", "-p", "hydrogas-core", "--example", "nitrogen_cost"],
+        cwd=ROOT, check=True, capture_output=True, text=True,
+    )
+    core = json.loads(out.stdout)
+    state = CoolProp.AbstractState("HEOS", "Nitrogen")
+    rng = np.random.default_rng(3)
+    points = list(zip(rng.uniform(95, 135, 5000), rng.uniform(278, 308, 5000)))
+
+    def coolprop():
+        for r, t in points:
+            state.update(CoolProp.DmassT_INPUTS, r, t)
+            state.p()
+
+    seconds, _ = best_time(coolprop, 3)
+    return {"core_table": core["table_ns"], "core_exact": core["exact_ns"], "coolprop_python": seconds / len(points) * 1e9}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one tolerance, no Radau: a minute instead of several")
@@ -195,11 +240,17 @@ def main() -> int:
     info["models_plan_s"] = {}
     print()
     for name, u in models.items():
-        seconds, runs = best_time(lambda u=u: [hg.simulate(u, s, CYCLES, PPC) for s in sines_plan], 5)
-        steps = sum(r.stats["accepted_steps"] + r.stats["rejected_steps"] for r in runs)
-        info["models_plan_s"][name] = {"seconds": seconds, "steps": steps}
-        ratio = seconds / info["models_plan_s"]["paper (bmr)"]["seconds"]
-        print(f"{name}: the plan in {seconds * 1e3:.1f} ms, {steps} steps, {ratio:.2f}x the paper model")
+        info["models_plan_s"][name] = plan_time(u, sines_plan)
+        ratio = info["models_plan_s"][name]["seconds"] / info["models_plan_s"]["paper (bmr)"]["seconds"]
+        print(f"{name}: the plan in {info['models_plan_s'][name]['seconds'] * 1e3:.1f} ms, "
+              f"{info['models_plan_s'][name]['steps']} steps, {ratio:.2f}x the paper model")
+
+    # The gas models (issue: thermal and real at most 1.5x the polytropic gas on the plan).
+    info["gas_models_plan_s"] = gas_models(sines_plan)
+    info["nitrogen_property_ns"] = nitrogen_costs()
+    n = info["nitrogen_property_ns"]
+    print(f"real-gas nitrogen, one (rho, T) -> P: the core's table {n['core_table']:.0f} ns, the core's exact equation "
+          f"{n['core_exact']:.0f} ns, CoolProp from Python {n['coolprop_python']:.0f} ns")
 
     single, _ = best_time(lambda: hg.simulate(unit, hg.Sine(2.0, 0.025), CYCLES, PPC), 50)
     sines = [hg.Sine(f, a) for f, a in PLAN]

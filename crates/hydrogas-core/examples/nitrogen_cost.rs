@@ -1,0 +1,34 @@
+//! Measures real-gas nitrogen's pressure at `(rho, T)`: the tiled table the
+//! units run on against the exact equation of state. Prints one JSON line.
+//!
+//! cargo run --release --example nitrogen_cost
+
+use hydrogas_core::components::{nitrogen, nitrogen_table};
+use std::hint::black_box;
+use std::time::Instant;
+
+fn ns_per_call(points: &[(f64, f64)], f: impl Fn(f64, f64) -> f64) -> f64 {
+    let best = (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            let mut sum = 0.0;
+            for &(rho, temp) in points {
+                sum += f(black_box(rho), black_box(temp));
+            }
+            black_box(sum);
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min);
+    best / points.len() as f64 * 1e9
+}
+
+fn main() {
+    // A run's states: a narrow band of the plane, as one unit's gas moves over it.
+    let points: Vec<(f64, f64)> = (0..200_000).map(|k| {
+        let phase = k as f64 * 1e-3;
+        (115.0 + 20.0 * phase.sin(), 293.0 + 15.0 * (phase + 0.3).sin())
+    }).collect();
+    let table = ns_per_call(&points, |rho, t| rho * nitrogen::R * t * (1.0 + nitrogen_table::excess_and_heating(rho, t).0));
+    let exact = ns_per_call(&points[..20_000], nitrogen::pressure);
+    println!("{{\"table_ns\": {table:.2}, \"exact_ns\": {exact:.2}}}");
+}
