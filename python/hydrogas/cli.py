@@ -353,8 +353,9 @@ def cmd_params_show(args) -> int:
         if key.startswith("valve.") and key.endswith(".direction"):
             shown = "compression" if value > 0 else "rebound"
         else:
-            shown = f"{value:.6g}" if math.isfinite(value) else "none"
-        rows.append((key, spec.symbol, shown, spec.unit, spec.description + ("" if key in unit.values else " (default)")))
+            shown = f"{value:.6g}" if math.isfinite(value) else ("inf" if math.isinf(value) else "none")
+        note = " (unused by this gas model)" if key == "gas.polytropic_index" and unit.gas != "polytropic" else ""
+        rows.append((key, spec.symbol, shown, spec.unit, spec.description + ("" if key in unit.values else " (default)") + note))
     widths = [max(len(r[i]) for r in rows + [("key", "symbol", "value", "unit", "")]) for i in range(4)]
     gas = "" if unit.gas == "polytropic" else f", gas model {unit.gas}"
     print(f"# {unit.name} ({unit.model} model{gas}){' - ' + unit.description if unit.description else ''}")

@@ -154,6 +154,10 @@ class Unit:
 
     def __getitem__(self, key: str) -> float:
         spec = spec_of(key, self.model)
+        if key == "gas.wall_temperature" and key not in self._values:
+            return self["gas.temperature"]
+        if key == "gas.time_constant" and key not in self._values and self.gas == "real":
+            return math.inf
         return self._values.get(key, spec.default)
 
     def __repr__(self) -> str:
