@@ -175,3 +175,30 @@ def test_the_gas_spring_command_runs_real_nitrogen(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "rate" in r.stdout and (tmp_path / "g" / "gas_spring_loops.png").exists()
+
+
+def _slow_records(truth):
+    rng = np.random.default_rng(5)
+    records = []
+    for f in (0.2, 0.5, 1.0):
+        r = hg.simulate(truth, hg.Sine(f, 0.03), cycles=3, points_per_cycle=400)
+        noise = rng.normal(0.0, 0.01 * np.ptp(r.force), len(r.force))  # a 1 % load cell
+        records.append(hg.RigRecord(r.time, r.displacement, r.force + noise))
+    return records
+
+
+def test_the_thermal_time_constant_is_identified_from_rig_records():
+    truth = _unit("paper", "thermal", **{"gas.time_constant": "0.3 s"})
+    start = truth.with_overrides({"gas.time_constant": "0.8 s"})
+    result = hg.fit(start, _slow_records(truth), ["gas.time_constant"], fit_sensor_scale=False)
+    e = result.estimate("gas.time_constant")
+    assert e.value == pytest.approx(0.3, rel=0.02) and e.low < 0.3 < e.high and e.high - e.low < 0.03
+    assert not result.warnings
+
+
+def test_a_fit_that_stops_at_a_bound_says_so():
+    truth = _unit("paper", "thermal", **{"gas.time_constant": "0.3 s"})
+    start = truth.with_overrides({"gas.time_constant": "1 s"})  # default bounds 1/3 to 3 s: the truth lies outside
+    result = hg.fit(start, _slow_records(truth), ["gas.time_constant"], fit_sensor_scale=False)
+    assert result.estimate("gas.time_constant").value == pytest.approx(1 / 3, rel=1e-6)
+    assert any("lower bound" in w and "gas.time_constant" in w for w in result.warnings)

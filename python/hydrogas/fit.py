@@ -153,6 +153,11 @@ def fit(
     estimates = [Estimate(k, float(scale[i]), float(sol.x[i] * scale[i]), float((sol.x[i] - 1.96 * sd[i]) * scale[i]),
                           float((sol.x[i] + 1.96 * sd[i]) * scale[i])) for i, k in enumerate(keys)]
     warnings = []
+    for i, k in enumerate(keys):
+        for side, edge in (("lower", lower[i]), ("upper", upper[i])):
+            if abs(sol.x[i] - edge) <= 1e-6 * abs(edge):
+                warnings.append(f"'{k}' stopped at its {side} bound ({edge * scale[i]:.6g}): the best value may lie "
+                                "beyond it; widen its bounds (its interval assumes it does not)")
     for i in range(p):
         for j in range(i + 1, p):
             if abs(corr[i, j]) > COLLINEAR:

@@ -169,7 +169,7 @@ figcaption {{ font-size: 0.9em; color: #444; }}
 </style></head>
 <body>
 <h1>Test plan of the {e(unit.name)} unit</h1>
-<p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
+<p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>, gas <code>{e(unit.gas)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
 {plan.points_per_cycle} samples a cycle, read off the last cycle. Forces are positive in tension, displacements and
 velocities in extension (the MTS convention); the damping force is the force minus the static force at the same
 displacement. Made by hydrogas {e(__version__)} on {when}.</p>
