@@ -83,7 +83,7 @@ fn a_vanishing_time_constant_is_the_isothermal_gas() {
     let iso = build("paper", "polytropic", &[("gas.polytropic_index", 1.0)]);
     let thermal = build("paper", "thermal", &[("gas.time_constant", 1e-6)]);
     let (a, b) = (run(iso.model(), 1.0, 0.03, 2, 1e-7), run(thermal.model(), 1.0, 0.03, 2, 1e-7));
-    assert!(worst_gap(&a, &b) < 5e-3, "{}", worst_gap(&a, &b));
+    assert!(worst_gap(&a, &b) < 1e-4, "{}", worst_gap(&a, &b)); // measured 3.5e-6
     // and it holds its charge at the wall's temperature
     assert!(b.gas_temperature.iter().all(|t| (t - 293.15).abs() < 1e-3), "{:?}", b.gas_temperature.iter().fold(0.0_f64, |m, t| m.max((t - 293.15).abs())));
 }
