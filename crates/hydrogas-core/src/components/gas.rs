@@ -120,20 +120,23 @@ impl Charge {
         }
     }
 
-    /// Pressure and heating partials at `(v, t)`; `p` is the polytropic
-    /// gas's pressure there, known to the caller (a thermal charge finds its
-    /// own). For the polytropic gas: the pressure and its volume slope alone.
-    pub fn state(&self, v: f64, t: Option<f64>, p: f64) -> GasState {
+    /// Pressure and heating partials at `(v, t)`; `known` is the pressure
+    /// there if the caller has it (it spares the polytropic gas its power).
+    /// For the polytropic gas: the pressure and its volume slope alone.
+    pub fn state(&self, v: f64, t: Option<f64>, known: Option<f64>) -> GasState {
         match (self, t) {
             (Charge::Thermal { gas, .. }, Some(t)) => gas.state(t, v),
-            (Charge::Polytropic(g), _) => GasState {
-                pressure: p,
-                pressure_by_volume: g.pressure_slope(v, p),
-                pressure_by_temperature: 0.0,
-                heating: 0.0,
-                heating_by_volume: 0.0,
-                heating_by_temperature: 0.0,
-            },
+            (Charge::Polytropic(g), _) => {
+                let p = known.unwrap_or_else(|| g.pressure_at(v));
+                GasState {
+                    pressure: p,
+                    pressure_by_volume: g.pressure_slope(v, p),
+                    pressure_by_temperature: 0.0,
+                    heating: 0.0,
+                    heating_by_volume: 0.0,
+                    heating_by_temperature: 0.0,
+                }
+            }
             (Charge::Thermal { .. }, None) => panic!("a thermal charge needs its temperature"),
         }
     }

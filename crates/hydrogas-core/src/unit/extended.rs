@@ -213,7 +213,7 @@ impl ExtendedUnit {
         let by_x = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * af;
         let by_zeta = (f.by_dp * dp2_dv2 + f.by_rho2 * drho2_dv2) * -self.a2 + (-f.by_dp * dp1_dv1 + f.by_rho1 * drho1_dv1) * self.a1;
         let temperature = y.get(TG).copied();
-        let gs = self.gas.state(e.vn, temperature, e.pn);
+        let gs = self.gas.state(e.vn, temperature, Some(e.pn));
         let dpn_dx = -af * gs.pressure_by_volume;
         *j = [[0.0; N]; N];
         j[Q][Q] = by_q;

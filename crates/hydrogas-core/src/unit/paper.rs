@@ -128,10 +128,7 @@ impl PaperUnit {
         let slope = self.orifice.flow_slope(y[P2] - y[P1]);
         let dp2 = self.oil.pressure_rate(v2, self.a2 * tr.zd - self.flow(y) - af * y[XDOT]);
         let temperature = y.get(TG).copied();
-        let gs = match self.gas {
-            Charge::Polytropic(g) => self.gas.state(vn, None, g.pressure_at(vn)),
-            Charge::Thermal { .. } => self.gas.state(vn, temperature, f64::NAN),
-        };
+        let gs = self.gas.state(vn, temperature, None);
         // dP_N/dX = -A_f dP_N/dV_N
         let dpn_dx = -af * gs.pressure_by_volume;
         *j = [[0.0; N]; N];
