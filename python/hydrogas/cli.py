@@ -80,6 +80,8 @@ def _summary(result) -> str:
         f"  peak velocity   rebound {p['velocity_rebound']:9.3f} m/s  compression {p['velocity_compression']:9.3f} m/s\n"
         f"  p1 from {result.p1.min() / 1e6:.3f} to {result.p1.max() / 1e6:.3f} MPa, "
         f"p2 from {result.p2.min() / 1e6:.3f} to {result.p2.max() / 1e6:.3f} MPa"
+        + (f"\n  gas temperature from {result.gas_temperature.min():.2f} to {result.gas_temperature.max():.2f} K"
+           if "gas_temperature" in result.data else "")
     )
 
 
