@@ -1,9 +1,11 @@
 //! hydrogas-core: the physics of hydro-gas suspension units and the stiff
 //! integrator that runs them. No Python here; `hydrogas-py` binds it.
 //!
-//! - [`components`]: one physical component a module (orifice, chamber, floating piston, gas).
-//! - [`unit`]: the components assembled into a model (the paper's, MODEL.md section 3).
-//! - [`excitation`]: what the rig imposes (a sine now).
+//! - [`components`]: one physical component a module (orifice, chamber, floating piston,
+//!   gas and its energy equation, real-gas nitrogen, oil, valves, end stops).
+//! - [`unit`]: the components assembled into models (the paper's, MODEL.md section 3, and
+//!   the extended one), each with a polytropic or a thermal gas charge.
+//! - [`excitation`]: what the rig imposes (a sine, a tabulated motion).
 //! - [`solver`]: RODAS4, generic over any small stiff system.
 //! - [`simulate`]: a unit, an excitation and solver settings in; named traces out.
 
