@@ -228,3 +228,14 @@ def test_random_thermal_units_run_to_finite_answers(model, gas, log_tau, tempera
     squeeze = (v0 + ar * amplitude * 1.5) / (v0 - ar * amplitude * 1.5)
     lo, hi = min(temperature, wall) / squeeze**0.7, max(temperature, wall) * squeeze**0.7
     assert lo < r.gas_temperature.min() and r.gas_temperature.max() < hi
+
+
+@pytest.mark.parametrize("model", ["paper", "extended"])
+def test_a_thermal_unit_held_off_centre_holds_its_static_force(model):
+    # Off mid-stroke the run starts from the static state there: the charge at the
+    # wall's temperature on its isotherm, which is what `static_force` gives.
+    unit = _unit(model, "real", **{"gas.time_constant": "0.5 s", "gas.temperature": "300 K"})
+    t = np.linspace(0.0, 1.0, 101)
+    r = hg.simulate(unit, hg.Tabulated(t, np.full_like(t, -0.03)), times=t)
+    assert np.max(np.abs(r.force / unit.static_force(-0.03) - 1)) < 1e-9
+    assert np.all(np.abs(r.gas_temperature - 300.0) < 1e-9)
