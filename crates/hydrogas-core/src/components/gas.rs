@@ -120,6 +120,15 @@ impl Charge {
         }
     }
 
+    /// `P_N` (Pa) and the heat flow (W) from the gas to its wall at `(v, t)`
+    /// (none for the polytropic gas), as a reported sample needs them.
+    pub fn pressure_and_heat_flow(&self, v: f64, t: Option<f64>) -> (f64, f64) {
+        match (self, t) {
+            (Charge::Thermal { gas, .. }, Some(t)) => gas.pressure_and_heat_flow(t, v),
+            _ => (self.pressure(v, t), 0.0),
+        }
+    }
+
     /// Pressure and heating partials at `(v, t)`; `known` is the pressure
     /// there if the caller has it (it spares the polytropic gas its power).
     /// For the polytropic gas: the pressure and its volume slope alone.

@@ -421,10 +421,7 @@ impl Model for ExtendedUnit {
         let rho_up = if m_dot >= 0.0 { c2.density() } else { c1.density() };
         let throttling = m_dot * (self.oil.enthalpy(c2.pressure) - self.oil.enthalpy(c1.pressure));
         let temperature = y.get(TG).copied();
-        let (p_gas, heat) = match (self.gas.thermal(), temperature) {
-            (Some(g), Some(t)) => g.pressure_and_heat_flow(t, vn),
-            _ => (self.gas.pressure(vn, None), 0.0),
-        };
+        let (p_gas, heat) = self.gas.pressure_and_heat_flow(vn, temperature);
         Outputs {
             force: -f_c,
             p1: c1.pressure,

@@ -89,11 +89,6 @@ impl PaperUnit {
         ]
     }
 
-    /// Gas pressure `P_N` at state `y` (of either size).
-    pub fn gas_pressure(&self, y: &[f64]) -> f64 {
-        self.gas.pressure(self.gas.volume_after(self.float.area * y[X]), y.get(TG).copied())
-    }
-
     /// Orifice volume flow `Q` from the compression to the rebound chamber.
     pub fn flow(&self, y: &[f64]) -> f64 {
         self.orifice.flow(y[P2] - y[P1])
@@ -321,10 +316,7 @@ impl Model for PaperUnit {
         let p = &self.params;
         let vn = self.gas.volume_after(self.float.area * y[X]);
         let temperature = y.get(TG).copied();
-        let (p_gas, heat) = match (self.gas.thermal(), temperature) {
-            (Some(g), Some(t)) => g.pressure_and_heat_flow(t, vn),
-            _ => (self.gas.pressure(vn, None), 0.0),
-        };
+        let (p_gas, heat) = self.gas.pressure_and_heat_flow(vn, temperature);
         Outputs {
             force: self.force(y, zd, zdd),
             p1: y[P1],
@@ -460,7 +452,7 @@ mod tests {
             x += dz / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
             z += dz;
         }
-        let expected = -unit.float.balancing_pressure(unit.gas_pressure(&[0.0, 0.0, x, 0.0]), p.gravity) * p.rod_area;
+        let expected = -unit.float.balancing_pressure(unit.gas.held(unit.gas.volume_after(af * x)).0, p.gravity) * p.rod_area;
         let got = unit.static_force(-0.05);
         assert!((got / expected - 1.0).abs() < 1e-9, "{got} vs {expected}");
     }
