@@ -28,7 +28,7 @@ fn main() {
         let phase = k as f64 * 1e-3;
         (115.0 + 20.0 * phase.sin(), 293.0 + 15.0 * (phase + 0.3).sin())
     }).collect();
-    let table = ns_per_call(&points, |rho, t| rho * nitrogen::R * t * (1.0 + nitrogen_table::excess_and_heating(rho, t).0));
+    let table = ns_per_call(&points, nitrogen_table::pressure);
     let exact = ns_per_call(&points[..20_000], nitrogen::pressure);
     println!("{{\"table_ns\": {table:.2}, \"exact_ns\": {exact:.2}}}");
 }

@@ -328,8 +328,7 @@ fn nitrogen_properties<'py>(py: Python<'py>, rho: PyReadonlyArray1<'py, f64>, te
     d.set_item("pressure", column(&nitrogen::pressure).into_pyarray(py))?;
     d.set_item("internal_energy", column(&nitrogen::internal_energy).into_pyarray(py))?;
     d.set_item("cv", column(&nitrogen::isochoric_heat_capacity).into_pyarray(py))?;
-    let table_pressure = |r: f64, t: f64| r * nitrogen::R * t * (1.0 + nitrogen_table::excess_and_heating(r, t).0);
-    d.set_item("table_pressure", column(&table_pressure).into_pyarray(py))?;
+    d.set_item("table_pressure", column(&nitrogen_table::pressure).into_pyarray(py))?;
     d.set_item("table_cv", column(&|r, t| nitrogen::R * nitrogen_table::heat_capacity(r, t)).into_pyarray(py))?;
     Ok(d)
 }

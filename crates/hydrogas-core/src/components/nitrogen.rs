@@ -141,10 +141,15 @@ fn reduced(rho: f64, temperature: f64) -> (f64, f64) {
     (rho / RHO_C, T_C / temperature)
 }
 
+/// `P = rho R T (1 + a)` (Pa) from the compressibility excess `a = Z - 1`.
+pub fn pressure_from_excess(rho: f64, temperature: f64, a: f64) -> f64 {
+    rho * R * temperature * (1.0 + a)
+}
+
 /// Pressure (Pa) at density `rho` (kg/m^3) and temperature (K).
 pub fn pressure(rho: f64, temperature: f64) -> f64 {
     let (delta, tau) = reduced(rho, temperature);
-    rho * R * temperature * (1.0 + residual(delta, tau).d)
+    pressure_from_excess(rho, temperature, residual(delta, tau).d)
 }
 
 /// `(dP/drho)_T` (Pa m^3/kg).
@@ -166,13 +171,20 @@ pub fn isochoric_heat_capacity(rho: f64, temperature: f64) -> f64 {
     -R * (ideal(tau).tt + residual(delta, tau).tt)
 }
 
-/// The compressibility excess `Z - 1 = P / (rho R T) - 1` and the heating
-/// number `b = (dP/dT)_rho / (rho c_v)`, the two numbers the energy equation runs on.
-pub fn excess_and_heating(rho: f64, temperature: f64) -> (f64, f64) {
+/// The compressibility excess `a = Z - 1 = P / (rho R T) - 1`, the heating
+/// number `b = (dP/dT)_rho / (rho c_v)` and `c_v / R`: the numbers the energy
+/// equation runs on, from one evaluation of the Helmholtz energy.
+pub fn numbers(rho: f64, temperature: f64) -> [f64; 3] {
     let (delta, tau) = reduced(rho, temperature);
     let r = residual(delta, tau);
     let cv = -(ideal(tau).tt + r.tt);
-    (r.d, (1.0 + r.d - r.dt) / cv)
+    [r.d, (1.0 + r.d - r.dt) / cv, cv]
+}
+
+/// `(a, b)` of [`numbers`].
+pub fn excess_and_heating(rho: f64, temperature: f64) -> (f64, f64) {
+    let [a, b, _] = numbers(rho, temperature);
+    (a, b)
 }
 
 /// The density (kg/m^3) at pressure `p` (Pa) and temperature (K), by Newton's

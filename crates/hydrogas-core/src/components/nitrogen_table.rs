@@ -55,19 +55,24 @@ impl Tile {
     fn build(column: usize, row: usize) -> Tile {
         let rho0 = column as f64 * TILE_RHO;
         let t0 = T_LO + row as f64 * TILE_T;
-        let node = |k: usize| (std::f64::consts::PI * (k as f64 + 0.5) / NODES as f64).cos();
+        // cosines[m][k] = T_m at node k: row 1 holds the nodes themselves.
+        let mut cosines = [[0.0; NODES]; NODES];
+        for (m, row) in cosines.iter_mut().enumerate() {
+            for (k, c) in row.iter_mut().enumerate() {
+                *c = (std::f64::consts::PI * m as f64 * (k as f64 + 0.5) / NODES as f64).cos();
+            }
+        }
         let mut values = [[[0.0; NODES]; NODES]; 3];
         for i in 0..NODES {
             for j in 0..NODES {
-                let rho = rho0 + 0.5 * TILE_RHO * (1.0 + node(i));
-                let t = t0 + 0.5 * TILE_T * (1.0 + node(j));
-                let (a, b) = nitrogen::excess_and_heating(rho, t);
-                let cv = nitrogen::isochoric_heat_capacity(rho, t) / nitrogen::R;
-                values[0][i][j] = a;
-                values[1][i][j] = b;
-                values[2][i][j] = cv;
+                let rho = rho0 + 0.5 * TILE_RHO * (1.0 + cosines[1][i]);
+                let t = t0 + 0.5 * TILE_T * (1.0 + cosines[1][j]);
+                for (f, number) in nitrogen::numbers(rho, t).into_iter().enumerate() {
+                    values[f][i][j] = number;
+                }
             }
         }
+        let weight = |m: usize| if m == 0 { 1.0 } else { 2.0 };
         let mut coeffs = [[[0.0; NODES]; NODES]; 3];
         for (f, v) in values.iter().enumerate() {
             // Chebyshev coefficients by the discrete cosine sums, then to monomials.
@@ -77,11 +82,9 @@ impl Tile {
                     let mut sum = 0.0;
                     for i in 0..NODES {
                         for j in 0..NODES {
-                            let angle = |m: usize, k: usize| (std::f64::consts::PI * m as f64 * (k as f64 + 0.5) / NODES as f64).cos();
-                            sum += v[i][j] * angle(p, i) * angle(q, j);
+                            sum += v[i][j] * cosines[p][i] * cosines[q][j];
                         }
                     }
-                    let weight = |m: usize| if m == 0 { 1.0 } else { 2.0 };
                     *c = sum * weight(p) * weight(q) / (NODES * NODES) as f64;
                 }
             }
@@ -159,11 +162,13 @@ pub fn numbers(rho: f64, t: f64) -> [f64; 3] {
             let (u, w) = tile.local(rho, t);
             tile.values::<3>(u, w)
         }
-        None => {
-            let (a, b) = nitrogen::excess_and_heating(rho, t);
-            [a, b, nitrogen::isochoric_heat_capacity(rho, t) / nitrogen::R]
-        }
+        None => nitrogen::numbers(rho, t),
     }
+}
+
+/// Pressure (Pa) at `(rho, t)`, through the table.
+pub fn pressure(rho: f64, t: f64) -> f64 {
+    nitrogen::pressure_from_excess(rho, t, excess_and_heating(rho, t).0)
 }
 
 /// `(a, b)` at `(rho, t)`.

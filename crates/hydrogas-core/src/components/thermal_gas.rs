@@ -76,7 +76,7 @@ impl ThermalGas {
     pub fn pressure_and_heating(&self, t: f64, v: f64) -> (f64, f64) {
         let rho = self.mass / v;
         let (a, b) = self.excess_and_heating(rho, t);
-        (rho * nitrogen::R * t * (1.0 + a), b)
+        (nitrogen::pressure_from_excess(rho, t, a), b)
     }
 
     /// [`GasState`] at temperature `t` and volume `v`.
@@ -136,7 +136,7 @@ impl ThermalGas {
                 (a, nitrogen::R * cv)
             }
         };
-        (rho * nitrogen::R * t * (1.0 + a), self.mass * cv * (t - self.wall_temperature) * self.exchange_rate())
+        (nitrogen::pressure_from_excess(rho, t, a), self.mass * cv * (t - self.wall_temperature) * self.exchange_rate())
     }
 }
 
