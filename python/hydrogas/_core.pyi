@@ -8,7 +8,8 @@ import numpy.typing as npt
 __version__: str
 
 class CoreUnit:
-    def __init__(self, values: dict[str, float], model: str = "paper") -> None: ...
+    def __init__(self, values: dict[str, float], model: str = "paper", gas: str = "polytropic") -> None: ...
+    def gas_values(self) -> dict[str, float]: ...
     def stroke(self) -> tuple[float, float]: ...
     def static_pressure(self) -> float: ...
     def static_force(self, displacement: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
@@ -33,5 +34,30 @@ def simulate_sine_batch(
     atol: float | None = None,
     step_budget: int = 2_000_000,
 ) -> list[dict[str, Any] | BaseException]: ...
+def simulate_table(
+    unit: CoreUnit,
+    time: npt.NDArray[np.float64],
+    displacement: npt.NDArray[np.float64],
+    sample_times: npt.NDArray[np.float64],
+    rtol: float,
+    atol: float | None = None,
+    step_budget: int = 2_000_000,
+) -> dict[str, Any]: ...
+def gas_loop(
+    pressure: float,
+    volume: float,
+    rod_area: float,
+    gamma: float | None,
+    time_constant: float,
+    temperature: float,
+    frequency: float,
+    amplitude: float,
+    cycles: int,
+    points_per_cycle: int,
+    rtol: float = 1e-9,
+) -> dict[str, npt.NDArray[np.float64]]: ...
+def nitrogen_properties(
+    rho: npt.NDArray[np.float64], temperature: npt.NDArray[np.float64]
+) -> dict[str, npt.NDArray[np.float64]]: ...
 def parameter_table(which: str) -> list[tuple[str, str, str, str, float]]: ...
 def default_tolerances() -> tuple[float, float]: ...

@@ -146,6 +146,7 @@ class Unit:
         self.description = description
         self.source = source
         self._core = _core.CoreUnit(dict(self._values), model, gas)
+        self._gas_values = self._core.gas_values()
 
     @property
     def values(self) -> Mapping[str, float]:
@@ -154,10 +155,8 @@ class Unit:
 
     def __getitem__(self, key: str) -> float:
         spec = spec_of(key, self.model)
-        if key == "gas.wall_temperature" and key not in self._values:
-            return self["gas.temperature"]
-        if key == "gas.time_constant" and key not in self._values and self.gas == "real":
-            return math.inf
+        if key in self._gas_values:  # the core's defaults, filled in where it built the charge
+            return self._gas_values[key]
         return self._values.get(key, spec.default)
 
     def __repr__(self) -> str:

@@ -72,6 +72,21 @@ impl CoreUnit {
         Ok(CoreUnit { unit: unit.map_err(|e| to_py_err(py, e))? })
     }
 
+    /// The thermal gas keys as the unit holds them, defaults filled in (empty for the polytropic gas).
+    fn gas_values(&self) -> BTreeMap<&'static str, f64> {
+        use hydrogas_core::components::{gas::Charge, thermal_gas::Equation};
+        let mut values = BTreeMap::new();
+        if let Charge::Thermal { gas, temperature, .. } = self.unit.charge() {
+            values.insert("gas.temperature", *temperature);
+            values.insert("gas.wall_temperature", gas.wall_temperature);
+            values.insert("gas.time_constant", gas.time_constant);
+            if let Equation::Ideal { gamma } = gas.equation {
+                values.insert("gas.heat_capacity_ratio", gamma);
+            }
+        }
+        values
+    }
+
     /// `(s_min, s_max)`: the travel (m, extension positive) before a chamber or the gas empties.
     fn stroke(&self) -> (f64, f64) {
         self.model().stroke()

@@ -114,6 +114,14 @@ impl AnyUnit {
         }
     }
 
+    /// The gas charge, as built from the parameters (defaults filled in).
+    pub fn charge(&self) -> &Charge {
+        match self {
+            AnyUnit::Paper(u) => &u.gas,
+            AnyUnit::Extended(u) => &u.gas,
+        }
+    }
+
     pub fn model(&self) -> &dyn Model {
         match self {
             AnyUnit::Paper(u) => u,
