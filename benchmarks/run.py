@@ -175,7 +175,8 @@ def nitrogen_costs() -> dict:
             state.p()
 
     seconds, _ = best_time(coolprop, 3)
-    return {"core_table": core["table_ns"], "core_exact": core["exact_ns"], "coolprop_python": seconds / len(points) * 1e9}
+    return {"core_table": core["table_ns"], "core_exact": core["exact_ns"], "tile_build_us": core["tile_build_us"],
+            "coolprop_python": seconds / len(points) * 1e9}
 
 
 def main() -> int:
@@ -250,7 +251,7 @@ def main() -> int:
     info["nitrogen_property_ns"] = nitrogen_costs()
     n = info["nitrogen_property_ns"]
     print(f"real-gas nitrogen, one (rho, T) -> P: the core's table {n['core_table']:.0f} ns, the core's exact equation "
-          f"{n['core_exact']:.0f} ns, CoolProp from Python {n['coolprop_python']:.0f} ns")
+          f"{n['core_exact']:.0f} ns, CoolProp from Python {n['coolprop_python']:.0f} ns; a table tile built in {n['tile_build_us']:.0f} us")
 
     single, _ = best_time(lambda: hg.simulate(unit, hg.Sine(2.0, 0.025), CYCLES, PPC), 50)
     sines = [hg.Sine(f, a) for f, a in PLAN]
