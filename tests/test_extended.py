@@ -69,7 +69,7 @@ def oil_mass(res, unit):
 def test_oil_mass_is_conserved_over_a_hundred_cycles_and_the_cycle_settles(extended):
     res = hg.simulate(extended, hg.Sine(3.0, 0.04), cycles=100, points_per_cycle=120)
     mass = oil_mass(res, extended)
-    assert np.max(np.abs(mass / mass[0] - 1)) <= 1e-9
+    assert np.max(np.abs(mass / mass[0] - 1)) <= 1e-12
     peaks = [res.cycle(k).force.min() for k in range(100)]
     change = np.abs(np.diff(peaks)) / np.abs(peaks[1:])
     assert np.all(change[5:] < 1e-4), change[:10]

@@ -132,7 +132,7 @@ pub fn simulate(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], op
         return Err(Error::excitation("sample times must be finite, increasing and from 0"));
     }
     let atol = unit.absolute_tolerances(excitation, opts.atol, opts.rtol);
-    let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, h_max: f64::INFINITY };
+    let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, ..SolverOptions::default() };
     let recorder = Recorder {
         unit,
         excitation,

@@ -2,18 +2,23 @@
 //! systems of the stage equations. The matrices are a few rows wide, so a
 //! plain Doolittle loop the compiler can unroll beats any BLAS call.
 
-/// An LU factorisation `P A = L U` stored in place, with its row pivots.
+/// An LU factorisation `P A = L U` stored in place, with the row
+/// permutation as a gather (`(P b)_i = b[perm[i]]`) and `U`'s diagonal
+/// inverted: a solve is then multiplies and adds only, its critical path
+/// free of the four divisions that otherwise dominate a 4 x 4 solve.
 #[derive(Clone, Copy, Debug)]
 pub struct Lu<const N: usize> {
     lu: [[f64; N]; N],
-    pivot: [usize; N],
+    perm: [usize; N],
+    inv_diag: [f64; N],
 }
 
 impl<const N: usize> Lu<N> {
     /// Factorises `a`; `None` when a pivot is zero or not finite (the step
     /// is then retried smaller, where `I/(h gamma) - J` is better conditioned).
     pub fn factor(mut a: [[f64; N]; N]) -> Option<Self> {
-        let mut pivot = [0usize; N];
+        let mut perm: [usize; N] = std::array::from_fn(|i| i);
+        let mut inv_diag = [0.0; N];
         for k in 0..N {
             let mut p = k;
             let mut best = a[k][k].abs();
@@ -27,8 +32,9 @@ impl<const N: usize> Lu<N> {
                 return None;
             }
             a.swap(k, p);
-            pivot[k] = p;
+            perm.swap(k, p);
             let inv = 1.0 / a[k][k];
+            inv_diag[k] = inv;
             for i in k + 1..N {
                 let l = a[i][k] * inv;
                 a[i][k] = l;
@@ -37,28 +43,25 @@ impl<const N: usize> Lu<N> {
                 }
             }
         }
-        Some(Lu { lu: a, pivot })
+        Some(Lu { lu: a, perm, inv_diag })
     }
 
     /// Solves `A x = b` in place.
+    #[inline]
     pub fn solve(&self, b: &mut [f64; N]) {
-        for k in 0..N {
-            b.swap(k, self.pivot[k]);
-        }
+        let mut x: [f64; N] = std::array::from_fn(|i| b[self.perm[i]]);
         for i in 0..N {
-            let mut s = b[i];
             for j in 0..i {
-                s -= self.lu[i][j] * b[j];
+                x[i] -= self.lu[i][j] * x[j];
             }
-            b[i] = s;
         }
         for i in (0..N).rev() {
-            let mut s = b[i];
             for j in i + 1..N {
-                s -= self.lu[i][j] * b[j];
+                x[i] -= self.lu[i][j] * x[j];
             }
-            b[i] = s / self.lu[i][i];
+            x[i] *= self.inv_diag[i];
         }
+        *b = x;
     }
 }
 

@@ -6,7 +6,7 @@ mod linalg;
 mod rodas;
 
 pub use linalg::Lu;
-pub use rodas::solve;
+pub use rodas::{solve, Tableau, RODAS4, RODAS4P};
 
 /// A first-order system `dy/dt = f(t, y)` of `N` states with its analytic
 /// Jacobian, as the Rosenbrock stages need it.
@@ -24,6 +24,11 @@ pub trait OdeSystem<const N: usize> {
     fn relative_weights(&self) -> [f64; N] {
         [1.0; N]
     }
+    /// Puts an accepted step's state, and each sample's, back on what the model knows exactly
+    /// (a state that integrates a known function of time, reset to that
+    /// integral), so that such a state's error never accumulates (Hairer,
+    /// Lubich and Wanner, "Geometric Numerical Integration", section IV.4).
+    fn project(&self, _t: f64, _y: &mut [f64; N]) {}
     /// Why `y` lies outside the model's domain (a volume at zero, say), if it does.
     /// A step that lands there is retried smaller; one that cannot avoid it fails.
     fn domain_error(&self, _t: f64, _y: &[f64; N]) -> Option<String> {
@@ -73,11 +78,13 @@ pub struct SolverOptions {
     pub step_budget: usize,
     /// Largest step allowed (s); `f64::INFINITY` for none.
     pub h_max: f64,
+    /// The Rosenbrock method's coefficients (RODAS4P unless a test compares).
+    pub method: &'static Tableau,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY }
+        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY, method: &RODAS4P }
     }
 }
 

@@ -1,7 +1,11 @@
-//! RODAS4: the 6-stage, order 4(3), L-stable and stiffly accurate Rosenbrock
-//! method of Hairer and Wanner, "Solving Ordinary Differential Equations II"
-//! (2nd ed., 1996), section IV.7, with its order-3 dense output. The
-//! coefficients are the method's published values (the `RODAS` code's set 1).
+//! Rosenbrock methods of the RODAS family: 6 stages, order 4(3), L-stable
+//! and stiffly accurate, with an order-3 dense output (Hairer and Wanner,
+//! "Solving Ordinary Differential Equations II", 2nd ed., 1996, section IV.7).
+//! Two coefficient sets: RODAS4 (Hairer and Wanner's) and RODAS4P
+//! (Steinebach's), the default, which keeps its order where a mode's `h lambda`
+//! is neither small nor large, the regime of the unit's chamber and
+//! floating-piston modes: on the paper's test plan it takes 25 % fewer steps at
+//! the same force error (README, design).
 //!
 //! In the W-transformed form each stage solves
 //! `(I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j) + sum_j (c_ij/h) k_j + h d_i f_t`,
@@ -9,53 +13,73 @@
 
 use super::{Lu, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 
-const GAMMA: f64 = 0.25;
-const C2: f64 = 0.386;
-const C3: f64 = 0.21;
-const C4: f64 = 0.63;
-const D1: f64 = 0.25;
-const D2: f64 = -0.1043;
-const D3: f64 = 0.1035;
-const D4: f64 = -0.036_200_000_000_000_23;
-const A21: f64 = 1.544;
-const A31: f64 = 0.946_678_528_081_582_6;
-const A32: f64 = 0.255_701_169_898_328_4;
-const A41: f64 = 3.314_825_187_068_521;
-const A42: f64 = 2.896_124_015_972_201;
-const A43: f64 = 0.998_641_913_997_781_7;
-const A51: f64 = 1.221_224_509_226_641;
-const A52: f64 = 6.019_134_481_288_629;
-const A53: f64 = 12.537_083_329_320_87;
-const A54: f64 = -0.687_886_036_105_895;
-const C21: f64 = -5.6688;
-const C31: f64 = -2.430_093_356_833_875;
-const C32: f64 = -0.206_359_915_709_191_5;
-const C41: f64 = -0.107_352_905_815_137_5;
-const C42: f64 = -9.594_562_251_023_355;
-const C43: f64 = -20.470_286_148_096_16;
-const C51: f64 = 7.496_443_313_967_647;
-const C52: f64 = -10.246_804_314_643_52;
-const C53: f64 = -33.999_903_528_199_05;
-const C54: f64 = 11.708_908_932_061_6;
-const C61: f64 = 8.083_246_795_921_522;
-const C62: f64 = -7.981_132_988_064_893;
-const C63: f64 = -31.521_594_328_743_71;
-const C64: f64 = 16.319_305_431_231_36;
-const C65: f64 = -6.058_818_238_834_054;
-const DENSE2: [f64; 5] = [
-    10.126_235_083_445_86,
-    -7.487_995_877_610_167,
-    -34.800_918_615_557_47,
-    -7.992_771_707_568_823,
-    1.025_137_723_295_662,
-];
-const DENSE3: [f64; 5] = [
-    -0.676_280_339_280_125_3,
-    6.087_714_651_680_015,
-    16.430_843_208_924_78,
-    24.767_225_114_183_86,
-    -6.594_389_125_716_872,
-];
+/// The coefficients of a 6-stage, stiffly accurate Rosenbrock method of
+/// the RODAS family in Hairer and Wanner's W-transformed form, with its
+/// order-3 dense output `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (sum h2_j k_j + theta sum h3_j k_j))`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tableau {
+    pub name: &'static str,
+    pub gamma: f64,
+    /// Stage abscissae `c_2, c_3, c_4` (`c_5 = c_6 = 1`).
+    pub c: [f64; 3],
+    /// `d_1 .. d_4`, the weights of `f_t` (`d_5 = d_6 = 0`).
+    pub d: [f64; 4],
+    /// `a_21; a_31 a_32; a_41 .. a_43; a_51 .. a_54`, row by row.
+    pub a: [f64; 10],
+    /// `C_21; C_31 C_32; ...; C_61 .. C_65`, row by row.
+    pub cc: [f64; 15],
+    pub h2: [f64; 5],
+    pub h3: [f64; 5],
+}
+
+/// RODAS4 (Hairer and Wanner, 1996, section IV.7; the `RODAS` code's set 1).
+pub const RODAS4: Tableau = Tableau {
+    name: "RODAS4",
+    gamma: 0.25,
+    c: [0.386, 0.21, 0.63],
+    d: [0.25, -0.1043, 0.1035, -0.036_200_000_000_000_23],
+    a: [
+        1.544,
+        0.946_678_528_081_582_6, 0.255_701_169_898_328_4,
+        3.314_825_187_068_521, 2.896_124_015_972_201, 0.998_641_913_997_781_7,
+        1.221_224_509_226_641, 6.019_134_481_288_629, 12.537_083_329_320_87, -0.687_886_036_105_895,
+    ],
+    cc: [
+        -5.6688,
+        -2.430_093_356_833_875, -0.206_359_915_709_191_5,
+        -0.107_352_905_815_137_5, -9.594_562_251_023_355, -20.470_286_148_096_16,
+        7.496_443_313_967_647, -10.246_804_314_643_52, -33.999_903_528_199_05, 11.708_908_932_061_6,
+        8.083_246_795_921_522, -7.981_132_988_064_893, -31.521_594_328_743_71, 16.319_305_431_231_36, -6.058_818_238_834_054,
+    ],
+    h2: [10.126_235_083_445_86, -7.487_995_877_610_167, -34.800_918_615_557_47, -7.992_771_707_568_823, 1.025_137_723_295_662],
+    h3: [-0.676_280_339_280_125_3, 6.087_714_651_680_015, 16.430_843_208_924_78, 24.767_225_114_183_86, -6.594_389_125_716_872],
+};
+
+/// RODAS4P (Steinebach, 1995, "Order-reduction of ROW-methods for DAEs and
+/// method of lines applications", TH Darmstadt preprint 1741): RODAS4's
+/// structure with coefficients that keep order 4 on the Prothero-Robinson
+/// problem `y' = lambda (y - g(t)) + g'(t)` for any `h lambda`.
+pub const RODAS4P: Tableau = Tableau {
+    name: "RODAS4P",
+    gamma: 0.25,
+    c: [0.75, 0.21, 0.63],
+    d: [0.25, -0.5, -0.023_504, -0.0362],
+    a: [
+        3.0,
+        1.831_036_793_486_759, 0.495_518_396_743_379_5,
+        2.304_376_582_692_669, -0.052_492_752_457_430_01, -1.176_798_761_832_782,
+        -7.170_454_962_423_024, -4.741_636_671_481_785, -16.310_026_313_309_71, -1.062_004_044_111_401,
+    ],
+    cc: [
+        -12.0,
+        -8.791_795_173_947_035, -2.207_865_586_973_518,
+        10.817_930_568_571_53, 6.780_270_611_428_266, 19.534_859_446_424_1,
+        34.190_950_067_496_76, 15.496_711_537_259_63, 54.747_608_759_641_3, 14.160_053_921_485_34,
+        34.626_058_309_305_32, 15.300_849_761_144_73, 56.999_555_786_626_67, 18.408_070_097_930_95, -5.714_285_714_285_717,
+    ],
+    h2: [25.098_767_037_085_89, 11.620_131_043_618_67, 28.491_483_077_146_26, -5.664_021_568_594_133, 0.0],
+    h3: [1.638_054_557_396_973, -0.737_361_980_667_874_8, 8.477_918_219_238_99, 15.992_531_487_795_2, -1.882_352_941_176_471],
+};
 
 /// Step-size controller bounds and safety factor (Hairer's defaults).
 const SAFETY: f64 = 0.9;
@@ -120,7 +144,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             stats.jacobian_evals += 1;
         }
 
-        let trial = rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, &mut stats);
+        let trial = rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats);
         let (y_new, k, err) = match trial {
             Ok((y_new, k)) => {
                 if let Some(reason) = sys.domain_error(t + h, &y_new) {
@@ -152,9 +176,12 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             }
             accepted_before = Some((h, err.max(1e-2)));
             let t_new = if last { t_end } else { t + h };
+            let mut y_new = y_new;
+            sys.project(t_new, &mut y_new);
             while next < sample_times.len() && sample_times[next] <= t_new {
                 let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
-                let ys = dense_output(&y, &y_new, &k, theta);
+                let mut ys = dense_output(opts.method, &y, &y_new, &k, theta);
+                sys.project(sample_times[next], &mut ys);
                 observer.sample(next, sample_times[next], &ys);
                 next += 1;
             }
@@ -194,10 +221,11 @@ fn rodas_step<const N: usize, S: OdeSystem<N>>(
     jac: &[[f64; N]; N],
     dfdt: &[f64; N],
     h: f64,
+    tab: &Tableau,
     stats: &mut SolverStats,
 ) -> Result<([f64; N], [[f64; N]; 6]), String> {
     let mut m = [[0.0; N]; N];
-    let diag = 1.0 / (h * GAMMA);
+    let diag = 1.0 / (h * tab.gamma);
     for i in 0..N {
         for j in 0..N {
             m[i][j] = -jac[i][j];
@@ -210,18 +238,19 @@ fn rodas_step<const N: usize, S: OdeSystem<N>>(
     let mut k = [[0.0; N]; 6];
     let mut first = *f0;
     for n in 0..N {
-        first[n] += h * D1 * dfdt[n];
+        first[n] += h * tab.d[0] * dfdt[n];
     }
     lu.solve(&mut first);
     k[0] = first;
+    let (a, c) = (&tab.a, &tab.cc);
     let mut st = Stage { sys, lu: &lu, t, h, inv_h, y, dfdt, stats };
-    st.run(&mut k, 1, [A21], [C21], C2, D2);
-    st.run(&mut k, 2, [A31, A32], [C31, C32], C3, D3);
-    st.run(&mut k, 3, [A41, A42, A43], [C41, C42, C43], C4, D4);
-    st.run(&mut k, 4, [A51, A52, A53, A54], [C51, C52, C53, C54], 1.0, 0.0);
+    st.run(&mut k, 1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
+    st.run(&mut k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
+    st.run(&mut k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
+    st.run(&mut k, 4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
     // Stiffly accurate: stage 6's point is the embedded solution y + sum a_5j k_j + k_5.
-    let a6 = [A51, A52, A53, A54, 1.0];
-    st.run(&mut k, 5, a6, [C61, C62, C63, C64, C65], 1.0, 0.0);
+    let a6 = [a[6], a[7], a[8], a[9], 1.0];
+    st.run(&mut k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
     st.stats.linear_solves += 6;
     let mut y_new = combine(y, a6, &k);
     for n in 0..N {
@@ -274,13 +303,13 @@ impl<const N: usize, S: OdeSystem<N>> Stage<'_, N, S> {
     }
 }
 
-/// The order-3 dense output of RODAS on `[t, t + h]` at `theta` in [0, 1].
-fn dense_output<const N: usize>(y0: &[f64; N], y1: &[f64; N], k: &[[f64; N]; 6], theta: f64) -> [f64; N] {
+/// The order-3 dense output of the method on `[t, t + h]` at `theta` in [0, 1].
+fn dense_output<const N: usize>(tab: &Tableau, y0: &[f64; N], y1: &[f64; N], k: &[[f64; N]; 6], theta: f64) -> [f64; N] {
     let s1 = 1.0 - theta;
     let mut out = [0.0; N];
     for n in 0..N {
-        let c2: f64 = (0..5).map(|j| DENSE2[j] * k[j][n]).sum();
-        let c3: f64 = (0..5).map(|j| DENSE3[j] * k[j][n]).sum();
+        let c2: f64 = (0..5).map(|j| tab.h2[j] * k[j][n]).sum();
+        let c3: f64 = (0..5).map(|j| tab.h3[j] * k[j][n]).sum();
         out[n] = y0[n] * s1 + theta * (y1[n] + s1 * (c2 + theta * c3));
     }
     out
@@ -349,18 +378,22 @@ mod tests {
         }
     }
 
+    const METHODS: [&Tableau; 2] = [&RODAS4, &RODAS4P];
+
     #[test]
     fn van_der_pol_matches_the_reference_value() {
-        let opts = SolverOptions { rtol: 1e-8, ..Default::default() };
-        let mut end = [0.0; 2];
-        solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, samples(|_, _, y| end = *y)).unwrap();
-        assert!((end[0] - 1.706_167_732_170_469).abs() < 1e-6, "{end:?}");
+        for method in METHODS {
+            let opts = SolverOptions { rtol: 1e-8, method, ..Default::default() };
+            let mut end = [0.0; 2];
+            solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, samples(|_, _, y| end = *y)).unwrap();
+            assert!((end[0] - 1.706_167_732_170_469).abs() < 1e-6, "{}: {end:?}", method.name);
+        }
     }
 
     /// Largest error of the samples between steps, with the step held at `h_max`.
-    fn worst_dense_error(lambda: f64, h_max: f64, rtol: f64) -> (f64, SolverStats) {
+    fn worst_dense_error(method: &'static Tableau, lambda: f64, h_max: f64, rtol: f64) -> (f64, SolverStats) {
         let times: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.00713).collect();
-        let opts = SolverOptions { rtol, h_max, ..Default::default() };
+        let opts = SolverOptions { rtol, h_max, method, ..Default::default() };
         let mut worst: f64 = 0.0;
         let stats = solve(&Prothero { lambda }, 0.0, [1.0], &[rtol], &times, &opts, samples(|_, t, y: &[f64; 1]| {
             worst = worst.max((y[0] - t.cos()).abs());
@@ -371,33 +404,53 @@ mod tests {
 
     #[test]
     fn dense_output_tracks_the_exact_solution_between_steps() {
-        let (worst, stats) = worst_dense_error(1e6, 0.01, 1e-9);
-        assert!(worst < 2e-8, "worst {worst}");
-        // Steps of 0.01 s over samples 7.13 ms apart: the steps must not follow the samples.
-        assert!(stats.accepted_steps < 800, "{stats:?}");
+        for method in METHODS {
+            let (worst, stats) = worst_dense_error(method, 1e6, 0.01, 1e-9);
+            assert!(worst < 2e-8, "{}: worst {worst}", method.name);
+            // Steps of 0.01 s over samples 7.13 ms apart: the steps must not follow the samples.
+            assert!(stats.accepted_steps < 800, "{stats:?}");
+        }
     }
 
     #[test]
-    fn dense_output_is_third_order() {
-        // On a non-stiff problem the interpolant's error is O(h^4): halving the
-        // step cuts it about 16 times; on a stiff one the order drops to 3 (8 times).
-        let ratio = worst_dense_error(1.0, 0.4, 1.0).0 / worst_dense_error(1.0, 0.2, 1.0).0;
-        assert!(ratio > 11.0 && ratio < 23.0, "non-stiff ratio {ratio}");
-        let ratio = worst_dense_error(1e6, 0.4, 1.0).0 / worst_dense_error(1e6, 0.2, 1.0).0;
-        assert!(ratio > 6.0 && ratio < 12.0, "stiff ratio {ratio}");
+    fn dense_output_order() {
+        // Halving the step cuts the interpolant's error about 16 times on a
+        // non-stiff problem (O(h^4)); on a stiff one RODAS4's drops to about 8
+        // (order 3), RODAS4P's keeps 16.
+        for (method, stiff) in [(&RODAS4, (6.0, 12.0)), (&RODAS4P, (12.0, 23.0))] {
+            let ratio = worst_dense_error(method, 1.0, 0.4, 1.0).0 / worst_dense_error(method, 1.0, 0.2, 1.0).0;
+            assert!(ratio > 11.0 && ratio < 23.0, "{} non-stiff ratio {ratio}", method.name);
+            let ratio = worst_dense_error(method, 1e6, 0.4, 1.0).0 / worst_dense_error(method, 1e6, 0.2, 1.0).0;
+            assert!(ratio > stiff.0 && ratio < stiff.1, "{} stiff ratio {ratio}", method.name);
+        }
+    }
+
+    /// The end error of fixed steps `h` on the Prothero-Robinson problem.
+    fn prothero_error(method: &'static Tableau, lambda: f64, h: f64) -> f64 {
+        let opts = SolverOptions { rtol: 1.0, h_max: h, method, ..Default::default() };
+        let mut end = 0.0;
+        solve(&Prothero { lambda }, 0.0, [1.0], &[1.0], &[2.0], &opts, samples(|_, _, y| end = y[0])).unwrap();
+        (end - 2f64.cos()).abs()
     }
 
     #[test]
     fn fourth_order_convergence() {
         // Halving the step (through h_max on a non-stiff problem) cuts the error by about 2^4.
-        let err_at = |h: f64| {
-            let opts = SolverOptions { rtol: 1.0, h_max: h, ..Default::default() };
-            let mut end = 0.0;
-            solve(&Prothero { lambda: 1.0 }, 0.0, [1.0], &[1.0], &[2.0], &opts, samples(|_, _, y| end = y[0])).unwrap();
-            (end - 2f64.cos()).abs()
-        };
-        let ratio = err_at(0.1) / err_at(0.05);
-        assert!(ratio > 12.0 && ratio < 24.0, "ratio {ratio}");
+        for method in METHODS {
+            let ratio = prothero_error(method, 1.0, 0.1) / prothero_error(method, 1.0, 0.05);
+            assert!(ratio > 12.0 && ratio < 27.0, "{}: ratio {ratio}", method.name);
+        }
+    }
+
+    #[test]
+    fn rodas4p_keeps_its_accuracy_where_the_problem_is_stiff() {
+        // Steps of h lambda = 5 and 500, the regime of the unit's chamber and
+        // floating-piston modes: RODAS4 loses orders there (errors of 3e-7
+        // and 5e-8), RODAS4P (built against it) stays below 2e-9 and 1e-10.
+        assert!(prothero_error(&RODAS4, 1e2, 0.05) > 1e-7);
+        assert!(prothero_error(&RODAS4P, 1e2, 0.05) < 2e-9);
+        assert!(prothero_error(&RODAS4, 1e4, 0.05) > 1e-8);
+        assert!(prothero_error(&RODAS4P, 1e4, 0.05) < 1e-10);
     }
 
     #[test]

@@ -21,7 +21,7 @@
 //! With no air, no valves, no stops and `Re_cr = 0` it is the paper's model
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
-use super::{check_travel, fixed, float_scales, stroke, Model, Observe, Observing, Outputs};
+use super::{check_travel, fixed, float_tolerances, stroke, Model, Observe, Observing, Outputs};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::{Charge, PolytropicGas};
@@ -363,6 +363,12 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for ExtendedSystem<'_,
         dfdt[ZETA] = -self.kinematics(t).a;
     }
 
+    /// The travel `zeta` integrates the rig's velocity: after each step it is
+    /// the rig's travel itself, so the chambers' walls stay where the rig puts them.
+    fn project(&self, t: f64, y: &mut [f64; N]) {
+        y[ZETA] = -self.kinematics(t).s;
+    }
+
     fn domain_error(&self, _t: f64, y: &[f64; N]) -> Option<String> {
         let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
         let volumes = self.unit.volumes(y);
@@ -377,19 +383,17 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for ExtendedSystem<'_,
 impl Model for ExtendedUnit {
     /// The masses' tolerance is the mass change that moves the chamber's
     /// pressure by the paper model's pressure tolerance (`(atol + rtol) P_o`).
-    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, rtol: f64) -> Vec<f64> {
-        let (_, vs) = float_scales(&self.params.base, excitation);
+    fn absolute_tolerances(&self, _excitation: &dyn Excitation, atol: f64, rtol: f64) -> Vec<f64> {
         let b = &self.params.base;
         let dp = (atol + rtol) * self.gas.static_pressure();
         let beta = self.oil.effective_bulk_modulus(self.static_pressure);
-        // Travels: what moves a chamber's wall by the same pressure's worth; the
-        // main piston's a hundred times finer, so that over a hundred cycles its
-        // integrated travel stays on the rig's to ~1e-10 m (the chambers' walls
-        // are where the rig puts them, and the oil mass computed from the rig's
-        // geometry agrees with the conserved one to 1e-9).
-        let dx = dp * b.compression_volume / (beta * self.float.area);
-        let dz = 0.01 * dp * b.rebound_volume / (beta * self.a1);
-        let mut tol = vec![dp * self.mass0[0].min(self.mass0[1]) / beta, dx, atol * vs, dz];
+        // Travels: what moves a chamber's wall by the same pressure's worth (the
+        // main piston's is put back on the rig's after every step: `project`).
+        let (dx, _) = float_tolerances(b, beta, dp);
+        // The speed's (weighted by rtol too): worth the absolute part of the paper model's pressure tolerance.
+        let (_, dv) = float_tolerances(b, beta, atol * self.gas.static_pressure());
+        let dz = dp * b.rebound_volume / (beta * self.a1);
+        let mut tol = vec![dp * self.mass0[0].min(self.mass0[1]) / beta, dx, dv, dz];
         tol.extend(self.gas.initial_temperature().map(|t| atol * t));
         tol
     }

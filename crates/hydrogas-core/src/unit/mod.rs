@@ -147,13 +147,17 @@ pub(crate) fn fixed<const N: usize>(atol: &[f64]) -> &[f64; N] {
     atol.try_into().expect("one tolerance a state")
 }
 
-/// The floating piston's travel and speed scales: its quasi-static ratio
-/// `A_r / A_f` to the main piston's travel (at least 1 mm) and rate.
-pub(crate) fn float_scales(p: &PaperParameters, excitation: &dyn Excitation) -> (f64, f64) {
-    let (lo, hi) = excitation.travel();
-    let travel = lo.abs().max(hi.abs()).max(1e-3);
-    let xs = p.rod_area / p.float_area * travel;
-    (xs, xs * excitation.rate_scale())
+/// Absolute tolerances `(dX, dX/dt)` of the floating piston's travel and
+/// speed, worth the oil pressure `dp` each: a travel `dX` moves the
+/// compression chamber's wall and its pressure by `beta A_f dX / V_2`, and a
+/// speed `omega_f dX` carries the same energy, `omega_f` being the piston's
+/// natural frequency on that oil column (`k = beta A_f^2 / V_2`; about 500 Hz
+/// in the BMR unit). The force is made of pressures, so a tolerance on these
+/// states tighter than that buys nothing the user sees.
+pub(crate) fn float_tolerances(p: &PaperParameters, bulk_modulus: f64, dp: f64) -> (f64, f64) {
+    let dx = dp * p.compression_volume / (bulk_modulus * p.float_area);
+    let omega = (bulk_modulus * p.float_area * p.float_area / (p.compression_volume * p.float_mass)).sqrt();
+    (dx, omega * dx)
 }
 
 /// The stroke, from the quasi-static kinematics (floating piston follows

@@ -12,7 +12,7 @@ use crate::excitation::{Excitation, Kinematics};
 use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
-use super::{fixed, float_scales, Model, Observe, Observing, Outputs};
+use super::{fixed, float_tolerances, Model, Observe, Observing, Outputs};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
@@ -286,10 +286,10 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for PaperSystem<'_, E>
 }
 
 impl Model for PaperUnit {
-    fn absolute_tolerances(&self, excitation: &dyn Excitation, atol: f64, _rtol: f64) -> Vec<f64> {
-        let (xs, vs) = float_scales(&self.params, excitation);
+    fn absolute_tolerances(&self, _excitation: &dyn Excitation, atol: f64, _rtol: f64) -> Vec<f64> {
         let p = self.gas.static_pressure();
-        let mut tol = vec![atol * p, atol * p, atol * xs, atol * vs];
+        let (dx, dv) = float_tolerances(&self.params, self.params.bulk_modulus, atol * p);
+        let mut tol = vec![atol * p, atol * p, dx, dv];
         tol.extend(self.gas.initial_temperature().map(|t| atol * t));
         tol
     }
