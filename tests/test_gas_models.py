@@ -105,9 +105,12 @@ def test_a_periodic_ideal_charge_keeps_the_mean_of_the_wall_over_its_temperature
     # period the logs return, so the mean of T_w / T is 1 (and, by Jensen,
     # the mean temperature sits above the wall's).
     unit = _unit("extended", "thermal", **{"gas.time_constant": "0.05 s"})
-    c = hg.simulate(unit, hg.Sine(2.0, 0.03), cycles=8, points_per_cycle=4000).last_cycle()
+    # At rtol 1e-8 (the defaults' temperature drifts 1e-5 K a cycle, which
+    # moves this mean by 1e-8; at 1e-8 it is 2.5e-12 from one).
+    c = hg.simulate(unit, hg.Sine(2.0, 0.03), cycles=8, points_per_cycle=4000,
+                    solver=hg.SolverSettings(rtol=1e-8, atol=1e-10)).last_cycle()
     mean = np.trapezoid(293.15 / c.gas_temperature, c.time) / (c.time[-1] - c.time[0])
-    assert mean == pytest.approx(1.0, abs=1e-8)
+    assert mean == pytest.approx(1.0, abs=1e-10)
     assert np.mean(c.gas_temperature) > 293.15
 
 

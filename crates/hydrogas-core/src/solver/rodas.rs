@@ -178,12 +178,15 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             let t_new = if last { t_end } else { t + h };
             let mut y_new = y_new;
             sys.project(t_new, &mut y_new);
-            while next < sample_times.len() && sample_times[next] <= t_new {
-                let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
-                let mut ys = dense_output(opts.method, &y, &y_new, &k, theta);
-                sys.project(sample_times[next], &mut ys);
-                observer.sample(next, sample_times[next], &ys);
-                next += 1;
+            if next < sample_times.len() && sample_times[next] <= t_new {
+                let dense = Dense::new(opts.method, &k);
+                while next < sample_times.len() && sample_times[next] <= t_new {
+                    let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
+                    let mut ys = dense.at(&y, &y_new, theta);
+                    sys.project(sample_times[next], &mut ys);
+                    observer.sample(next, sample_times[next], &ys);
+                    next += 1;
+                }
             }
             t = t_new;
             y = y_new;
@@ -303,16 +306,24 @@ impl<const N: usize, S: OdeSystem<N>> Stage<'_, N, S> {
     }
 }
 
-/// The order-3 dense output of the method on `[t, t + h]` at `theta` in [0, 1].
-fn dense_output<const N: usize>(tab: &Tableau, y0: &[f64; N], y1: &[f64; N], k: &[[f64; N]; 6], theta: f64) -> [f64; N] {
-    let s1 = 1.0 - theta;
-    let mut out = [0.0; N];
-    for n in 0..N {
-        let c2: f64 = (0..5).map(|j| tab.h2[j] * k[j][n]).sum();
-        let c3: f64 = (0..5).map(|j| tab.h3[j] * k[j][n]).sum();
-        out[n] = y0[n] * s1 + theta * (y1[n] + s1 * (c2 + theta * c3));
+/// The order-3 dense output of the method on a step `[t, t + h]`: its two
+/// stage sums, formed once a step however many samples fall inside it.
+struct Dense<const N: usize> {
+    c2: [f64; N],
+    c3: [f64; N],
+}
+
+impl<const N: usize> Dense<N> {
+    fn new(tab: &Tableau, k: &[[f64; N]; 6]) -> Self {
+        let sum = |h: &[f64; 5]| std::array::from_fn(|n| (0..5).map(|j| h[j] * k[j][n]).sum());
+        Dense { c2: sum(&tab.h2), c3: sum(&tab.h3) }
     }
-    out
+
+    /// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
+    fn at(&self, y0: &[f64; N], y1: &[f64; N], theta: f64) -> [f64; N] {
+        let s1 = 1.0 - theta;
+        std::array::from_fn(|n| y0[n] * s1 + theta * (y1[n] + s1 * (self.c2[n] + theta * self.c3[n])))
+    }
 }
 
 /// Root-mean-square of the error estimate weighted by `atol + rtol |y|`.
