@@ -3,7 +3,8 @@
 Runs the plan (1-5 Hz x 10-50 mm, 5 cycles of 720 samples each, one point
 after another on one core) in
 
-- the hydrogas core (RODAS4, analytic Jacobian, in Rust),
+- the hydrogas core (RODAS4P, analytic Jacobian, in Rust), also at tolerances
+  between the rivals' so that each rival meets the core's run of equal accuracy,
 - SciPy's solve_ivp: LSODA and Radau, each with the analytic Jacobian
   (tests/reference/scipy_model.py, an independent implementation),
 - a C harness of the same equations on SUNDIALS CVODE (BDF, dense Newton,
@@ -207,6 +208,11 @@ def main() -> int:
         for name, fn in contenders.items():
             print(f"rtol {rtol:g}: {name} ...", flush=True)
             rows.append(plan_row(name, rtol, [fn(f, a) for f, a in PLAN], refs))
+    # The core's front between those tolerances: each rival is then matched
+    # with the core's fastest run at an error no larger than its own.
+    for rtol in ([2e-6, 1.5e-6] if args.quick else [7e-6, 5e-6, 3e-6, 2e-6, 1.5e-6, 7e-7, 5e-7, 3e-7, 2e-7]):
+        print(f"rtol {rtol:g}: hydrogas core ...", flush=True)
+        rows.append(plan_row("hydrogas core", rtol, [run_core(unit, f, a, rtol, rtol) for f, a in PLAN], refs))
     rows.append(plan_row("hydrogas core, defaults", hg.simulation.DEFAULT_RTOL,
                          [run_core(unit, f, a, hg.simulation.DEFAULT_RTOL, hg.simulation.DEFAULT_ATOL) for f, a in PLAN], refs))
     info["plan_runs"] = rows

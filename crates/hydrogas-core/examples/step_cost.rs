@@ -8,7 +8,7 @@ use hydrogas_core::excitation::{Excitation, Sine};
 use hydrogas_core::params::PaperParameters;
 use hydrogas_core::simulate::{simulate, RunOptions};
 use hydrogas_core::solver::{samples, solve, Lu, OdeSystem, SolverOptions};
-use hydrogas_core::unit::{PaperSystem, PaperUnit};
+use hydrogas_core::unit::{Model, PaperSystem, PaperUnit};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -36,11 +36,7 @@ fn main() {
 
     // The stepping alone: one sample at the end, so no output work at all.
     let sys = PaperSystem::new(&unit, &sine);
-    let atol = {
-        let xs = unit.params.rod_area / unit.float.area * sine.amplitude.max(1e-3);
-        let p = unit.gas.static_pressure();
-        [opts.atol * p, opts.atol * p, opts.atol * xs, opts.atol * xs * sine.omega()]
-    };
+    let atol: [f64; 4] = unit.absolute_tolerances(&sine, opts.atol, opts.rtol).try_into().expect("four states");
     let solver_opts = SolverOptions { rtol: opts.rtol, ..Default::default() };
     let steps_only_s = best_of(30, || {
         black_box(solve(&sys, 0.0, unit.initial_state(), &atol, &times[times.len() - 1..], &solver_opts, samples(|_, _, y| {

@@ -31,8 +31,10 @@ impl<const N: usize> Lu<N> {
             if !(best > 0.0 && best.is_finite()) {
                 return None;
             }
-            a.swap(k, p);
-            perm.swap(k, p);
+            if p != k {
+                a.swap(k, p);
+                perm.swap(k, p);
+            }
             let inv = 1.0 / a[k][k];
             inv_diag[k] = inv;
             for i in k + 1..N {

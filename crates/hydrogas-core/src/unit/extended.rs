@@ -94,7 +94,7 @@ impl ExtendedUnit {
     /// The unit with the paper's polytropic gas.
     pub fn new(params: ExtendedParameters) -> Self {
         let b = params.base;
-        Self::with_charge(params, Charge::Polytropic(PolytropicGas { pressure: b.gas_pressure, volume: b.gas_volume, index: b.polytropic_index }))
+        Self::with_charge(params, Charge::Polytropic(PolytropicGas::new(b.gas_pressure, b.gas_volume, b.polytropic_index)))
     }
 
     /// The unit with the charge `gas` (of the parameters' pressure and volume).

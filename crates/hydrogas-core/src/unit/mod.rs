@@ -133,7 +133,7 @@ impl AnyUnit {
 /// The charge of a unit of parameters `p` under gas model `gas`.
 fn charge(p: &PaperParameters, gas: &GasParameters) -> Result<Charge, Error> {
     match *gas {
-        GasParameters::Polytropic => Ok(Charge::Polytropic(PolytropicGas { pressure: p.gas_pressure, volume: p.gas_volume, index: p.polytropic_index })),
+        GasParameters::Polytropic => Ok(Charge::Polytropic(PolytropicGas::new(p.gas_pressure, p.gas_volume, p.polytropic_index))),
         GasParameters::Thermal { equation, temperature, wall_temperature, time_constant } => {
             let gas = ThermalGas::charged(equation, p.gas_pressure, p.gas_volume, temperature, wall_temperature, time_constant)
                 .ok_or_else(|| Error::parameter("gas.pressure", format!("no nitrogen density at {} Pa and {temperature} K", p.gas_pressure)))?;

@@ -45,7 +45,7 @@ struct Travel {
 impl PaperUnit {
     /// The unit with the paper's polytropic gas.
     pub fn new(p: PaperParameters) -> Self {
-        let gas = Charge::Polytropic(PolytropicGas { pressure: p.gas_pressure, volume: p.gas_volume, index: p.polytropic_index });
+        let gas = Charge::Polytropic(PolytropicGas::new(p.gas_pressure, p.gas_volume, p.polytropic_index));
         Self::with_charge(p, gas)
     }
 
