@@ -210,7 +210,7 @@ def main() -> int:
             rows.append(plan_row(name, rtol, [fn(f, a) for f, a in PLAN], refs))
     # The core's front between those tolerances: each rival is then matched
     # with the core's fastest run at an error no larger than its own.
-    for rtol in ([2e-6, 1.5e-6] if args.quick else [7e-6, 5e-6, 3e-6, 2e-6, 1.5e-6, 7e-7, 5e-7, 3e-7, 2e-7]):
+    for rtol in ([2e-6, 1.5e-6] if args.quick else [9e-6, 8e-6, 7e-6, 5e-6, 3e-6, 2e-6, 1.5e-6, 7e-7, 5e-7, 3e-7, 2e-7]):
         print(f"rtol {rtol:g}: hydrogas core ...", flush=True)
         rows.append(plan_row("hydrogas core", rtol, [run_core(unit, f, a, rtol, rtol) for f, a in PLAN], refs))
     rows.append(plan_row("hydrogas core, defaults", hg.simulation.DEFAULT_RTOL,

@@ -122,6 +122,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
     let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step
+    let mut rejected_before: Option<(f64, f64)> = None; // (h, err) of the last rejection from this (t, y)
 
     let mut jac = [[0.0; N]; N];
     let mut dfdt = [0.0; N];
@@ -199,11 +200,18 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
                 h_new = h_new.min(h);
             }
             rejected_last = false;
+            rejected_before = None;
             last_domain_error = None;
             h = h_new;
         } else {
             stats.rejected_steps += 1;
-            h = if stats.accepted_steps == 0 && !rejected_last { h * 0.1 } else { h / fac };
+            let h_tried = h;
+            h = if stats.accepted_steps == 0 && !rejected_last {
+                h * 0.1
+            } else {
+                h / fac.max(shrink_from_observed_order(rejected_before, h, err))
+            };
+            rejected_before = Some((h_tried, err));
             rejected_last = true;
         }
     }
@@ -324,6 +332,20 @@ impl<const N: usize> Dense<N> {
         let s1 = 1.0 - theta;
         std::array::from_fn(|n| y0[n] * s1 + theta * (y1[n] + s1 * (self.c2[n] + theta * self.c3[n])))
     }
+}
+
+/// The shrink factor a second rejection from the same point asks for when
+/// the error fell slower than `h^4` between the two tries (`err ~ h^q`, `q`
+/// observed): where a step straddles the turn of the orifice's square root
+/// the estimate hardly moves with `h`, and shrinking by `err^(1/4)` alone
+/// took ten rejections to get through; by the observed `q`, two or three.
+fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f64 {
+    let Some((h_before, err_before)) = before else { return 1.0 };
+    let q = (err_before / err).ln() / (h_before / h).ln();
+    if !(q.is_finite() && q < 4.0) {
+        return 1.0;
+    }
+    (err.powf(1.0 / q.max(0.5)) / SAFETY).min(MAX_SHRINK)
 }
 
 /// Root-mean-square of the error estimate weighted by `atol + rtol |y|`.
@@ -462,6 +484,17 @@ mod tests {
         assert!(prothero_error(&RODAS4P, 1e2, 0.05) < 2e-9);
         assert!(prothero_error(&RODAS4, 1e4, 0.05) > 1e-8);
         assert!(prothero_error(&RODAS4P, 1e4, 0.05) < 1e-10);
+    }
+
+    #[test]
+    fn a_second_rejection_shrinks_by_the_order_the_error_showed() {
+        // An error that fell as h^5 between two tries: the usual h^4 rule holds.
+        assert_eq!(shrink_from_observed_order(Some((2e-3, 32.0 * 3.0)), 1e-3, 3.0), 1.0);
+        // One that did not move: the largest shrink; one that halved with h: err^(1/1).
+        assert_eq!(shrink_from_observed_order(Some((2e-3, 3.0)), 1e-3, 3.0), MAX_SHRINK);
+        let fac = shrink_from_observed_order(Some((2e-3, 3.0)), 1e-3, 1.5);
+        assert!((fac - 1.5 / SAFETY).abs() < 1e-12, "{fac}");
+        assert_eq!(shrink_from_observed_order(None, 1e-3, 3.0), 1.0);
     }
 
     #[test]
