@@ -46,6 +46,8 @@ struct RootConstants {
     k: f64,
     inv_2a2: f64,
     four_a2c: f64,
+    /// `c_a (p_atm - p_v)^(1/n)`, the air's share of the enthalpy (two powers a sample otherwise).
+    enthalpy_scale: f64,
 }
 
 impl Oil {
@@ -61,6 +63,7 @@ impl Oil {
             k: vs * (1.0 + (reference_pressure - p_v) / bulk_modulus),
             inv_2a2: bulk_modulus / (2.0 * vs),
             four_a2c: 4.0 * vs / bulk_modulus * c,
+            enthalpy_scale: air_volume * (p_atm - p_v).powf(1.0 / air_index),
         };
         Oil { density, bulk_modulus, reference_pressure, air_volume, air_index, atmospheric_pressure: p_atm, vapour_pressure: p_v, roots }
     }
@@ -187,7 +190,7 @@ impl Oil {
             return liquid;
         }
         let n = self.air_index;
-        let scale = self.air_volume * (self.atmospheric_pressure - self.vapour_pressure).powf(1.0 / n);
+        let scale = self.roots.enthalpy_scale;
         let above = p - self.vapour_pressure;
         let air = if (n - 1.0).abs() < 1e-12 { scale * above.ln() } else { scale * above.powf(1.0 - 1.0 / n) / (1.0 - 1.0 / n) };
         liquid + air
