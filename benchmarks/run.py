@@ -277,6 +277,14 @@ def main() -> int:
     info["fit_nine_files_s"] = fit_benchmark()
     print(f"fit of orifice.discharge_coefficient, gas.pressure, oil.bulk_modulus to 9 rig files: {info['fit_nine_files_s']:.1f} s")
 
+    # The measurement that chose the integrator's coefficients (README, design).
+    out = subprocess.run(["cargo", "run", "--quiet", "--release", "-p", "hydrogas-core", "--example", "methods"],
+                         cwd=ROOT, check=True, capture_output=True, text=True)
+    info["methods"] = json.loads(out.stdout)
+    print("\n| method | rtol | steps | max force error (N) |\n|---|---|---|---|")
+    for r in info["methods"]:
+        print(f"| {r['method']} | {r['rtol']:g} | {r['steps']} | {r['max_force_error_N']:.3g} |")
+
     cost = step_cost()
     info["step_cost"] = cost
     print(f"cost of a step (2 Hz / 25 mm, rtol 1e-5): {cost['ns_per_step']:.0f} ns with output, "

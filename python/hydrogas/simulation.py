@@ -39,9 +39,10 @@ DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()
 class SolverSettings:
     """Error control and budget of a run (any unit runs with any settings).
 
-    ``atol`` is relative to each state's typical size (the gas pressure for
-    the pressures, the floating piston's travel and speed). The defaults keep
-    the force within 1e-4 of the loop's peak-to-peak force of the converged answer.
+    ``atol`` is relative to each state's typical size: the gas pressure for
+    the pressures, and for the floating piston's travel and speed what is worth
+    that much pressure. The defaults keep the force within 1e-4 of the loop's
+    peak-to-peak force of the converged answer.
     """
 
     rtol: float = DEFAULT_RTOL

@@ -4,31 +4,35 @@
 use crate::chebyshev::Chebyshev;
 use crate::error::Error;
 use crate::excitation::Excitation;
-use crate::solver::{SolverOptions, SolverStats};
+use crate::solver::{SolverOptions, SolverStats, Tableau};
 use crate::unit::{Model, Observe};
 use rayon::prelude::*;
 
 /// Default relative tolerance. With [`DEFAULT_ATOL`] it keeps the force
 /// within 1e-4 of the loop's peak-to-peak force of the converged answer on
-/// the paper's plan, ten times inside the 0.1 % asked (README, design).
+/// the paper's plan (8.6e-5 measured), ten times inside the 0.1 % asked (README, design).
 pub const DEFAULT_RTOL: f64 = 1e-5;
-/// Default absolute tolerance, relative to each state's scale: the floating
-/// piston's small travel at small amplitudes needs it tighter than `rtol`.
+/// Default absolute tolerance, relative to each state's scale (1 Pa on the
+/// pressures of a 10 MPa charge): the small loops of small amplitudes need
+/// it tighter than `rtol` (at `atol = rtol = 1e-5` the 1 Hz / 10 mm loop is 1.2 % off).
 pub const DEFAULT_ATOL: f64 = 1e-7;
 
 /// Solver settings of a run, as a user states them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunOptions {
     pub rtol: f64,
-    /// Absolute tolerance relative to each state's typical size
-    /// (`P_o` for pressures, the floating piston's travel and speed).
+    /// Absolute tolerance relative to each state's typical size (`P_o` for
+    /// pressures; for the floating piston's travel and speed, what is worth that pressure).
     pub atol: f64,
     pub step_budget: usize,
+    /// The integrator's coefficients (RODAS4P unless a comparison asks otherwise).
+    pub method: &'static Tableau,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        RunOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, step_budget: SolverOptions::default().step_budget }
+        let solver = SolverOptions::default();
+        RunOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, step_budget: solver.step_budget, method: solver.method }
     }
 }
 
@@ -132,7 +136,7 @@ pub fn simulate(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], op
         return Err(Error::excitation("sample times must be finite, increasing and from 0"));
     }
     let atol = unit.absolute_tolerances(excitation, opts.atol, opts.rtol);
-    let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, ..SolverOptions::default() };
+    let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, ..SolverOptions::default() };
     let recorder = Recorder {
         unit,
         excitation,

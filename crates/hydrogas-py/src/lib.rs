@@ -150,7 +150,7 @@ fn trace_to_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDi
 }
 
 fn run_options(rtol: f64, atol: Option<f64>, step_budget: usize) -> RunOptions {
-    RunOptions { rtol, atol: atol.unwrap_or(simulate::DEFAULT_ATOL), step_budget }
+    RunOptions { rtol, atol: atol.unwrap_or(simulate::DEFAULT_ATOL), step_budget, ..RunOptions::default() }
 }
 
 /// Runs one sine of `cycles` periods sampled `points_per_cycle` times a period;

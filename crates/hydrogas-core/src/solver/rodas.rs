@@ -4,8 +4,8 @@
 //! Two coefficient sets: RODAS4 (Hairer and Wanner's) and RODAS4P
 //! (Steinebach's), the default, which keeps its order where a mode's `h lambda`
 //! is neither small nor large, the regime of the unit's chamber and
-//! floating-piston modes: on the paper's test plan it takes 25 % fewer steps at
-//! the same force error (README, design).
+//! floating-piston modes: on the paper's test plan it takes 5 to 20 % fewer
+//! steps at the same force error (examples/methods.rs; README, design).
 //!
 //! In the W-transformed form each stage solves
 //! `(I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j) + sum_j (c_ij/h) k_j + h d_i f_t`,
