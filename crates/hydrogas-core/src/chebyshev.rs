@@ -7,6 +7,8 @@
 pub struct Chebyshev {
     lo: f64,
     hi: f64,
+    /// `2 / (hi - lo)`: a sample's mapping onto [-1, 1] without a division.
+    inv_half_width: f64,
     /// Coefficients, `c_0` already halved.
     coeffs: Vec<f64>,
 }
@@ -25,7 +27,7 @@ impl Chebyshev {
             })
             .collect();
         coeffs[0] *= 0.5;
-        Chebyshev { lo, hi, coeffs }
+        Chebyshev { lo, hi, inv_half_width: 2.0 / (hi - lo), coeffs }
     }
 
     /// The smallest interpolant (16, 32, ... up to 1024 points) that agrees with
@@ -54,7 +56,7 @@ impl Chebyshev {
 
     /// `f(x)` by Clenshaw's recurrence (x is clamped into the interval).
     pub fn eval(&self, x: f64) -> f64 {
-        let u = ((2.0 * x - self.hi - self.lo) / (self.hi - self.lo)).clamp(-1.0, 1.0);
+        let u = ((x - 0.5 * (self.hi + self.lo)) * self.inv_half_width).clamp(-1.0, 1.0);
         let (mut b1, mut b2) = (0.0, 0.0);
         for c in self.coeffs[1..].iter().rev() {
             let b0 = c + 2.0 * u * b1 - b2;

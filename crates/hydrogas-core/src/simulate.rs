@@ -3,7 +3,7 @@
 
 use crate::chebyshev::Chebyshev;
 use crate::error::Error;
-use crate::excitation::Excitation;
+use crate::excitation::{Excitation, Kinematics};
 use crate::solver::{SolverOptions, SolverStats, Tableau};
 use crate::unit::{Model, Observe};
 use rayon::prelude::*;
@@ -141,6 +141,7 @@ pub fn simulate(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], op
         unit,
         excitation,
         static_force: static_force_over(unit, excitation),
+        motion: times.iter().map(|t| excitation.kinematics(*t)).collect(),
         trace: Trace::with_capacity(times.len()),
     };
     let mut recorder = recorder;
@@ -155,6 +156,9 @@ struct Recorder<'a> {
     unit: &'a dyn Model,
     excitation: &'a dyn Excitation,
     static_force: Box<dyn Fn(f64) -> f64 + 'a>,
+    /// The rig's motion at each sample time, worked out before the solve in
+    /// one tight loop (where one sine's work overlaps the next's).
+    motion: Vec<Kinematics>,
     trace: Trace,
 }
 
@@ -167,8 +171,8 @@ impl Recorder<'_> {
 }
 
 impl Observe for Recorder<'_> {
-    fn sample(&mut self, _k: usize, t: f64, y: &[f64]) {
-        let k = self.excitation.kinematics(t);
+    fn sample(&mut self, index: usize, t: f64, y: &[f64]) {
+        let k = self.motion[index];
         let out = self.unit.outputs(y, k);
         let damping = out.force - (self.static_force)(k.s);
         let tr = &mut self.trace;
