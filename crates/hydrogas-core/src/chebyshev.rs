@@ -1,6 +1,6 @@
 //! Chebyshev interpolation of a smooth scalar function on an interval, with
 //! its accuracy checked where it is built. The static force is one: solving
-//! its equilibrium at every sample costs ~200 ns, its interpolant ~30 ns.
+//! its equilibrium at every sample costs ~190 ns, its interpolant ~20 ns.
 
 /// `f(x) ~ sum'_j c_j T_j(u)`, `u = (2x - hi - lo) / (hi - lo)`.
 #[derive(Clone, Debug, PartialEq)]

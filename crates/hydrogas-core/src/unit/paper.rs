@@ -161,6 +161,10 @@ impl PaperUnit {
     /// (MODEL.md section 6: real oil cavitates first) or a volume at zero.
     pub fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
         let [v1, v2, vn] = self.volumes(z, y[X]);
+        // Asked at every sample and step: the common answer without naming anything.
+        if y[P1] > 0.0 && y[P2] > 0.0 && v1 > 0.0 && v2 > 0.0 && vn > 0.0 {
+            return None;
+        }
         let checks = [("p1", y[P1]), ("p2", y[P2]), ("rebound_volume", v1), ("compression_volume", v2), ("gas_volume", vn)];
         checks.into_iter().find(|(_, v)| !(*v > 0.0))
     }
