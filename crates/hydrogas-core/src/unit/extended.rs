@@ -286,6 +286,10 @@ impl ExtendedUnit {
 impl ExtendedUnit {
     fn invalid_in(&self, c1: &Chamber, c2: &Chamber, vn: f64) -> Option<(&'static str, f64)> {
         let floor = self.oil.vapour_pressure;
+        // Asked at every sample: the common answer without naming anything.
+        if c1.pressure > floor && c2.pressure > floor && c1.volume > 0.0 && c2.volume > 0.0 && vn > 0.0 {
+            return None;
+        }
         let pressures = [("p1", c1.pressure), ("p2", c2.pressure)];
         if let Some(bad) = pressures.into_iter().find(|(_, p)| !(*p > floor)) {
             return Some(bad);
