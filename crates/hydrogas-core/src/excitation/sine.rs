@@ -35,7 +35,7 @@ impl Sine {
 /// is left, `|x| <= pi/4`, goes to the Taylor series of sine and cosine
 /// through `x^15` and `x^16`, whose first omitted terms are below 6e-17 there.
 /// It is the rig's clock: a solve asks it four times a step and once a
-/// sample, and this form costs half the C library's `sincos`.
+/// sample, and this form costs two thirds of the C library's `sincos`.
 pub fn sin_cos_turns(u: f64) -> (f64, f64) {
     // Adding and taking away 1.5 * 2^52 rounds to the nearest integer, exactly,
     // for |v| < 2^51 (a call to `round` costs as much as the rest here).
