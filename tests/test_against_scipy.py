@@ -39,6 +39,17 @@ def test_the_headline_loop_is_the_one_model_md_reports(bmr):
     assert peaks["force_rebound"] == pytest.approx(-44.4e3, abs=100)
 
 
+@pytest.mark.parametrize("method", ["rodas4", "rodas4p"])
+def test_either_integrator_meets_the_reference_at_the_defaults(bmr, references, method):
+    # The two coefficient sets of the same method, each against the SciPy
+    # model: within 1e-4 of the loop at the defaults, with different steps.
+    ref = references[(2.0, 0.025)]
+    res = hg.simulate(bmr, hg.Sine(2.0, 0.025), solver=hg.SolverSettings(method=method))
+    assert np.max(np.abs(res.force - ref["force"])) <= 1e-4 * np.ptp(ref["force"][-721:])
+    other = hg.simulate(bmr, hg.Sine(2.0, 0.025), solver=hg.SolverSettings(method={"rodas4": "rodas4p", "rodas4p": "rodas4"}[method]))
+    assert res.stats["accepted_steps"] != other.stats["accepted_steps"]
+
+
 def test_tightening_the_tolerance_converges_onto_the_reference(bmr, references):
     ref = references[(2.0, 0.025)]
     errors = [

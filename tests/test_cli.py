@@ -54,6 +54,7 @@ def test_params_show_prints_the_table_with_units():
         (["--frequency", "2", "--amplitude", "10mm", "--unit", "nowhere.toml"], "neither a built-in unit"),
         (["--frequency", "2", "--amplitude", "10mm", "--cycles", "0"], "cycles"),
         (["--frequency", "2", "--amplitude", "10mm", "--rtol", "2"], "rtol"),
+        (["--frequency", "2", "--amplitude", "10mm", "--method", "radau"], "method: unknown integrator 'radau'"),
         (["--amplitude", "10mm"], "required: --frequency"),
     ],
 )

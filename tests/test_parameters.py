@@ -128,6 +128,8 @@ def test_bad_run_settings_are_refused(bmr):
         hg.simulate(bmr, hg.Sine(1.0, 0.01), points_per_cycle=2)
     with pytest.raises(hg.ParameterError, match="rtol"):
         hg.SolverSettings(rtol=0)
+    with pytest.raises(hg.ParameterError, match=r"method: unknown integrator 'radau'; known: rodas4p, rodas4"):
+        hg.SolverSettings(method="radau")
 
 
 def test_a_step_budget_ends_a_run_with_a_solver_error_not_a_nan(bmr):

@@ -24,6 +24,7 @@ def simulate_sine(
     rtol: float,
     atol: float | None = None,
     step_budget: int = 2_000_000,
+    method: str = "rodas4p",
 ) -> dict[str, Any]: ...
 def simulate_sine_batch(
     unit: CoreUnit,
@@ -33,6 +34,7 @@ def simulate_sine_batch(
     rtol: float,
     atol: float | None = None,
     step_budget: int = 2_000_000,
+    method: str = "rodas4p",
 ) -> list[dict[str, Any] | BaseException]: ...
 def simulate_table(
     unit: CoreUnit,
@@ -42,6 +44,7 @@ def simulate_table(
     rtol: float,
     atol: float | None = None,
     step_budget: int = 2_000_000,
+    method: str = "rodas4p",
 ) -> dict[str, Any]: ...
 def gas_loop(
     pressure: float,
@@ -61,3 +64,4 @@ def nitrogen_properties(
 ) -> dict[str, npt.NDArray[np.float64]]: ...
 def parameter_table(which: str) -> list[tuple[str, str, str, str, float]]: ...
 def default_tolerances() -> tuple[float, float]: ...
+def solver_methods() -> list[str]: ...

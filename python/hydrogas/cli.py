@@ -94,7 +94,7 @@ def cmd_simulate(args) -> int:
     unit = _load(args)
     sine = Sine(args.frequency, args.amplitude)
     unit._core.check_sine(sine.frequency, sine.amplitude)
-    settings = SolverSettings(rtol=args.rtol) if args.rtol is not None else SolverSettings()
+    settings = SolverSettings(method=args.method) if args.rtol is None else SolverSettings(rtol=args.rtol, method=args.method)
     result = simulate(unit, sine, cycles=args.cycles, points_per_cycle=args.points_per_cycle, solver=settings)
     result.to_csv(output)
     if plot:
@@ -399,6 +399,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cycles", type=int, default=5)
     p.add_argument("--points-per-cycle", type=int, default=720)
     p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver")
+    p.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
     p.add_argument("--output", required=True, help="CSV file to write")
     p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
     p.set_defaults(run=cmd_simulate)

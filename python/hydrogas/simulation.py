@@ -48,6 +48,9 @@ class SolverSettings:
     rtol: float = DEFAULT_RTOL
     atol: float = DEFAULT_ATOL
     step_budget: int = 2_000_000
+    #: The integrator: "rodas4p" (Steinebach's coefficients, the default) or
+    #: "rodas4" (Hairer and Wanner's), the same 6-stage Rosenbrock method.
+    method: str = "rodas4p"
 
     def __post_init__(self):
         for name in ("rtol", "atol"):
@@ -56,6 +59,9 @@ class SolverSettings:
                 raise ParameterError(f"{name}: must lie in (0, 1), got {v!r}", name)
         if not (isinstance(self.step_budget, int) and self.step_budget >= 1):
             raise ParameterError(f"step_budget: must be a whole number of at least 1, got {self.step_budget!r}")
+        known = _core.solver_methods()
+        if self.method not in known:
+            raise ParameterError(f"method: unknown integrator {self.method!r}; known: {', '.join(known)}", "method")
 
 
 @dataclass(frozen=True)
@@ -174,7 +180,7 @@ def simulate(
     settings = _settings(solver, rtol)
     data = _core.simulate_sine(
         unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget,
+        settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
     return _result(data, experiment, cycles, points_per_cycle, unit)
 
@@ -186,7 +192,7 @@ def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, time
         raise ExcitationError("times: must be an increasing 1-d array of at least 2 finite times")
     data = _core.simulate_table(
         unit._core, table.time - t0, table.displacement, sample - t0,
-        settings.rtol, settings.atol, settings.step_budget,
+        settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
     data["time"] = data["time"] + t0
     return _result(data, table, 1, len(sample) - 1, unit)
@@ -223,7 +229,7 @@ def simulate_batch(
         raise ExcitationError("experiments: the list is empty")
     raw = _core.simulate_sine_batch(
         unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget,
+        settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
     results = []
     for experiment, item in zip(experiments, raw):

@@ -6,6 +6,7 @@ use hydrogas_core::error::Error;
 use hydrogas_core::excitation::{Excitation, Sine, Tabulated};
 use hydrogas_core::params::{EXTENDED_PARAMETERS, GAS_PARAMETERS, PAPER_PARAMETERS, VALVE_PARAMETERS};
 use hydrogas_core::simulate::{self, Job, RunOptions, Trace};
+use hydrogas_core::solver;
 use hydrogas_core::unit::{AnyUnit, Model};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -149,14 +150,24 @@ fn trace_to_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-fn run_options(rtol: f64, atol: Option<f64>, step_budget: usize) -> RunOptions {
-    RunOptions { rtol, atol: atol.unwrap_or(simulate::DEFAULT_ATOL), step_budget, ..RunOptions::default() }
+fn run_options(rtol: f64, atol: Option<f64>, step_budget: usize, method: &str) -> PyResult<RunOptions> {
+    let method = solver::method_named(method).ok_or_else(|| {
+        let known: Vec<String> = solver::METHODS.iter().map(|m| m.name.to_lowercase()).collect();
+        pyo3::exceptions::PyValueError::new_err(format!("method: unknown integrator {method:?}; known: {}", known.join(", ")))
+    })?;
+    Ok(RunOptions { rtol, atol: atol.unwrap_or(simulate::DEFAULT_ATOL), step_budget, method })
+}
+
+/// The integrators a run may name, the default first.
+#[pyfunction]
+fn solver_methods() -> Vec<String> {
+    solver::METHODS.iter().map(|m| m.name.to_lowercase()).collect()
 }
 
 /// Runs one sine of `cycles` periods sampled `points_per_cycle` times a period;
 /// returns the traces as a dict of arrays (plus `stats`).
 #[pyfunction]
-#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000))]
+#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_sine<'py>(
     py: Python<'py>,
@@ -168,9 +179,10 @@ fn simulate_sine<'py>(
     rtol: f64,
     atol: Option<f64>,
     step_budget: usize,
+    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sine = Sine { frequency, amplitude };
-    let opts = run_options(rtol, atol, step_budget);
+    let opts = run_options(rtol, atol, step_budget, method)?;
     let result = run_released(py, || {
         sine.validate()?;
         simulate::simulate(unit.model(), &sine, &sine.sample_times(cycles, points_per_cycle), &opts)
@@ -180,7 +192,7 @@ fn simulate_sine<'py>(
 
 /// Runs a tabulated displacement `(time, displacement)` and samples it at `sample_times`.
 #[pyfunction]
-#[pyo3(signature = (unit, time, displacement, sample_times, rtol, atol=None, step_budget=2_000_000))]
+#[pyo3(signature = (unit, time, displacement, sample_times, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_table<'py>(
     py: Python<'py>,
@@ -191,9 +203,10 @@ fn simulate_table<'py>(
     rtol: f64,
     atol: Option<f64>,
     step_budget: usize,
+    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, s, times) = (time.as_slice()?.to_vec(), displacement.as_slice()?.to_vec(), sample_times.as_slice()?.to_vec());
-    let opts = run_options(rtol, atol, step_budget);
+    let opts = run_options(rtol, atol, step_budget, method)?;
     let result = run_released(py, || {
         let table = Tabulated::new(t, s)?;
         let (t0, t1) = table.span();
@@ -281,7 +294,7 @@ fn gas_loop<'py>(
 /// Runs many sines in parallel over the cores; a list of dicts, or of the
 /// exception each failed point raised.
 #[pyfunction]
-#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000))]
+#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
 fn simulate_sine_batch<'py>(
     py: Python<'py>,
     unit: &CoreUnit,
@@ -291,8 +304,9 @@ fn simulate_sine_batch<'py>(
     rtol: f64,
     atol: Option<f64>,
     step_budget: usize,
+    method: &str,
 ) -> PyResult<Vec<PyObject>> {
-    let opts = run_options(rtol, atol, step_budget);
+    let opts = run_options(rtol, atol, step_budget, method)?;
     let sines: Vec<Sine> = sines.into_iter().map(|(frequency, amplitude)| Sine { frequency, amplitude }).collect();
     let results = run_released(py, || {
         let checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
@@ -364,6 +378,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
     m.add_function(wrap_pyfunction!(nitrogen_properties, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
+    m.add_function(wrap_pyfunction!(solver_methods, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

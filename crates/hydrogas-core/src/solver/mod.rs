@@ -8,6 +8,14 @@ mod rodas;
 pub use linalg::Lu;
 pub use rodas::{solve, Tableau, RODAS4, RODAS4P};
 
+/// The integrators a run may name, the default first.
+pub const METHODS: [&Tableau; 2] = [&RODAS4P, &RODAS4];
+
+/// The integrator called `name` (any case: "rodas4p", "RODAS4").
+pub fn method_named(name: &str) -> Option<&'static Tableau> {
+    METHODS.into_iter().find(|m| m.name.eq_ignore_ascii_case(name))
+}
+
 /// A first-order system `dy/dt = f(t, y)` of `N` states with its analytic
 /// Jacobian, as the Rosenbrock stages need it.
 pub trait OdeSystem<const N: usize> {
@@ -115,3 +123,16 @@ impl std::fmt::Display for SolverFailure {
 }
 
 impl std::error::Error for SolverFailure {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_method_is_found_by_its_name_in_any_case() {
+        assert_eq!(method_named("rodas4p"), Some(&RODAS4P));
+        assert_eq!(method_named("RODAS4"), Some(&RODAS4));
+        assert_eq!(method_named("radau"), None);
+        assert_eq!(SolverOptions::default().method, METHODS[0]);
+    }
+}
