@@ -13,4 +13,24 @@ impl OilChamber {
     pub fn pressure_rate(&self, volume: f64, net_inflow: f64) -> f64 {
         self.bulk_modulus * net_inflow / volume
     }
+
+    /// [`Self::pressure_rate`] of two chambers with one division (`1/V_1 = V_2 / (V_1 V_2)`):
+    /// the unit asks for both at every stage.
+    pub fn pressure_rates(&self, volumes: [f64; 2], net_inflows: [f64; 2]) -> [f64; 2] {
+        let scale = self.bulk_modulus / (volumes[0] * volumes[1]);
+        [net_inflows[0] * volumes[1] * scale, net_inflows[1] * volumes[0] * scale]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_chambers_at_once_are_each_chamber_alone() {
+        let oil = OilChamber { bulk_modulus: 1.3e9 };
+        let [a, b] = oil.pressure_rates([5.2e-4, 1.039e-3], [-2.1e-4, 3.3e-4]);
+        assert!((a / oil.pressure_rate(5.2e-4, -2.1e-4) - 1.0).abs() < 1e-15);
+        assert!((b / oil.pressure_rate(1.039e-3, 3.3e-4) - 1.0).abs() < 1e-15);
+    }
 }

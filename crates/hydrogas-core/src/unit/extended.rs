@@ -100,7 +100,7 @@ impl ExtendedUnit {
     /// The unit with the charge `gas` (of the parameters' pressure and volume).
     pub fn with_charge(params: ExtendedParameters, gas: Charge) -> Self {
         let b = params.base;
-        let float = FloatingPiston { area: b.float_area, mass: b.float_mass, friction: b.float_friction };
+        let float = FloatingPiston::new(b.float_area, b.float_mass, b.float_friction);
         let static_pressure = float.balancing_pressure(b.gas_pressure, b.gravity);
         let oil = Oil::new(
             b.oil_density,
@@ -215,18 +215,19 @@ impl ExtendedUnit {
         let temperature = y.get(TG).copied();
         let gs = self.gas.state(e.vn, temperature, Some(e.pn));
         let dpn_dx = -af * gs.pressure_by_volume;
+        let inv_mf = self.float.inverse_mass();
         *j = [[0.0; N]; N];
         j[Q][Q] = by_q;
         j[Q][X] = by_x;
         j[Q][ZETA] = by_zeta;
         j[X][XDOT] = 1.0;
-        j[XDOT][Q] = -af * dp2_dm2 / self.float.mass;
-        j[XDOT][X] = af * (dp2_dv2 * af - dpn_dx) / self.float.mass;
-        j[XDOT][XDOT] = -self.float.friction / self.float.mass;
-        j[XDOT][ZETA] = af * dp2_dv2 * -self.a2 / self.float.mass;
+        j[XDOT][Q] = -af * dp2_dm2 * inv_mf;
+        j[XDOT][X] = af * (dp2_dv2 * af - dpn_dx) * inv_mf;
+        j[XDOT][XDOT] = -self.float.friction * inv_mf;
+        j[XDOT][ZETA] = af * dp2_dv2 * -self.a2 * inv_mf;
         if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
             let (by_t, by_v, by_dv) = gas.temperature_rate_partials(&gs, t, e.vn, -af * y[XDOT]);
-            j[XDOT][TG] = -af * gs.pressure_by_temperature / self.float.mass;
+            j[XDOT][TG] = -af * gs.pressure_by_temperature * inv_mf;
             j[TG][X] = -af * by_v;
             j[TG][XDOT] = -af * by_dv;
             j[TG][TG] = by_t;

@@ -55,7 +55,7 @@ impl PaperUnit {
             params: p,
             orifice: Orifice::new(p.orifice_count, p.discharge_coefficient, p.orifice_area, p.oil_density),
             oil: OilChamber { bulk_modulus: p.bulk_modulus },
-            float: FloatingPiston { area: p.float_area, mass: p.float_mass, friction: p.float_friction },
+            float: FloatingPiston::new(p.float_area, p.float_mass, p.float_friction),
             gas,
             a1: p.piston_area - p.rod_area,
             a2: p.piston_area,
@@ -105,8 +105,7 @@ impl PaperUnit {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let q = self.flow(y);
         let af = self.float.area;
-        dy[P1] = self.oil.pressure_rate(v1, q - self.a1 * tr.zd);
-        dy[P2] = self.oil.pressure_rate(v2, self.a2 * tr.zd - q - af * y[XDOT]);
+        [dy[P1], dy[P2]] = self.oil.pressure_rates([v1, v2], [q - self.a1 * tr.zd, self.a2 * tr.zd - q - af * y[XDOT]]);
         dy[X] = y[XDOT];
         let temperature = y.get(TG).copied();
         let (pn, heating) = self.gas.pressure_and_heating(vn, temperature);
@@ -121,25 +120,29 @@ impl PaperUnit {
         let beta = self.oil.bulk_modulus;
         let af = self.float.area;
         let slope = self.orifice.flow_slope(y[P2] - y[P1]);
-        let dp2 = self.oil.pressure_rate(v2, self.a2 * tr.zd - self.flow(y) - af * y[XDOT]);
+        // One division for both chambers' 1/V, as in the right-hand side.
+        let inv = 1.0 / (v1 * v2);
+        let (inv_v1, inv_v2) = (v2 * inv, v1 * inv);
+        let dp2 = beta * (self.a2 * tr.zd - self.flow(y) - af * y[XDOT]) * inv_v2;
         let temperature = y.get(TG).copied();
         let gs = self.gas.state(vn, temperature, None);
         // dP_N/dX = -A_f dP_N/dV_N
         let dpn_dx = -af * gs.pressure_by_volume;
+        let inv_mf = self.float.inverse_mass();
         *j = [[0.0; N]; N];
-        j[P1][P1] = -beta * slope / v1;
-        j[P1][P2] = beta * slope / v1;
-        j[P2][P1] = beta * slope / v2;
-        j[P2][P2] = -beta * slope / v2;
-        j[P2][X] = -dp2 * af / v2;
-        j[P2][XDOT] = -beta * af / v2;
+        j[P1][P1] = -beta * slope * inv_v1;
+        j[P1][P2] = beta * slope * inv_v1;
+        j[P2][P1] = beta * slope * inv_v2;
+        j[P2][P2] = -beta * slope * inv_v2;
+        j[P2][X] = -dp2 * af * inv_v2;
+        j[P2][XDOT] = -beta * af * inv_v2;
         j[X][XDOT] = 1.0;
-        j[XDOT][P2] = af / self.float.mass;
-        j[XDOT][X] = -af * dpn_dx / self.float.mass;
-        j[XDOT][XDOT] = -self.float.friction / self.float.mass;
+        j[XDOT][P2] = af * inv_mf;
+        j[XDOT][X] = -af * dpn_dx * inv_mf;
+        j[XDOT][XDOT] = -self.float.friction * inv_mf;
         if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
             let (by_t, by_v, by_dv) = gas.temperature_rate_partials(&gs, t, vn, -af * y[XDOT]);
-            j[XDOT][TG] = -af * gs.pressure_by_temperature / self.float.mass;
+            j[XDOT][TG] = -af * gs.pressure_by_temperature * inv_mf;
             j[TG][X] = -af * by_v;
             j[TG][XDOT] = -af * by_dv;
             j[TG][TG] = by_t;
