@@ -222,7 +222,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     Ok(stats)
 }
 
-/// One RODAS4 step of size `h`; the new state and the six stage vectors.
+/// One step of size `h` of the method `tab`; the new state and the six stage vectors.
 #[allow(clippy::too_many_arguments)]
 fn rodas_step<const N: usize, S: OdeSystem<N>>(
     sys: &S,
