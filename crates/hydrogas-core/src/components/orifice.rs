@@ -32,9 +32,16 @@ impl Orifice {
 
     /// `dQ/d(dp) = K (dp^2/2 + dp_r^2) / (dp^2 + dp_r^2)^(5/4)`.
     pub fn flow_slope(&self, dp: f64) -> f64 {
+        self.flow_and_slope(dp).1
+    }
+
+    /// [`Self::flow`] and [`Self::flow_slope`] from one fourth root and one
+    /// division, as the Jacobian needs both.
+    pub fn flow_and_slope(&self, dp: f64) -> (f64, f64) {
         let r2 = self.regularisation * self.regularisation;
         let s = dp * dp + r2;
-        self.flow_coefficient * (0.5 * dp * dp + r2) / (s * s.sqrt().sqrt())
+        let k_over_root = self.flow_coefficient / s.sqrt().sqrt();
+        (dp * k_over_root, (0.5 * dp * dp + r2) * k_over_root / s)
     }
 }
 
@@ -52,6 +59,18 @@ mod tests {
         for dp in [1e3, 1e5, -3e6] {
             let exact = 0.65 * 2.37583e-5 * f64::signum(dp) * (2.0 * f64::abs(dp) / 870.0).sqrt();
             assert!((o.flow(dp) / exact - 1.0).abs() < 1e-6, "{dp}");
+        }
+    }
+
+    #[test]
+    fn flow_and_slope_together_are_each_alone() {
+        let o = bmr();
+        for dp in [-1e6, -3.0, 0.0, 0.4, 2e5] {
+            let (q, slope) = o.flow_and_slope(dp);
+            assert!((q - o.flow(dp)).abs() <= 1e-15 * q.abs());
+            let r2 = o.regularisation * o.regularisation;
+            let direct = o.flow_coefficient * (0.5 * dp * dp + r2) / ((dp * dp + r2) * (dp * dp + r2).powf(0.25));
+            assert!((slope / direct - 1.0).abs() < 1e-14, "{dp}");
         }
     }
 

@@ -119,11 +119,11 @@ impl PaperUnit {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let beta = self.oil.bulk_modulus;
         let af = self.float.area;
-        let slope = self.orifice.flow_slope(y[P2] - y[P1]);
+        let (q, slope) = self.orifice.flow_and_slope(y[P2] - y[P1]);
         // One division for both chambers' 1/V, as in the right-hand side.
         let inv = 1.0 / (v1 * v2);
         let (inv_v1, inv_v2) = (v2 * inv, v1 * inv);
-        let dp2 = beta * (self.a2 * tr.zd - self.flow(y) - af * y[XDOT]) * inv_v2;
+        let dp2 = beta * (self.a2 * tr.zd - q - af * y[XDOT]) * inv_v2;
         let temperature = y.get(TG).copied();
         let gs = self.gas.state(vn, temperature, None);
         // dP_N/dX = -A_f dP_N/dV_N
