@@ -104,3 +104,16 @@ def test_the_shipped_examples_fit_to_their_documented_truth(bmr):
     result = hg.fit(start, [hg.read_mts793(p) for p in files], ["orifice.discharge_coefficient", "gas.pressure"])
     assert result.estimate("orifice.discharge_coefficient").value == pytest.approx(0.65, rel=0.01)
     assert result.estimate("gas.pressure").value == pytest.approx(10e6, rel=0.005)
+
+
+def test_default_bounds_stay_inside_what_a_parameter_may_take(bmr):
+    # A factor of three either way, but a discharge coefficient stops at 1:
+    # a fit that wandered past it used to fail on the parameter's own check.
+    from hydrogas.fit import _parse_bounds
+
+    start = bmr.with_overrides({"orifice.discharge_coefficient": 0.6})
+    lo, hi = _parse_bounds(["orifice.discharge_coefficient", "gas.pressure"], None, start)
+    assert lo[0] == pytest.approx(0.2) and hi[0] == 1.0
+    assert hi[1] == pytest.approx(3 * bmr["gas.pressure"])
+    assert hg.parameters.spec_of("orifice.discharge_coefficient").upper == 1.0
+    assert hg.parameters.spec_of("gas.pressure").upper == float("inf")

@@ -67,8 +67,10 @@ def _parse_bounds(keys: Sequence[str], bounds: Mapping[str, tuple] | None, unit:
         if bounds and key in bounds:
             a, b = (value_of(key, v, unit.model) for v in bounds[key])
         else:
-            a, b = unit[key] / 3.0, unit[key] * 3.0  # a factor of three either way
-        if not (a < unit[key] < b):
+            # A factor of three either way, inside what the parameter may take
+            # (a discharge coefficient of 0.6 goes to 1, not 1.8).
+            a, b = unit[key] / 3.0, min(unit[key] * 3.0, spec.upper)
+        if not (a < unit[key] <= b):
             raise ParameterError(f"bounds of '{key}': {a:g} to {b:g} {spec.unit} must enclose the starting value {unit[key]:g}", key)
         lo.append(a)
         hi.append(b)

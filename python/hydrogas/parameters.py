@@ -36,13 +36,15 @@ DIRECTIONS = {"compression": 1.0, "rebound": -1.0}
 
 @dataclass(frozen=True)
 class ParameterInfo:
-    """One row of the parameter table; ``default`` is NaN where the key is required."""
+    """One row of the parameter table; ``default`` is NaN where the key is
+    required, ``upper`` the largest value it may take (``inf`` for none)."""
 
     key: str
     symbol: str
     unit: str
     description: str
     default: float = math.nan
+    upper: float = math.inf
 
 
 def parameter_table(model: str = "paper") -> list[ParameterInfo]:
@@ -82,7 +84,7 @@ def spec_of(key: str, model: str = "extended") -> ParameterInfo:
         parts = key.split(".")
         if len(parts) == 3 and parts[0] == "valve" and parts[1] and parts[2] in _VALVE_SPECS:
             row = _VALVE_SPECS[parts[2]]
-            return ParameterInfo(key, row.symbol, row.unit, row.description, row.default)
+            return ParameterInfo(key, row.symbol, row.unit, row.description, row.default, row.upper)
     known = list(_SPECS) + list(_GAS_SPECS) + ["gas.model"] + (list(_EXTRA_SPECS) + [f"valve.NAME.{k}" for k in _VALVE_SPECS] if model == "extended" else [])
     near = difflib.get_close_matches(key, known, n=1)
     hint = f" (did you mean '{near[0]}'?)" if near else ""

@@ -330,12 +330,12 @@ fn simulate_sine_batch<'py>(
 /// (default NaN: required), the extended model's extras, the thermal gas
 /// models' keys, and a valve's keys (`valve.<name>.<key>`).
 #[pyfunction]
-fn parameter_table(which: &str) -> PyResult<Vec<(&'static str, &'static str, &'static str, &'static str, f64)>> {
+fn parameter_table(which: &str) -> PyResult<Vec<(&'static str, &'static str, &'static str, &'static str, f64, f64)>> {
     Ok(match which {
-        "paper" => PAPER_PARAMETERS.iter().map(|s| (s.key, s.symbol, s.unit, s.description, f64::NAN)).collect(),
-        "extended" => EXTENDED_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
-        "gas" => GAS_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
-        "valve" => VALVE_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d)).collect(),
+        "paper" => PAPER_PARAMETERS.iter().map(|s| (s.key, s.symbol, s.unit, s.description, f64::NAN, s.upper_limit())).collect(),
+        "extended" => EXTENDED_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d, s.upper_limit())).collect(),
+        "gas" => GAS_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d, s.upper_limit())).collect(),
+        "valve" => VALVE_PARAMETERS.iter().map(|(s, d)| (s.key, s.symbol, s.unit, s.description, *d, s.upper_limit())).collect(),
         other => return Err(pyo3::exceptions::PyValueError::new_err(format!("no parameter table '{other}'"))),
     })
 }

@@ -33,6 +33,16 @@ pub struct ParameterSpec {
     pub description: &'static str,
 }
 
+impl ParameterSpec {
+    /// The largest value the parameter may take (`inf` where there is none).
+    pub fn upper_limit(&self) -> f64 {
+        match self.kind {
+            Kind::Within { hi, .. } => hi,
+            _ => f64::INFINITY,
+        }
+    }
+}
+
 pub(crate) const fn spec(key: &'static str, symbol: &'static str, unit: &'static str, kind: Kind, description: &'static str) -> ParameterSpec {
     ParameterSpec { key, symbol, unit, kind, description }
 }
