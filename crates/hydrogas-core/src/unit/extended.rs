@@ -31,7 +31,7 @@ use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};
 use crate::params::ExtendedParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 const Q: usize = 0;
 const X: usize = 1;
@@ -307,13 +307,14 @@ pub struct ExtendedSystem<'a, E: Excitation + ?Sized, const N: usize> {
     excitation: &'a E,
     last: Cell<(f64, Kinematics)>,
     /// The last state asked about and what it gave: the Jacobian asks for the
-    /// state whose right-hand side was just taken.
-    near: Cell<Option<([f64; N], Eval)>>,
+    /// state whose right-hand side was just taken. Borrowed, not copied out
+    /// (a `Cell` copy of these 20 numbers twice a call cost 5 % of a run).
+    near: RefCell<Option<([f64; N], Eval)>>,
 }
 
 impl<'a, E: Excitation + ?Sized, const N: usize> ExtendedSystem<'a, E, N> {
     pub fn new(unit: &'a ExtendedUnit, excitation: &'a E) -> Self {
-        ExtendedSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))), near: Cell::new(None) }
+        ExtendedSystem { unit, excitation, last: Cell::new((f64::NAN, excitation.kinematics(0.0))), near: RefCell::new(None) }
     }
 
     fn kinematics(&self, t: f64) -> Kinematics {
@@ -328,15 +329,14 @@ impl<'a, E: Excitation + ?Sized, const N: usize> ExtendedSystem<'a, E, N> {
     }
 
     fn state(&self, y: &[f64; N]) -> Eval {
-        let near = self.near.get();
-        if let Some((y0, e)) = near {
-            if y0 == *y {
-                return e;
-            }
-        }
-        let e = self.unit.evaluate(y, near.map(|(_, e)| (e.c1, e.c2)));
+        let hint = match &*self.near.borrow() {
+            Some((y0, e)) if y0 == y => return *e,
+            Some((_, e)) => Some((e.c1, e.c2)),
+            None => None,
+        };
+        let e = self.unit.evaluate(y, hint);
         if e.c1.pressure.is_finite() && e.c2.pressure.is_finite() {
-            self.near.set(Some((*y, e)));
+            *self.near.borrow_mut() = Some((*y, e));
         }
         e
     }
