@@ -134,7 +134,7 @@ def fit_benchmark() -> float:
     return time.perf_counter() - t
 
 
-def plan_time(unit, sines, repeat: int = 5) -> dict:
+def plan_time(unit, sines, repeat: int = 10) -> dict:
     """Best of ``repeat`` runs of the plan, one point after another, at the defaults."""
     seconds, runs = best_time(lambda: [hg.simulate(unit, s, CYCLES, PPC) for s in sines], repeat)
     return {"seconds": seconds, "steps": sum(r.stats["accepted_steps"] + r.stats["rejected_steps"] for r in runs)}

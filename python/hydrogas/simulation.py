@@ -41,8 +41,8 @@ class SolverSettings:
 
     ``atol`` is relative to each state's typical size: the gas pressure for
     the pressures, and for the floating piston's travel and speed what is worth
-    that much pressure. The defaults keep the force within 1e-4 of the loop's
-    peak-to-peak force of the converged answer.
+    that much pressure. The defaults keep the force within about 1e-4 of the
+    loop's peak-to-peak force of the converged answer (1.3e-4 at most, measured).
     """
 
     rtol: float = DEFAULT_RTOL

@@ -9,8 +9,8 @@ use crate::unit::{Model, Observe};
 use rayon::prelude::*;
 
 /// Default relative tolerance. With [`DEFAULT_ATOL`] it keeps the force
-/// within 1e-4 of the loop's peak-to-peak force of the converged answer on
-/// the paper's plan (9.1e-5 measured), ten times inside the 0.1 % asked (README, design).
+/// within about 1e-4 of the loop's peak-to-peak force of the converged answer on
+/// the paper's plan (0.8e-4 to 1.3e-4 measured), inside the 0.1 % asked (README, design).
 pub const DEFAULT_RTOL: f64 = 1e-5;
 /// Default absolute tolerance, relative to each state's scale (1 Pa on the
 /// pressures of a 10 MPa charge): the small loops of small amplitudes need
