@@ -16,6 +16,8 @@ pub struct Lu<const N: usize> {
 impl<const N: usize> Lu<N> {
     /// Factorises `a`; `None` when a pivot is zero or not finite (the step
     /// is then retried smaller, where `I/(h gamma) - J` is better conditioned).
+    /// Always inlined, as [`Self::solve`] is: the 5-state system's were calls.
+    #[inline(always)]
     pub fn factor(mut a: [[f64; N]; N]) -> Option<Self> {
         let mut perm: [usize; N] = std::array::from_fn(|i| i);
         let mut inv_diag = [0.0; N];
@@ -48,8 +50,9 @@ impl<const N: usize> Lu<N> {
         Some(Lu { lu: a, perm, inv_diag })
     }
 
-    /// Solves `A x = b` in place.
-    #[inline]
+    /// Solves `A x = b` in place. Always inlined: six a step, and a call
+    /// costs as much as the solve (the 5-state system's were not inlined).
+    #[inline(always)]
     pub fn solve(&self, b: &mut [f64; N]) {
         let mut x: [f64; N] = std::array::from_fn(|i| b[self.perm[i]]);
         for i in 0..N {
