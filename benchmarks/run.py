@@ -110,12 +110,17 @@ def plan_row(name, rtol, runs, refs):
             "max_force_error_N": float(max(errors)), "max_error_of_peak_to_peak": float(max(rel))}
 
 
-def step_cost() -> dict:
+def core_example(name: str, *args: str):
+    """The JSON a measuring example of the core prints (crates/hydrogas-core/examples)."""
     out = subprocess.run(
-        ["cargo", "run", "--quiet", "--release", "-p", "hydrogas-core", "--example", "step_cost", "--", "2", "0.025", "1e-5"],
+        ["cargo", "run", "--quiet", "--release", "-p", "hydrogas-core", "--example", name, "--", *args],
         cwd=ROOT, check=True, capture_output=True, text=True,
     )
     return json.loads(out.stdout)
+
+
+def step_cost() -> dict:
+    return core_example("step_cost", "2", "0.025", "1e-5")
 
 
 def fit_benchmark() -> float:
@@ -161,11 +166,7 @@ def nitrogen_costs() -> dict:
     equation (timed in the core), and CoolProp's nitrogen called from Python."""
     import CoolProp
 
-    out = subprocess.run(
-        ["cargo", "run", "--quiet", "--release", "-p", "hydrogas-core", "--example", "nitrogen_cost"],
-        cwd=ROOT, check=True, capture_output=True, text=True,
-    )
-    core = json.loads(out.stdout)
+    core = core_example("nitrogen_cost")
     state = CoolProp.AbstractState("HEOS", "Nitrogen")
     rng = np.random.default_rng(3)
     points = list(zip(rng.uniform(95, 135, 5000), rng.uniform(278, 308, 5000)))
@@ -278,9 +279,7 @@ def main() -> int:
     print(f"fit of orifice.discharge_coefficient, gas.pressure, oil.bulk_modulus to 9 rig files: {info['fit_nine_files_s']:.1f} s")
 
     # The measurement that chose the integrator's coefficients (README, design).
-    out = subprocess.run(["cargo", "run", "--quiet", "--release", "-p", "hydrogas-core", "--example", "methods"],
-                         cwd=ROOT, check=True, capture_output=True, text=True)
-    info["methods"] = json.loads(out.stdout)
+    info["methods"] = core_example("methods")
     print("\n| method | rtol | steps | max force error (N) |\n|---|---|---|---|")
     for r in info["methods"]:
         print(f"| {r['method']} | {r['rtol']:g} | {r['steps']} | {r['max_force_error_N']:.3g} |")

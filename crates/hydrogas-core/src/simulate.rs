@@ -25,7 +25,7 @@ pub struct RunOptions {
     /// pressures; for the floating piston's travel and speed, what is worth that pressure).
     pub atol: f64,
     pub step_budget: usize,
-    /// The integrator's coefficients (RODAS4P unless a comparison asks otherwise).
+    /// The integrator's coefficients (one of `solver::METHODS`; RODAS4P by default).
     pub method: &'static Tableau,
 }
 

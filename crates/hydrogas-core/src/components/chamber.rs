@@ -17,9 +17,15 @@ impl OilChamber {
     /// [`Self::pressure_rate`] of two chambers with one division (`1/V_1 = V_2 / (V_1 V_2)`):
     /// the unit asks for both at every stage.
     pub fn pressure_rates(&self, volumes: [f64; 2], net_inflows: [f64; 2]) -> [f64; 2] {
-        let scale = self.bulk_modulus / (volumes[0] * volumes[1]);
-        [net_inflows[0] * volumes[1] * scale, net_inflows[1] * volumes[0] * scale]
+        let [inv1, inv2] = reciprocals(volumes);
+        [self.bulk_modulus * net_inflows[0] * inv1, self.bulk_modulus * net_inflows[1] * inv2]
     }
+}
+
+/// `[1/V_1, 1/V_2]` from one division, for the right-hand side and the Jacobian alike.
+pub fn reciprocals(volumes: [f64; 2]) -> [f64; 2] {
+    let inv = 1.0 / (volumes[0] * volumes[1]);
+    [volumes[1] * inv, volumes[0] * inv]
 }
 
 #[cfg(test)]

@@ -44,7 +44,7 @@ pub fn sin_cos_turns(u: f64) -> (f64, f64) {
     let x = 2.0 * PI * (u - 0.25 * quarters);
     let quarter = quarters - 4.0 * ((0.25 * quarters + ROUND) - ROUND);
     let z = x * x;
-    // 1/n! with alternating signs, as Horner polynomials in z = x^2.
+    // The series' coefficients in z = x^2: 1/n! with alternating signs.
     const S: [f64; 7] = [
         -1.0 / 6.0,
         1.0 / 120.0,

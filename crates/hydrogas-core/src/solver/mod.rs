@@ -86,7 +86,7 @@ pub struct SolverOptions {
     pub step_budget: usize,
     /// Largest step allowed (s); `f64::INFINITY` for none.
     pub h_max: f64,
-    /// The Rosenbrock method's coefficients (RODAS4P unless a test compares).
+    /// The Rosenbrock method's coefficients (one of [`METHODS`]; RODAS4P by default).
     pub method: &'static Tableau,
 }
 

@@ -3,7 +3,7 @@
 //! `y = [P_1, P_2, X, dX/dt]` driven by the imposed main-piston travel `Z(t)`,
 //! with the gas temperature `T_N` as a fifth state when the charge is thermal.
 
-use crate::components::chamber::OilChamber;
+use crate::components::chamber::{self, OilChamber};
 use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::{Charge, PolytropicGas};
 use crate::components::orifice::Orifice;
@@ -120,9 +120,7 @@ impl PaperUnit {
         let beta = self.oil.bulk_modulus;
         let af = self.float.area;
         let (q, slope) = self.orifice.flow_and_slope(y[P2] - y[P1]);
-        // One division for both chambers' 1/V, as in the right-hand side.
-        let inv = 1.0 / (v1 * v2);
-        let (inv_v1, inv_v2) = (v2 * inv, v1 * inv);
+        let [inv_v1, inv_v2] = chamber::reciprocals([v1, v2]);
         let dp2 = beta * (self.a2 * tr.zd - q - af * y[XDOT]) * inv_v2;
         let temperature = y.get(TG).copied();
         let gs = self.gas.state(vn, temperature, None);
