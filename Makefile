@@ -7,14 +7,16 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-stamp
-PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm pytest hypothesis playwright pillow coolprop
+# The runtime dependencies (pyproject's) and the test tools, at the versions constraints.txt pins.
+PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm tomli-w pyarrow xarray h5netcdf dask distributed SALib \
+           pytest hypothesis playwright pillow coolprop fmpy pyflakes
 
 .PHONY: setup build browser demo test test-rust test-python bench clean
 
-$(STAMP): pyproject.toml Makefile
+$(STAMP): pyproject.toml Makefile constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet $(PY_DEPS)
+	$(PY) -m pip install --quiet -c constraints.txt $(PY_DEPS)
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -1,4 +1,4 @@
-"""The extended model (MODEL.md section 7): it reduces to the paper's, conserves
+"""The extended model (docs/physics.md section 7): it reduces to the paper's, conserves
 oil mass, never falls below the vapour pressure, and shows the asymmetry the
 paper measured."""
 
@@ -37,7 +37,7 @@ def third_cycle_gaps(bmr, beta):
 
 def test_with_neutral_extras_it_is_the_paper_model_but_for_the_paper_s_mass_loss(bmr):
     # The paper's volume balance loses oil mass at a rate proportional to 1/beta
-    # (MODEL.md section 6); the extended model does not. So the two must agree
+    # (docs/physics.md section 6); the extended model does not. So the two must agree
     # once that loss is small, and their gap must shrink as 1/beta.
     gap_bmr, offset_bmr = third_cycle_gaps(bmr, 1.3e9)
     gap_stiff, offset_stiff = third_cycle_gaps(bmr, 1.3e10)
@@ -76,7 +76,7 @@ def test_oil_mass_is_conserved_over_a_hundred_cycles_and_the_cycle_settles(exten
 
 
 def test_the_paper_model_loses_mass_where_the_extended_does_not(bmr):
-    # MODEL.md section 6: the paper's mean pressure drifts ~1.8 kPa a cycle at 2 Hz / 25 mm.
+    # docs/physics.md section 6: the paper's mean pressure drifts ~1.8 kPa a cycle at 2 Hz / 25 mm.
     res = hg.simulate(bmr, hg.Sine(2.0, 0.025), cycles=10, points_per_cycle=200)
     drift = (res.cycle(9).p1.mean() - res.cycle(1).p1.mean()) / 8
     assert -3e3 < drift < -1e3

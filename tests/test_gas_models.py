@@ -88,7 +88,7 @@ def _unit(model, gas, **extra):
 @pytest.mark.parametrize("gas", ["thermal", "real"])
 def test_work_done_on_a_thermal_unit_equals_its_losses_and_the_heat_it_gives_the_wall(model, beta, bound, gas):
     # The extended model conserves oil mass and closes the balance to 2e-9. The
-    # paper model loses oil mass (MODEL.md section 6): its gap is 6.5e-3 at the
+    # paper model loses oil mass (docs/physics.md section 6): its gap is 6.5e-3 at the
     # BMR's own bulk modulus and falls as 1/beta (6.5e-4, 6.5e-5 at 10x, 100x).
     unit = _unit(model, gas, **{"gas.time_constant": "0.05 s", "oil.bulk_modulus": beta})
     c = hg.simulate(unit, hg.Sine(2.0, 0.03), cycles=6, points_per_cycle=4000,

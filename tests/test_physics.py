@@ -46,7 +46,7 @@ def test_a_very_slow_stroke_follows_the_static_curve(bmr):
 def test_static_curve_rate_and_energy(bmr):
     curve = hg.static_curve(bmr, [0.0, -0.05])
     p = bmr.values
-    # MODEL.md section 6: mid-stroke rate ~ kappa P A_r^2 / V_o, softened slightly by the oil.
+    # docs/physics.md section 6: mid-stroke rate ~ kappa P A_r^2 / V_o, softened slightly by the oil.
     rate = p["gas.polytropic_index"] * p["gas.pressure"] * p["piston.rod_area"] ** 2 / p["gas.volume"]
     assert curve.stiffness[0] == pytest.approx(rate, rel=0.02)
     assert curve.stiffness[0] < rate
@@ -72,7 +72,7 @@ def test_work_done_on_the_unit_equals_the_energy_dissipated(bmr):
 
 
 def test_rebound_chamber_pressure_goes_below_zero_where_model_md_says(bmr):
-    # MODEL.md section 6: the paper model leaves its validity at 5 Hz / 50 mm (about -21 MPa).
+    # docs/physics.md section 6: the paper model leaves its validity at 5 Hz / 50 mm (about -21 MPa).
     res = hg.simulate(bmr, hg.Sine(5.0, 0.05))
     assert res.p1.min() == pytest.approx(-21e6, abs=1.5e6)
     assert hg.simulate(bmr, hg.Sine(2.0, 0.025)).p1.min() > 0

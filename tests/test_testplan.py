@@ -9,7 +9,7 @@ import pytest
 
 import hydrogas as hg
 
-# MODEL.md section 6: the six points of the 25 where the rebound chamber falls below zero absolute.
+# docs/physics.md section 6: the six points of the 25 where the rebound chamber falls below zero absolute.
 PAPER_INVALID = {(3.0, 0.05), (4.0, 0.04), (4.0, 0.05), (5.0, 0.03), (5.0, 0.04), (5.0, 0.05)}
 
 

@@ -1,6 +1,6 @@
 /*
  * CVODE reference harness for the "paper" model of the hydro-gas unit
- * (shared/MODEL.md sections 2-4), used to benchmark and cross-check the Rust core.
+ * (docs/physics.md sections 2-4), used to benchmark and cross-check the Rust core.
  *
  * State y = [P1, P2, X, V]; imposed motion s(t) = A sin(w t), Z = -s.
  * The orifice law is regularised (r = 1 Pa) so that Q is smooth at zero pressure
@@ -20,7 +20,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-/* BMR defaults (MODEL.md sec. 4), SI. */
+/* BMR defaults (docs/physics.md sec. 4), SI. */
 static const double A_o = 2.37583e-5, N_ORIF = 1, C_d = 0.65, RHO = 870, BETA = 1.3e9;
 static const double A_p = 0.007697, A_r = 0.005026, M_p = 2.248, C_v = 0.25;
 static const double A_f = 0.003216, M_f = 1.316, F_f = 0.3;

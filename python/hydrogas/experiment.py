@@ -11,7 +11,7 @@ from .quantities import to_si
 
 @dataclass(frozen=True)
 class Sine:
-    """The MTS rig's sine, ``s(t) = amplitude * sin(2 pi frequency t)`` (MODEL.md section 5).
+    """The MTS rig's sine, ``s(t) = amplitude * sin(2 pi frequency t)`` (docs/physics.md section 5).
 
     ``frequency`` in Hz and ``amplitude`` in m, or strings with units
     (``Sine("2 Hz", "25 mm")``).

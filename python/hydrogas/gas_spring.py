@@ -1,4 +1,4 @@
-"""The gas spring alone, with heat transfer (MODEL.md section 7; Pourmovahed and
+"""The gas spring alone, with heat transfer (docs/physics.md section 7; Pourmovahed and
 Otis 1990): its force against travel and its dynamic stiffness and loss angle
 against frequency, between the isothermal and the adiabatic spring.
 

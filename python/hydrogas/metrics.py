@@ -1,4 +1,4 @@
-"""What the paper reads off a steady cycle (MODEL.md section 5), from its samples.
+"""What the paper reads off a steady cycle (docs/physics.md section 5), from its samples.
 
 The cycle is closed (first and last samples one period apart) and evenly
 sampled, so the trapezoidal rule over it is the periodic one: spectrally

@@ -1,4 +1,4 @@
-"""Parameter sets: TOML files keyed by MODEL.md's dotted names, units accepted.
+"""Parameter sets: TOML files keyed by docs/physics.md's dotted names, units accepted.
 
 A file holds metadata (``name``, ``model``, ``description``), the gas model
 (``gas.model``: ``polytropic``, ``thermal`` or ``real``) and the parameters
@@ -48,7 +48,7 @@ class ParameterInfo:
 
 
 def parameter_table(model: str = "paper") -> list[ParameterInfo]:
-    """Every parameter of ``model``, in MODEL.md order (the extended model's extras after the paper's)."""
+    """Every parameter of ``model``, in docs/physics.md order (the extended model's extras after the paper's)."""
     rows = [ParameterInfo(*row) for row in _core.parameter_table("paper")]
     if model == "extended":
         rows += [ParameterInfo(*row) for row in _core.parameter_table("extended")]

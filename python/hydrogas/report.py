@@ -37,7 +37,7 @@ _SHOWN = [
 ]
 
 
-def _csv(frame, path: Path) -> None:
+def write_csv(frame, path: Path) -> None:
     write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
 
 
@@ -100,8 +100,8 @@ def write_test_plan(result: PlanResult, directory: "str | Path", progress: Calla
     """Writes summary.csv, cycles.csv, the figures and report.html into ``directory``."""
     out = Path(directory)
     written = []
-    _csv(result.summary, out / "summary.csv")
-    _csv(result.cycles(), out / "cycles.csv")
+    write_csv(result.summary, out / "summary.csv")
+    write_csv(result.cycles(), out / "cycles.csv")
     written += [out / "summary.csv", out / "cycles.csv"]
     embedded = []
     for stem, title, caption, make in _figures(result):
@@ -137,7 +137,7 @@ def _html(result: PlanResult, figures) -> str:
         "<p>Every point stayed inside the model's validity (all absolute pressures above zero, all volumes positive).</p>"
         if not notes else
         "<p class=warn>" + f"{len(notes)} of {len(result.summary)} points left the model's validity; their rows are marked and their curves drawn dashed and grey. "
-        "Real oil cannot hold a pressure below zero absolute: it releases air and cavitates (MODEL.md section 6).</p><ul>"
+        "Real oil cannot hold a pressure below zero absolute: it releases air and cavitates (docs/physics.md section 6).</p><ul>"
         + "".join(f"<li>{e(n)}</li>" for n in notes) + "</ul>"
     )
     plan = result.plan

@@ -1,5 +1,5 @@
 """Measured rig data: MTS 793 data files and plain CSV/TSV, read into SI and
-the product's sign convention (MODEL.md section 2: extension and tension
+the product's sign convention (docs/physics.md section 2: extension and tension
 positive), with errors that name the file, the line and what is wrong.
 
 An MTS 793 file opens with a header line

@@ -11,7 +11,7 @@ from .parameters import Unit
 
 @dataclass(frozen=True)
 class StaticCurve:
-    """Static force-deflection curve (MODEL.md section 5, the paper's Figs. 1-2).
+    """Static force-deflection curve (docs/physics.md section 5, the paper's Figs. 1-2).
 
     ``displacement`` (m, extension positive), ``force`` (N, tension positive),
     ``stiffness`` = dF/ds (N/m, positive for a spring) and ``energy`` (J),

@@ -1,5 +1,5 @@
 """The paper's test plan: every point of a frequency x amplitude grid, run in
-the core's batch, read off as the paper reads a rig test (MODEL.md section 5).
+the core's batch, read off as the paper reads a rig test (docs/physics.md section 5).
 
 >>> import hydrogas as hg
 >>> plan = hg.TestPlan(frequencies=[1, 2], amplitudes=[0.01, 0.02])
@@ -24,7 +24,7 @@ from .quantities import to_si
 from .simulation import SimulationResult, SolverSettings, simulate_batch
 from .static import StaticCurve, static_curve
 
-#: The paper's plan (MODEL.md section 5): 1-5 Hz x 10-50 mm.
+#: The paper's plan (docs/physics.md section 5): 1-5 Hz x 10-50 mm.
 PAPER_FREQUENCIES = (1.0, 2.0, 3.0, 4.0, 5.0)
 PAPER_AMPLITUDES = (0.01, 0.02, 0.03, 0.04, 0.05)
 
@@ -78,7 +78,7 @@ class TestPlan:
 
     @classmethod
     def from_roads(cls, speeds, wavelengths, amplitudes=PAPER_AMPLITUDES, **kw) -> "TestPlan":
-        """Every speed on every wavelength (MODEL.md section 5: ``f = v / a``), at every amplitude."""
+        """Every speed on every wavelength (docs/physics.md section 5: ``f = v / a``), at every amplitude."""
         v = _values(speeds, "m/s", "speeds", True)
         a = _values(wavelengths, "m", "wavelengths", True)
         roads = tuple(RoadPoint(s, w) for s in v for w in a)

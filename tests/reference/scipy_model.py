@@ -2,7 +2,7 @@
 
 Reference for the Rust core (second implementation in the test suite) and the
 "alternative a user would pick" in benchmarks (SciPy solve_ivp: Radau/BDF with an
-analytic Jacobian, or LSODA).  Follows /work/shared/MODEL.md sections 2-4; equation
+analytic Jacobian, or LSODA).  Follows docs/physics.md sections 2-4; equation
 numbers (1)-(6) below are the paper's, as quoted there.  Does not import hydrogas.
 
 State y = [P1, P2, X, V], V = dX/dt.  Imposed motion s(t) = A sin(w t), Z = -s.
@@ -15,7 +15,7 @@ from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau, solve_ivp
 
 METHODS = {c.__name__: c for c in (Radau, BDF, LSODA, RK45, RK23, DOP853)}
 
-# MODEL.md section 4, SI units.
+# docs/physics.md section 4, SI units.
 BMR = {
     "orifice.area": 2.37583e-5, "orifice.count": 1, "orifice.discharge_coefficient": 0.65,
     "oil.density": 870.0, "oil.bulk_modulus": 1.3e9,

@@ -3,7 +3,7 @@
 //!
 //! - [`components`]: one physical component a module (orifice, chamber, floating piston,
 //!   gas and its energy equation, real-gas nitrogen, oil, valves, end stops).
-//! - [`unit`]: the components assembled into models (the paper's, MODEL.md section 3, and
+//! - [`unit`]: the components assembled into models (the paper's, docs/physics.md section 3, and
 //!   the extended one), each with a polytropic or a thermal gas charge.
 //! - [`excitation`]: what the rig imposes (a sine, a tabulated motion).
 //! - [`solver`]: RODAS4, generic over any small stiff system.

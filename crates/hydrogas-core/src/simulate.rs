@@ -229,7 +229,7 @@ mod tests {
         let trace = simulate(&bmr(), &sine, &sine.sample_times(5, 720), &RunOptions::default()).unwrap();
         let last = &trace.force[4 * 720..];
         let (lo, hi) = last.iter().fold((f64::MAX, f64::MIN), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
-        // MODEL.md section 6: about -57.2 kN to -44.4 kN.
+        // docs/physics.md section 6: about -57.2 kN to -44.4 kN.
         assert!((lo + 57_200.0).abs() < 100.0 && (hi + 44_400.0).abs() < 100.0, "{lo} {hi}");
     }
 

@@ -51,7 +51,7 @@ fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyR
     })
 }
 
-/// A unit built from SI values under MODEL.md's dotted keys, of model
+/// A unit built from SI values under docs/physics.md's dotted keys, of model
 /// "paper" or "extended".
 #[pyclass(module = "hydrogas._core", frozen)]
 struct CoreUnit {

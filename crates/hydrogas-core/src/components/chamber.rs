@@ -1,6 +1,6 @@
 //! Oil chambers of constant bulk modulus: the paper's continuity equations.
 
-/// MODEL.md eqs. (2) and (3): `dP/dt = beta (Q_in - dV/dt) / V` for a chamber
+/// docs/physics.md eqs. (2) and (3): `dP/dt = beta (Q_in - dV/dt) / V` for a chamber
 /// of volume `V` whose walls move at `dV/dt` and that receives the volume flow `Q_in`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OilChamber {

@@ -1,6 +1,6 @@
 //! The floating piston between the oil and the gas charge.
 
-/// MODEL.md eq. (4): `m_f d2X/dt2 = (P_2 - P_N) A_f - m_f g - f_f dX/dt`.
+/// docs/physics.md eq. (4): `m_f d2X/dt2 = (P_2 - P_N) A_f - m_f g - f_f dX/dt`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FloatingPiston {
     /// `A_f` (m^2).

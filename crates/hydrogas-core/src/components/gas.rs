@@ -3,7 +3,7 @@
 
 use super::thermal_gas::{GasState, ThermalGas};
 
-/// MODEL.md eqs. (5) and (6): `P_N = P_o (V_o / V_N)^kappa`, `V_N = V_o - A_f X`.
+/// docs/physics.md eqs. (5) and (6): `P_N = P_o (V_o / V_N)^kappa`, `V_N = V_o - A_f X`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PolytropicGas {
     /// `P_o` (Pa), at the static position.

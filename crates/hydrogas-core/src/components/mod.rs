@@ -1,5 +1,5 @@
 //! One physical component a module, each with the equation it implements
-//! beside the code (MODEL.md section 3). The unit (`crate::unit`) assembles them.
+//! beside the code (docs/physics.md section 3). The unit (`crate::unit`) assembles them.
 
 pub mod chamber;
 pub mod end_stop;

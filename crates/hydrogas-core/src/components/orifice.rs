@@ -5,7 +5,7 @@
 /// moves by 2.5e-5 relative; the loop's forces by far less.
 pub const REGULARISATION_PRESSURE: f64 = 1.0;
 
-/// Turbulent orifice, MODEL.md eq. (1):
+/// Turbulent orifice, docs/physics.md eq. (1):
 /// `Q = n C_d A_o sign(dp) sqrt(2 |dp| / rho)`, `dp = P_2 - P_1`,
 /// regularised as `Q = K dp / (dp^2 + dp_r^2)^(1/4)`, `K = n C_d A_o sqrt(2/rho)`.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,5 +1,5 @@
 //! What the test rig imposes on the unit: its displacement over time.
-//! Reported in MODEL.md section 2's convention, extension positive
+//! Reported in docs/physics.md section 2's convention, extension positive
 //! (`s = -Z`); the models turn it into `Z` themselves.
 
 use crate::error::Error;

@@ -4,7 +4,7 @@ use super::{Excitation, Kinematics};
 use crate::error::Error;
 use std::f64::consts::PI;
 
-/// The MTS rig's sine, MODEL.md section 5: `s(t) = A sin(2 pi f t)`.
+/// The MTS rig's sine, docs/physics.md section 5: `s(t) = A sin(2 pi f t)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sine {
     /// `f` (Hz).

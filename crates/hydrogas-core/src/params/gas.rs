@@ -25,7 +25,7 @@ pub const GAS_PARAMETERS: &[(ParameterSpec, f64)] = &[
 /// The charge's model, checked.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GasParameters {
-    /// `P_N = P_o (V_o / V_N)^kappa` (MODEL.md eqs. 5-6).
+    /// `P_N = P_o (V_o / V_N)^kappa` (docs/physics.md eqs. 5-6).
     Polytropic,
     /// The energy equation with heat exchange (`components::thermal_gas`).
     Thermal { equation: Equation, temperature: f64, wall_temperature: f64, time_constant: f64 },

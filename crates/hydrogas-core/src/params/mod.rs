@@ -1,4 +1,4 @@
-//! The unit's parameters under their public dotted names (MODEL.md section 4),
+//! The unit's parameters under their public dotted names (docs/physics.md section 4),
 //! in SI, with the checks that make them describe a physical unit.
 
 use crate::error::Error;
@@ -47,7 +47,7 @@ pub(crate) const fn spec(key: &'static str, symbol: &'static str, unit: &'static
     ParameterSpec { key, symbol, unit, kind, description }
 }
 
-/// Every parameter of the paper model, in MODEL.md order.
+/// Every parameter of the paper model, in docs/physics.md order.
 pub const PAPER_PARAMETERS: &[ParameterSpec] = &[
     spec("orifice.area", "A_o", "m^2", Kind::Positive, "total area of the piston orifices"),
     spec("orifice.count", "n", "1", Kind::Count, "number of orifices of area A_o"),
@@ -69,7 +69,7 @@ pub const PAPER_PARAMETERS: &[ParameterSpec] = &[
     spec("gravity", "g", "m/s^2", Kind::NonNegative, "gravitational acceleration along the unit's axis"),
 ];
 
-/// The paper model's parameters, SI, as named in MODEL.md section 3.
+/// The paper model's parameters, SI, as named in docs/physics.md section 3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperParameters {
     pub orifice_area: f64,
@@ -184,7 +184,7 @@ impl PaperParameters {
         PAPER_PARAMETERS.iter().zip(values).map(|(s, v)| (s.key.to_string(), v)).collect()
     }
 
-    /// The BMR unit of the paper's Table 1, gaps resolved as in MODEL.md section 4.
+    /// The BMR unit of the paper's Table 1, gaps resolved as in docs/physics.md section 4.
     pub fn bmr() -> Self {
         PaperParameters {
             orifice_area: 2.37583e-5,

@@ -1,4 +1,4 @@
-//! The extended unit (model "extended", MODEL.md section 7): the paper's unit
+//! The extended unit (model "extended", docs/physics.md section 7): the paper's unit
 //! with the oil's mass conserved exactly, entrained air and a vapour floor,
 //! orifices with a laminar transition, directional valves and end stops.
 //!
@@ -14,7 +14,7 @@
 //!
 //! - Chambers: `dq/dt = m_dot`, the passages' mass flow from 2 to 1. Pressure from the specific volume
 //!   `V_i / m_i` by the oil's state equation (`components::oil`).
-//! - Floating piston and gas: MODEL.md eqs. (4)-(6); a thermal charge adds
+//! - Floating piston and gas: docs/physics.md eqs. (4)-(6); a thermal charge adds
 //!   its temperature as a fifth state (`components::thermal_gas`).
 //! - Force: `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2 + F_stop`, reported as `-F_c`.
 //!

@@ -1,5 +1,5 @@
 //! Units: the components assembled into models that the solver can run.
-//! Model "paper" is MODEL.md section 3 as written; model "extended" conserves
+//! Model "paper" is docs/physics.md section 3 as written; model "extended" conserves
 //! oil mass and adds entrained air, valves and end stops. Both sit behind one
 //! [`Model`] interface (states as slices, each model its own number), so any
 //! unit runs any excitation.
@@ -92,7 +92,7 @@ pub enum AnyUnit {
 
 impl AnyUnit {
     /// The unit of `model` ("paper" or "extended") with gas model `gas`
-    /// ([`crate::params::GAS_MODELS`]) from SI values under MODEL.md's dotted keys.
+    /// ([`crate::params::GAS_MODELS`]) from SI values under docs/physics.md's dotted keys.
     pub fn build(values: &BTreeMap<String, f64>, model: &str, gas: &str) -> Result<AnyUnit, Error> {
         let gas_params = GasParameters::from_map(values, gas)?;
         let mut values = values.clone();

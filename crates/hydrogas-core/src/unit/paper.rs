@@ -1,4 +1,4 @@
-//! The paper's hydro-gas unit (model "paper", MODEL.md section 3): the
+//! The paper's hydro-gas unit (model "paper", docs/physics.md section 3): the
 //! components of `crate::components` assembled into a 4-state system
 //! `y = [P_1, P_2, X, dX/dt]` driven by the imposed main-piston travel `Z(t)`,
 //! with the gas temperature `T_N` as a fifth state when the charge is thermal.
@@ -67,7 +67,7 @@ impl PaperUnit {
         self.float.balancing_pressure(self.gas.static_pressure(), self.params.gravity)
     }
 
-    /// Mid-stroke, at rest and in equilibrium (MODEL.md section 3), the charge at its own temperature.
+    /// Mid-stroke, at rest and in equilibrium (docs/physics.md section 3), the charge at its own temperature.
     pub fn initial_state<const N: usize>(&self) -> [f64; N] {
         let p = self.static_pressure();
         let mut y = [0.0; N];
@@ -95,7 +95,7 @@ impl PaperUnit {
     }
 
     /// Reported force (N, tension positive): `-F_c` with
-    /// `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2` (MODEL.md section 3).
+    /// `F_c = P_2 A_2 - P_1 A_1 + C_v dZ/dt + m_p d2Z/dt2` (docs/physics.md section 3).
     pub fn force(&self, y: &[f64], zd: f64, zdd: f64) -> f64 {
         let p = &self.params;
         -(y[P2] * self.a2 - y[P1] * self.a1 + p.piston_friction * zd + p.piston_mass * zdd)
@@ -159,7 +159,7 @@ impl PaperUnit {
 
     /// The first quantity of `y` (at main-piston travel `z`) that leaves the
     /// model's validity, with its value: an absolute pressure below zero
-    /// (MODEL.md section 6: real oil cavitates first) or a volume at zero.
+    /// (docs/physics.md section 6: real oil cavitates first) or a volume at zero.
     pub fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
         let [v1, v2, vn] = self.volumes(z, y[X]);
         // Asked at every sample and step: the common answer without naming anything.
@@ -221,7 +221,7 @@ impl PaperUnit {
         (pressure, x)
     }
 
-    /// At rest and in equilibrium at travel `z` (at mid-stroke, MODEL.md
+    /// At rest and in equilibrium at travel `z` (at mid-stroke, docs/physics.md
     /// section 3's start); off mid-stroke a thermal charge at the wall's temperature.
     pub fn initial_state_at<const N: usize>(&self, z: f64) -> [f64; N] {
         let mut y = self.initial_state();

@@ -1,0 +1,57 @@
+"""The ``hydrogas`` command: a thin dispatcher over the public API.
+
+Each subcommand calls the functions a Python user would; one module a command
+group, each with a ``register(sub)`` that adds its parsers. Errors are one line
+on stderr; exit codes: 0 done, 2 bad input, 3 the solver failed, 1 an internal
+error.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+
+from .. import __version__
+from ..errors import HydrogasError, SolverError
+from . import gas_spring, params, rig, simulate, testplan
+from .common import EXIT_INPUT, EXIT_INTERNAL, EXIT_SOLVER, Parser
+
+# The command groups, in the order `hydrogas --help` lists them.
+COMMANDS = [simulate, testplan, rig, gas_spring, params]
+
+
+def _version() -> str:
+    return f"hydrogas {__version__} (Python {platform.python_version()}, {platform.system()} {platform.machine()})"
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="hydrogas", description="Simulator for hydro-gas suspension units.")
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for module in COMMANDS:
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except SolverError as exc:
+        print(f"hydrogas: error: {exc}", file=sys.stderr)
+        return EXIT_SOLVER
+    except HydrogasError as exc:
+        print(f"hydrogas: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except BrokenPipeError:  # the reader (head, less) left early: not an error of ours
+        sys.stderr.close()
+        return 0
+    except KeyboardInterrupt:
+        print("hydrogas: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the one place that turns a bug into one line
+        if os.environ.get("HYDROGAS_DEBUG"):
+            raise
+        print(f"hydrogas: internal error: {type(exc).__name__}: {exc} (HYDROGAS_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
