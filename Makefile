@@ -8,7 +8,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-stamp
 # The runtime dependencies (pyproject's) and the test tools, at the versions constraints.txt pins.
-PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm tomli-w pyarrow xarray h5netcdf dask distributed SALib \
+PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm tomli-w pyarrow xarray h5netcdf h5py dask distributed SALib \
            pytest hypothesis playwright pillow coolprop fmpy pyflakes
 
 .PHONY: setup build browser demo test test-rust test-python bench clean

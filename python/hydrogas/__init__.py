@@ -23,6 +23,7 @@ from . import examples
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from .sweep import Sweep, SweepResult
 
 __all__ = [
     "COLUMNS",
@@ -49,6 +50,8 @@ __all__ = [
     "read_mts793",
     "read_table",
     "write_mts793",
+    "Sweep",
+    "SweepResult",
     "TestPlan",
     "cycle_metrics",
     "run_test_plan",

@@ -36,6 +36,16 @@ def simulate_sine_batch(
     step_budget: int = 2_000_000,
     method: str = "rodas4p",
 ) -> list[dict[str, Any] | BaseException]: ...
+def simulate_units_batch(
+    units: list[CoreUnit],
+    sines: list[tuple[float, float]],
+    cycles: int,
+    points_per_cycle: int,
+    rtol: float,
+    atol: float | None = None,
+    step_budget: int = 2_000_000,
+    method: str = "rodas4p",
+) -> list[dict[str, Any] | BaseException]: ...
 def simulate_table(
     unit: CoreUnit,
     time: npt.NDArray[np.float64],

@@ -206,7 +206,7 @@ def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_
 
 
 def simulate_batch(
-    unit: Unit,
+    unit: "Unit | Sequence[Unit]",
     experiments: Sequence[Sine],
     cycles: int = 5,
     points_per_cycle: int = 720,
@@ -217,6 +217,8 @@ def simulate_batch(
 ) -> list:
     """Runs every experiment on ``unit`` in parallel over the cores, in the core.
 
+    ``unit`` may also be a list of units, one per experiment: one batch of many
+    units (a design sweep's chunk), still one call of the core.
     ``errors="raise"`` raises the first failure (naming its experiment);
     ``errors="return"`` puts the exception in that experiment's place.
     """
@@ -227,17 +229,23 @@ def simulate_batch(
     experiments = list(experiments)
     if not experiments:
         raise ExcitationError("experiments: the list is empty")
-    raw = _core.simulate_sine_batch(
-        unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method,
-    )
+    sines = [(e.frequency, e.amplitude) for e in experiments]
+    tail = (int(cycles), int(points_per_cycle), settings.rtol, settings.atol, settings.step_budget, settings.method)
+    if isinstance(unit, Unit):
+        units = [unit] * len(experiments)
+        raw = _core.simulate_sine_batch(unit._core, sines, *tail)
+    else:
+        units = list(unit)
+        if len(units) != len(experiments):
+            raise HydrogasError(f"unit: {len(units)} units for {len(experiments)} experiments (one each, or one for all)")
+        raw = _core.simulate_units_batch([u._core for u in units], sines, *tail)
     results = []
-    for experiment, item in zip(experiments, raw):
+    for u, experiment, item in zip(units, experiments, raw):
         if isinstance(item, BaseException):
             if errors == "raise":
                 item.args = (f"{experiment.label()}: {item.args[0]}",) + item.args[1:]
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, cycles, points_per_cycle, unit))
+        results.append(_result(item, experiment, cycles, points_per_cycle, u))
     return results

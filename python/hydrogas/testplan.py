@@ -123,6 +123,30 @@ class PlanResult:
         return pd.concat(frames, ignore_index=True)
 
 
+def point_columns(sine: Sine, road: RoadPoint | None = None) -> dict:
+    """The columns of summary.csv that say which point a row is."""
+    row = {"frequency_hz": sine.frequency, "amplitude_m": sine.amplitude}
+    if road is not None:
+        row["speed_m_s"] = road.speed
+        row["wavelength_m"] = road.wavelength
+    return row
+
+
+def summary_row(sine: Sine, res: SimulationResult, road: RoadPoint | None = None) -> dict:
+    """One row of summary.csv: the point, its last cycle's characteristics and its validity."""
+    c = res.last_cycle()
+    row = point_columns(sine, road)
+    row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
+    row["min_p1_pa"] = float(res.p1.min())
+    row["min_p2_pa"] = float(res.p2.min())
+    bad = res.invalid
+    row["valid"] = bad is None
+    row["invalid_time_s"] = bad["time"] if bad else math.nan
+    row["invalid_quantity"] = bad["quantity"] if bad else ""
+    row["invalid_value"] = bad["value"] if bad else math.nan
+    return row
+
+
 def run_test_plan(
     unit: Unit,
     plan: TestPlan | None = None,
@@ -150,22 +174,7 @@ def run_test_plan(
         results += simulate_batch(unit, sines, plan.cycles, plan.points_per_cycle, solver=solver)
         if progress:
             progress(len(results), len(points))
-    rows = []
-    for (fi, sine), res in zip(points, results):
-        c = res.last_cycle()
-        row = {"frequency_hz": sine.frequency, "amplitude_m": sine.amplitude}
-        if plan.roads:
-            row["speed_m_s"] = plan.roads[fi].speed
-            row["wavelength_m"] = plan.roads[fi].wavelength
-        row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
-        row["min_p1_pa"] = float(res.p1.min())
-        row["min_p2_pa"] = float(res.p2.min())
-        bad = res.invalid
-        row["valid"] = bad is None
-        row["invalid_time_s"] = bad["time"] if bad else math.nan
-        row["invalid_quantity"] = bad["quantity"] if bad else ""
-        row["invalid_value"] = bad["value"] if bad else math.nan
-        rows.append(row)
+    rows = [summary_row(sine, res, plan.roads[fi] if plan.roads else None) for (fi, sine), res in zip(points, results)]
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
     return PlanResult(unit, plan, results, pd.DataFrame(rows), curve)
@@ -183,4 +192,4 @@ def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:
     return force, energy
 
 
-__all__ = ["PAPER_AMPLITUDES", "PAPER_FREQUENCIES", "PlanResult", "RoadPoint", "TestPlan", "linear_spring", "run_test_plan"]
+__all__ = ["PAPER_AMPLITUDES", "PAPER_FREQUENCIES", "PlanResult", "RoadPoint", "TestPlan", "linear_spring", "point_columns", "run_test_plan", "summary_row"]

@@ -212,6 +212,12 @@ pub fn simulate_batch(unit: &dyn Model, jobs: &[Job<'_>], opts: &RunOptions) -> 
     jobs.par_iter().map(|job| simulate(unit, job.excitation, &job.times, opts)).collect()
 }
 
+/// Runs every job on its own unit, in parallel over the cores (a design sweep's
+/// chunk: many units, one or more excitations each); each keeps its own result.
+pub fn simulate_units_batch(jobs: &[(&dyn Model, Job<'_>)], opts: &RunOptions) -> Vec<Result<Trace, Error>> {
+    jobs.par_iter().map(|(unit, job)| simulate(*unit, job.excitation, &job.times, opts)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -326,6 +326,48 @@ fn simulate_sine_batch<'py>(
         .collect()
 }
 
+/// Runs sine `i` on unit `i` for every `i`, in parallel over the cores (one
+/// batch of many units: a sweep's chunk of designs); a list of dicts, or of the
+/// exception each failed run raised.
+#[pyfunction]
+#[pyo3(signature = (units, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_units_batch<'py>(
+    py: Python<'py>,
+    units: Vec<Py<CoreUnit>>,
+    sines: Vec<(f64, f64)>,
+    cycles: usize,
+    points_per_cycle: usize,
+    rtol: f64,
+    atol: Option<f64>,
+    step_budget: usize,
+    method: &str,
+) -> PyResult<Vec<PyObject>> {
+    if units.len() != sines.len() {
+        return Err(pyo3::exceptions::PyValueError::new_err("units and sines must have one length"));
+    }
+    let opts = run_options(rtol, atol, step_budget, method)?;
+    let models: Vec<&CoreUnit> = units.iter().map(|u| u.get()).collect();
+    let sines: Vec<Sine> = sines.into_iter().map(|(frequency, amplitude)| Sine { frequency, amplitude }).collect();
+    let results = run_released(py, || {
+        let checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
+        let jobs: Vec<(&dyn Model, Job)> = models
+            .iter()
+            .zip(&sines)
+            .map(|(u, s)| (u.model(), Job { excitation: s as &dyn Excitation, times: if s.frequency > 0.0 { s.sample_times(cycles, points_per_cycle) } else { vec![] } }))
+            .collect();
+        let runs = simulate::simulate_units_batch(&jobs, &opts);
+        checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
+    })?;
+    results
+        .into_iter()
+        .map(|r| match r {
+            Ok(trace) => Ok(trace_to_dict(py, trace)?.into_any().unbind()),
+            Err(e) => Ok(to_py_err(py, e).into_value(py).into_any()),
+        })
+        .collect()
+}
+
 /// `(key, symbol, SI unit, description, default)` rows: the paper model's
 /// (default NaN: required), the extended model's extras, the thermal gas
 /// models' keys, and a valve's keys (`valve.<name>.<key>`).
@@ -373,6 +415,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CoreUnit>()?;
     m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_units_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
     m.add_function(wrap_pyfunction!(gas_loop, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
