@@ -30,7 +30,6 @@ def cmd_sweep(args) -> int:
         raise HydrogasError(f"--chunk: must be at least 1, got {args.chunk}")
     local = _local_workers(args.dask) if args.dask else None
     sweep = Sweep.from_toml(args.spec)  # every check of the file, before any work
-    out = check_output_dir(args.output)
     if args.workers is not None and not (args.dask or args.scheduler):
         # The core's threads in this process (read when its thread pool starts: before the first batch).
         os.environ["RAYON_NUM_THREADS"] = str(args.workers)
@@ -39,6 +38,12 @@ def cmd_sweep(args) -> int:
         from ..sweep.execute import connect
 
         client = connect(scheduler=args.scheduler, local=local, threads=args.workers)
+    try:
+        out = check_output_dir(args.output)
+    except HydrogasError:
+        if client is not None:
+            client.close()
+        raise
     unique = len(set(sweep.keys))
     where = args.scheduler or (f"a LocalCluster of {len(client.nthreads())} processes" if client else "this machine")
     print(f"{sweep.spec.name}: {len(sweep)} designs ({sweep.spec.design.kind}) x {sweep.points} points, on {where}")

@@ -197,7 +197,8 @@ def load_frame(sweep: Sweep, store: Store):
     rows = rows.drop(columns=[c for c in sweep.spec.factor_keys if c in rows.columns])
     values = pd.DataFrame(sweep.designs.values)
     designs = pd.concat([designs, values], axis=1)
-    frame = designs.merge(rows, on="key", how="inner", validate="one_to_many")
+    rows = rows.drop_duplicates(["key", "point"])  # a key is in one part only; never let a stray copy double a row
+    frame = designs.merge(rows, on="key", how="inner")
     return frame.sort_values(["design", "point"], kind="stable").reset_index(drop=True)
 
 

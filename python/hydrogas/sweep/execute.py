@@ -140,7 +140,7 @@ def connect(scheduler: str | None = None, local: int | None = None, threads: int
     logging.getLogger("distributed").setLevel(logging.ERROR)
     if scheduler is not None:
         try:
-            return Client(scheduler, timeout="10s")
+            return Client(scheduler, timeout="5s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise HydrogasError(f"scheduler '{scheduler}': cannot connect ({type(exc).__name__}: {exc})") from None
     n = local or os.cpu_count() or 1

@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import BUILT_IN, spec_of
+from ..parameters import BUILT_IN, spec_of, value_of
 from ..quantities import to_si
 from ..simulation import SolverSettings
 from .experiments import Experiment, canonical_measure, experiment_from_table, summary_columns, trace_measure
@@ -451,7 +451,7 @@ def resolve(values: dict, base_values: dict, model: str) -> dict:
     sweep alias (`ALIASES`) replaced by the parameter it sets."""
     out = {}
     for key, v in values.items():
-        if key in CATEGORICAL or isinstance(v, str) and key.endswith(".direction"):
+        if key in CATEGORICAL:
             out[key] = v
             continue
         if key in ALIASES and not _known_key(key, model):
@@ -459,7 +459,7 @@ def resolve(values: dict, base_values: dict, model: str) -> dict:
             merged = {**base_values, **{k: x for k, x in values.items() if not isinstance(x, str)}}
             out[target] = float(fn(to_si(v, unit, f"'{key}'"), merged))
             continue
-        out[key] = float(to_si(v, spec_of(key, "extended").unit, f"parameter '{key}'"))
+        out[key] = float(value_of(key, v, "extended"))
     return out
 
 
@@ -485,6 +485,6 @@ def check(spec: SweepSpec):
             try:
                 exp.subject(base, {**fixed, **resolve({f.key: v}, {**values, **fixed}, model)})
             except ParameterError as exc:
-                shown = v if isinstance(v, str) else f"{v:g} {f.unit}".rstrip()
+                shown = v if isinstance(v, str) else f"{v:g} {f.unit if f.unit != '1' else ''}".rstrip()
                 raise ParameterError(f"{where}: factor '{f.key}' at {shown}: {exc}", f.key) from None
     return base, fixed
