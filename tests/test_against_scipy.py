@@ -35,8 +35,8 @@ def test_force_matches_the_scipy_reference_within_a_tenth_of_a_percent(bmr, refe
 def test_the_headline_loop_is_the_one_model_md_reports(bmr):
     peaks = hg.simulate(bmr, hg.Sine(2.0, 0.025)).last_cycle().peaks()
     # docs/physics.md section 6: about -57.2 kN to -44.4 kN at 2 Hz / 25 mm.
-    assert peaks["force_compression"] == pytest.approx(-57.2e3, abs=100)
-    assert peaks["force_rebound"] == pytest.approx(-44.4e3, abs=100)
+    assert peaks["peak_force_compression"] == pytest.approx(-57.2e3, abs=100)
+    assert peaks["peak_force_rebound"] == pytest.approx(-44.4e3, abs=100)
 
 
 @pytest.mark.parametrize("method", ["rodas4", "rodas4p"])

@@ -26,13 +26,13 @@ def test_the_steady_cycles_of_a_record_are_found(record):
 def test_the_unit_that_made_a_record_matches_it_and_another_does_not(bmr, record):
     same = hg.compare(bmr, record).metrics
     assert same["nrms_force_error"] < 1e-4
-    assert same["energy_per_cycle_simulated_j"] == pytest.approx(same["energy_per_cycle_measured_j"], rel=1e-4)
+    assert same["energy_per_cycle_simulated"] == pytest.approx(same["energy_per_cycle_measured"], rel=1e-4)
     # The energy per cycle of the loop is the test plan's for the same point.
     plan = hg.run_test_plan(bmr, hg.TestPlan([3.0], [0.03], cycles=4)).summary
-    assert same["energy_per_cycle_measured_j"] == pytest.approx(plan["energy_per_cycle_j"][0], rel=2e-3)
+    assert same["energy_per_cycle_measured"] == pytest.approx(plan["energy_per_cycle"][0], rel=2e-3)
     other = hg.compare(bmr.with_overrides({"gas.pressure": "11 MPa"}), record).metrics
     assert other["nrms_force_error"] > 0.05
-    assert other["peak_force_error_compression_n"] < -4e3  # a stiffer, more loaded spring
+    assert other["peak_force_error_compression"] < -4e3  # a stiffer, more loaded spring
 
 
 def test_the_compare_command_writes_its_table_and_figures(tmp_path, record):

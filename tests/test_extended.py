@@ -86,7 +86,7 @@ def test_no_pressure_below_the_vapour_pressure_over_the_paper_plan(extended):
     plan = hg.run_test_plan(extended, hg.TestPlan())
     pv = extended["oil.vapour_pressure"]
     assert plan.summary["valid"].all()
-    assert (plan.summary[["min_p1_pa", "min_p2_pa"]] > pv).all().all()
+    assert (plan.summary[["min_p1", "min_p2"]] > pv).all().all()
     for r in plan.results:
         assert np.all(np.isfinite(r.force)) and min(r.p1.min(), r.p2.min()) > pv
 
@@ -116,10 +116,10 @@ def test_random_units_and_sines_never_cross_the_floor(extended, air, vapour, ori
 
 def test_rebound_damping_exceeds_compression_damping_at_5hz_50mm(extended, bmr):
     ext = hg.simulate(extended, hg.Sine(5.0, 0.05)).last_cycle().peaks()
-    assert ext["damping_force_rebound"] > 1.5 * -ext["damping_force_compression"]
+    assert ext["peak_damping_force_rebound"] > 1.5 * -ext["peak_damping_force_compression"]
     # The paper model, symmetric, cannot show it.
     paper = hg.simulate(bmr, hg.Sine(5.0, 0.05)).last_cycle().peaks()
-    assert paper["damping_force_rebound"] < 1.1 * -paper["damping_force_compression"]
+    assert paper["peak_damping_force_rebound"] < 1.1 * -paper["peak_damping_force_compression"]
 
 
 def test_work_done_on_the_unit_is_the_energy_dissipated(extended):
@@ -139,7 +139,7 @@ def test_a_blow_off_valve_flattens_the_rebound_damping(extended):
     amplitudes = [0.02, 0.03, 0.04, 0.05]
     def rebound_peaks(unit):
         runs = hg.simulate_batch(unit, [hg.Sine(4.0, a) for a in amplitudes], cycles=4)
-        return np.array([(r.last_cycle().peaks()["velocity_rebound"], r.last_cycle().peaks()["damping_force_rebound"]) for r in runs])
+        return np.array([(r.last_cycle().peaks()["peak_velocity_rebound"], r.last_cycle().peaks()["peak_damping_force_rebound"]) for r in runs])
     plain, capped = rebound_peaks(extended), rebound_peaks(valved)
     slope_plain = np.diff(plain[:, 1]) / np.diff(plain[:, 0])
     slope_capped = np.diff(capped[:, 1]) / np.diff(capped[:, 0])
@@ -154,8 +154,8 @@ def test_a_compression_check_valve_leaves_rebound_alone(extended):
     plain = hg.simulate(extended, hg.Sine(3.0, 0.03)).last_cycle().peaks()
     checked = hg.simulate(valved, hg.Sine(3.0, 0.03)).last_cycle().peaks()
     # It opens in compression (less damping there) and stays shut in rebound.
-    assert -checked["damping_force_compression"] < 0.5 * -plain["damping_force_compression"]
-    assert checked["damping_force_rebound"] == pytest.approx(plain["damping_force_rebound"], rel=0.05)
+    assert -checked["peak_damping_force_compression"] < 0.5 * -plain["peak_damping_force_compression"]
+    assert checked["peak_damping_force_rebound"] == pytest.approx(plain["peak_damping_force_rebound"], rel=0.05)
 
 
 @pytest.mark.parametrize(

@@ -16,19 +16,19 @@ def test_the_thermal_model_tends_to_isothermal_and_to_adiabatic(bmr):
     iso, adi = gas_spring.limits(bmr, 1.4)
     fast_exchange = gas_spring.response(bmr, [1.0], "1 us")
     no_exchange = gas_spring.response(bmr, [1.0], math.inf)
-    assert fast_exchange["storage_stiffness_n_m"][0] == pytest.approx(iso, rel=5e-3)
-    assert no_exchange["storage_stiffness_n_m"][0] == pytest.approx(adi, rel=5e-3)
-    assert abs(no_exchange["energy_per_cycle_j"][0]) < 1e-6 * iso * 1e-6  # a closed adiabatic cycle stores it all back
+    assert fast_exchange["storage_stiffness"][0] == pytest.approx(iso, rel=5e-3)
+    assert no_exchange["storage_stiffness"][0] == pytest.approx(adi, rel=5e-3)
+    assert abs(no_exchange["energy_per_cycle"][0]) < 1e-6 * iso * 1e-6  # a closed adiabatic cycle stores it all back
 
 
 def test_stiffness_rises_with_frequency_and_the_loop_dissipates_near_its_time_constant(bmr):
     tau = 1.5
     table = gas_spring.response(bmr, np.logspace(-2, math.log10(30), 15), tau)
-    k = table["storage_stiffness_n_m"].to_numpy()
+    k = table["storage_stiffness"].to_numpy()
     iso, adi = gas_spring.limits(bmr, 1.4)
     assert np.all(np.diff(k) > 0) and iso * 0.995 < k[0] and k[-1] < adi * 1.005
     at_tau = gas_spring.response(bmr, [1 / (2 * math.pi * tau)], tau)
-    assert at_tau["energy_per_cycle_j"][0] > 0 and at_tau["loss_angle_deg"][0] > 5
+    assert at_tau["energy_per_cycle"][0] > 0 and at_tau["loss_angle"][0] > 5
 
 
 @pytest.mark.parametrize(
@@ -46,6 +46,6 @@ def test_the_gas_spring_command_writes_its_table_and_figures(tmp_path):
     r = subprocess.run([sys.executable, "-m", "hydrogas", "gas-spring", "--output", str(tmp_path / "g")], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     table = pd.read_csv(tmp_path / "g" / "gas_spring.csv")
-    assert len(table) == 25 and table["frequency_hz"].min() == pytest.approx(0.01)
+    assert len(table) == 25 and table["frequency"].min() == pytest.approx(0.01)
     for stem in ("gas_spring_loops", "gas_spring_stiffness"):
         assert (tmp_path / "g" / f"{stem}.png").exists() and (tmp_path / "g" / f"{stem}.svg").exists()

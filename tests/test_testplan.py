@@ -21,8 +21,8 @@ def plan(bmr):
 def test_the_plan_has_every_point_and_its_columns(plan):
     s = plan.summary
     assert len(s) == 25 and len(plan.results) == 25
-    assert set(zip(s["frequency_hz"], s["amplitude_m"])) == {(f, a) for f in (1.0, 2.0, 3.0, 4.0, 5.0) for a in (0.01, 0.02, 0.03, 0.04, 0.05)}
-    for col in ["peak_velocity_rebound_m_s", "peak_damping_force_compression_n", "energy_per_cycle_j", "equivalent_damping_n_s_m", "dynamic_stiffness_n_m", "valid"]:
+    assert set(zip(s["frequency"], s["amplitude"])) == {(f, a) for f in (1.0, 2.0, 3.0, 4.0, 5.0) for a in (0.01, 0.02, 0.03, 0.04, 0.05)}
+    for col in ["peak_velocity_rebound", "peak_damping_force_compression", "energy_per_cycle", "equivalent_damping", "dynamic_stiffness", "valid"]:
         assert col in s
     cycles = plan.cycles()
     assert len(cycles) == 25 * 721
@@ -32,24 +32,24 @@ def test_the_plan_has_every_point_and_its_columns(plan):
 
 def test_invalid_points_are_the_ones_model_md_lists_with_their_time_and_quantity(plan):
     s = plan.summary
-    flagged = {(r.frequency_hz, r.amplitude_m) for r in s.itertuples() if not r.valid}
+    flagged = {(r.frequency, r.amplitude) for r in s.itertuples() if not r.valid}
     assert flagged == PAPER_INVALID
     bad = s[~s["valid"]]
     assert (bad["invalid_quantity"] == "p1").all()
-    assert (bad["invalid_time_s"] > 0).all() and (bad["invalid_time_s"] < 1.0).all()
-    assert (bad["min_p1_pa"] < 0).all()
-    assert s[s["valid"]]["invalid_time_s"].isna().all()
-    assert (s[s["valid"]][["min_p1_pa", "min_p2_pa"]] > 0).all().all()
+    assert (bad["invalid_time"] > 0).all() and (bad["invalid_time"] < 1.0).all()
+    assert (bad["min_p1"] < 0).all()
+    assert s[s["valid"]]["invalid_time"].isna().all()
+    assert (s[s["valid"]][["min_p1", "min_p2"]] > 0).all().all()
 
 
 def test_peak_damping_rises_with_frequency_and_with_amplitude_over_valid_points(plan):
     s = plan.summary[plan.summary["valid"]]
-    for key, sign in [("peak_damping_force_rebound_n", 1), ("peak_damping_force_compression_n", -1)]:
-        for a, rows in s.groupby("amplitude_m"):
-            values = sign * rows.sort_values("frequency_hz")[key].to_numpy()
+    for key, sign in [("peak_damping_force_rebound", 1), ("peak_damping_force_compression", -1)]:
+        for a, rows in s.groupby("amplitude"):
+            values = sign * rows.sort_values("frequency")[key].to_numpy()
             assert (np.diff(values) > 0).all(), (key, a, values)
-        for f, rows in s.groupby("frequency_hz"):
-            values = sign * rows.sort_values("amplitude_m")[key].to_numpy()
+        for f, rows in s.groupby("frequency"):
+            values = sign * rows.sort_values("amplitude")[key].to_numpy()
             assert (np.diff(values) > 0).all(), (key, f, values)
 
 
@@ -74,7 +74,7 @@ def test_a_plan_from_roads_maps_speed_over_wavelength_to_frequency(bmr):
     assert sorted(plan.frequencies) == pytest.approx([1.25, 2.5, 2.5, 5.0])
     result = hg.run_test_plan(bmr, plan)
     s = result.summary
-    assert np.allclose(s["frequency_hz"], s["speed_m_s"] / s["wavelength_m"])
+    assert np.allclose(s["frequency"], s["speed"] / s["wavelength"])
 
 
 def run(*args):

@@ -19,7 +19,7 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
-from . import examples
+from . import columns, examples
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
@@ -54,6 +54,7 @@ __all__ = [
     "run_test_plan",
     "Unit",
     "__version__",
+    "columns",
     "examples",
     "available_units",
     "load_unit",

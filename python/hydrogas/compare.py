@@ -76,16 +76,16 @@ def compare(unit: Unit, record: RigRecord, *, frequency: float | None = None, sk
     fm, fs = record.force[steady], sim.force[steady]
     span = float(np.ptp(fm)) or 1.0
     metrics = {
-        "frequency_hz": f,
+        "frequency": f,
         "steady_cycles": cycles,
         "nrms_force_error": float(np.sqrt(np.mean((fs - fm) ** 2)) / span),
-        "peak_force_error_rebound_n": float(fs.max() - fm.max()),
-        "peak_force_error_compression_n": float(fs.min() - fm.min()),
-        "energy_per_cycle_measured_j": _energy(record.time[steady], record.displacement[steady], fm, cycles),
-        "energy_per_cycle_simulated_j": _energy(record.time[steady], record.displacement[steady], fs, cycles),
+        "peak_force_error_rebound": float(fs.max() - fm.max()),
+        "peak_force_error_compression": float(fs.min() - fm.min()),
+        "energy_per_cycle_measured": _energy(record.time[steady], record.displacement[steady], fm, cycles),
+        "energy_per_cycle_simulated": _energy(record.time[steady], record.displacement[steady], fs, cycles),
         "valid": sim.valid,
         "invalid_quantity": sim.invalid["quantity"] if sim.invalid else "",
-        "invalid_time_s": sim.invalid["time"] if sim.invalid else math.nan,
+        "invalid_time": sim.invalid["time"] if sim.invalid else math.nan,
     }
     return Comparison(record, sim, f, (t0, t1), cycles, metrics)
 

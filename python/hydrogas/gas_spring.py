@@ -41,7 +41,7 @@ def limits(unit: Unit, gamma: float | None = 1.4, temperature="293.15 K") -> tup
     if gamma is not None:
         k = unit["gas.pressure"] * unit["piston.rod_area"] ** 2 / unit["gas.volume"]
         return k, gamma * k
-    rates = [response(unit, [1.0], tau, gamma=None, temperature=temperature)["storage_stiffness_n_m"][0] for tau in ("1 us", math.inf)]
+    rates = [response(unit, [1.0], tau, gamma=None, temperature=temperature)["storage_stiffness"][0] for tau in ("1 us", math.inf)]
     return rates[0], rates[1]
 
 
@@ -58,9 +58,9 @@ def response(unit: Unit, frequencies, time_constant, *, amplitude="1 mm", gamma:
         t, s, force = (loop[k][-n:] for k in ("time", "displacement", "force"))
         a = float(np.max(np.abs(s)))
         m = cycle_metrics(t, s, np.gradient(s, t), force, np.zeros_like(force), float(f), a)
-        rows.append({"frequency_hz": float(f), "storage_stiffness_n_m": m["storage_stiffness_n_m"],
-                     "loss_stiffness_n_m": m["loss_stiffness_n_m"], "dynamic_stiffness_n_m": m["dynamic_stiffness_n_m"],
-                     "loss_angle_deg": m["loss_angle_deg"], "energy_per_cycle_j": m["energy_per_cycle_j"]})
+        rows.append({"frequency": float(f), "storage_stiffness": m["storage_stiffness"],
+                     "loss_stiffness": m["loss_stiffness"], "dynamic_stiffness": m["dynamic_stiffness"],
+                     "loss_angle": m["loss_angle"], "energy_per_cycle": m["energy_per_cycle"]})
     return pd.DataFrame(rows)
 
 
@@ -87,13 +87,13 @@ def plot_gas_spring(unit: Unit, time_constant, amplitude, table, *, gamma: float
     ax.legend(fontsize=8)
     fig2, (ak, al) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
     iso, adi = limits(unit, gamma, temperature)
-    ak.semilogx(table["frequency_hz"], table["storage_stiffness_n_m"] / 1e3, "o-", ms=3, label="storage K'")
-    ak.semilogx(table["frequency_hz"], table["dynamic_stiffness_n_m"] / 1e3, "-", lw=1, label="|K*|")
+    ak.semilogx(table["frequency"], table["storage_stiffness"] / 1e3, "o-", ms=3, label="storage K'")
+    ak.semilogx(table["frequency"], table["dynamic_stiffness"] / 1e3, "-", lw=1, label="|K*|")
     ak.axhline(iso / 1e3, color="k", ls="--", lw=0.8, label="isothermal")
     ak.axhline(adi / 1e3, color="k", ls=":", lw=0.8, label="adiabatic")
     ak.set_ylabel("stiffness [kN/m]")
     ak.legend(fontsize=8)
-    al.semilogx(table["frequency_hz"], table["loss_angle_deg"], "o-", ms=3)
+    al.semilogx(table["frequency"], table["loss_angle"], "o-", ms=3)
     al.set_ylabel("loss angle [deg]")
     for axis in (ak, al):
         axis.set_xlabel("frequency [Hz]")

@@ -18,29 +18,32 @@ def _periodic_mean(values: np.ndarray) -> float:
 
 
 def peaks(velocity, force, damping_force) -> dict[str, float]:
-    """Peak force, damping force and velocity in rebound (max) and compression (min)."""
+    """Peak force, damping force and velocity in rebound (max) and compression (min), SI."""
     v, f, d = (np.asarray(x) for x in (velocity, force, damping_force))
     return {
-        "force_rebound": float(f.max()),
-        "force_compression": float(f.min()),
-        "damping_force_rebound": float(d.max()),
-        "damping_force_compression": float(d.min()),
-        "velocity_rebound": float(v.max()),
-        "velocity_compression": float(v.min()),
+        "peak_force_rebound": float(f.max()),
+        "peak_force_compression": float(f.min()),
+        "peak_damping_force_rebound": float(d.max()),
+        "peak_damping_force_compression": float(d.min()),
+        "peak_velocity_rebound": float(v.max()),
+        "peak_velocity_compression": float(v.min()),
     }
 
 
 def cycle_metrics(time, displacement, velocity, force, damping_force, frequency: float, amplitude: float) -> dict:
     """Loop characteristics of one closed cycle of ``s = A sin(omega t)``.
 
-    - ``energy_per_cycle_j``: work done on the unit over the cycle, the loop
+    - ``energy_per_cycle`` (J): work done on the unit over the cycle, the loop
       area ``oint F ds`` (force tension positive, s extension positive);
-    - ``equivalent_damping_n_s_m``: ``energy / (pi omega A^2)``, the viscous
+    - ``equivalent_damping`` (N s/m): ``energy / (pi omega A^2)``, the viscous
       damper that dissipates as much;
-    - ``storage_stiffness_n_m``, ``loss_stiffness_n_m``: the first harmonic of
+    - ``storage_stiffness``, ``loss_stiffness`` (N/m): the first harmonic of
       the force in phase and in quadrature with the displacement, over ``A``;
-      ``dynamic_stiffness_n_m`` their modulus, ``loss_angle_deg`` their angle;
-    - peaks of force, damping force and velocity in rebound (max) and compression (min).
+      ``dynamic_stiffness`` their modulus, ``loss_angle`` (deg) their angle;
+    - peaks of force, damping force and velocity in rebound (max) and compression (min),
+      named as `peaks` names them.
+
+    The names and units are `hydrogas.columns.TABLE`'s.
     """
     t = np.asarray(time)
     s, v, f, d = (np.asarray(x) for x in (displacement, velocity, force, damping_force))
@@ -52,16 +55,16 @@ def cycle_metrics(time, displacement, velocity, force, damping_force, frequency:
     loss = 2 * _periodic_mean(f * np.cos(phase)) / amplitude if amplitude > 0 else math.nan
     p = peaks(v, f, d)
     return {
-        "peak_velocity_rebound_m_s": p["velocity_rebound"],
-        "peak_velocity_compression_m_s": p["velocity_compression"],
-        "peak_damping_force_rebound_n": p["damping_force_rebound"],
-        "peak_damping_force_compression_n": p["damping_force_compression"],
-        "peak_force_rebound_n": p["force_rebound"],
-        "peak_force_compression_n": p["force_compression"],
-        "energy_per_cycle_j": energy,
-        "equivalent_damping_n_s_m": energy / (math.pi * omega * amplitude**2) if amplitude > 0 else math.nan,
-        "dynamic_stiffness_n_m": math.hypot(storage, loss),
-        "storage_stiffness_n_m": storage,
-        "loss_stiffness_n_m": loss,
-        "loss_angle_deg": math.degrees(math.atan2(loss, storage)),
+        "peak_velocity_rebound": p["peak_velocity_rebound"],
+        "peak_velocity_compression": p["peak_velocity_compression"],
+        "peak_damping_force_rebound": p["peak_damping_force_rebound"],
+        "peak_damping_force_compression": p["peak_damping_force_compression"],
+        "peak_force_rebound": p["peak_force_rebound"],
+        "peak_force_compression": p["peak_force_compression"],
+        "energy_per_cycle": energy,
+        "equivalent_damping": energy / (math.pi * omega * amplitude**2) if amplitude > 0 else math.nan,
+        "dynamic_stiffness": math.hypot(storage, loss),
+        "storage_stiffness": storage,
+        "loss_stiffness": loss,
+        "loss_angle": math.degrees(math.atan2(loss, storage)),
     }

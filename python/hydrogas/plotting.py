@@ -97,9 +97,9 @@ def plot_peak_damping(summary, frequencies):
     fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
     colors = plt.cm.plasma(np.linspace(0, 0.85, max(len(frequencies), 2)))
     for f, color in zip(frequencies, colors):
-        rows = summary[summary["frequency_hz"] == f].sort_values("amplitude_m")
-        v = np.concatenate([rows["peak_velocity_compression_m_s"].to_numpy()[::-1], rows["peak_velocity_rebound_m_s"].to_numpy()])
-        d = np.concatenate([rows["peak_damping_force_compression_n"].to_numpy()[::-1], rows["peak_damping_force_rebound_n"].to_numpy()]) / 1e3
+        rows = summary[summary["frequency"] == f].sort_values("amplitude")
+        v = np.concatenate([rows["peak_velocity_compression"].to_numpy()[::-1], rows["peak_velocity_rebound"].to_numpy()])
+        d = np.concatenate([rows["peak_damping_force_compression"].to_numpy()[::-1], rows["peak_damping_force_rebound"].to_numpy()]) / 1e3
         ok = np.concatenate([rows["valid"].to_numpy()[::-1], rows["valid"].to_numpy()])
         ax.plot(v, d, color=color, lw=0.8, **({"linestyle": "--"} if not ok.all() else {}))
         ax.plot(v[ok], d[ok], "o", color=color, label=f"{f:g} Hz")

@@ -23,17 +23,17 @@ FIGURE_FORMATS = ("png", "svg")
 
 #: summary.csv columns shown in the report, with their display unit and scale.
 _SHOWN = [
-    ("frequency_hz", "f [Hz]", 1, "{:.3g}"),
-    ("amplitude_m", "A [mm]", 1e3, "{:.3g}"),
-    ("peak_velocity_rebound_m_s", "v reb [m/s]", 1, "{:.3f}"),
-    ("peak_velocity_compression_m_s", "v comp [m/s]", 1, "{:.3f}"),
-    ("peak_damping_force_rebound_n", "Fd reb [kN]", 1e-3, "{:.3f}"),
-    ("peak_damping_force_compression_n", "Fd comp [kN]", 1e-3, "{:.3f}"),
-    ("peak_force_rebound_n", "F max [kN]", 1e-3, "{:.2f}"),
-    ("peak_force_compression_n", "F min [kN]", 1e-3, "{:.2f}"),
-    ("energy_per_cycle_j", "E/cycle [J]", 1, "{:.1f}"),
-    ("equivalent_damping_n_s_m", "c eq [kN s/m]", 1e-3, "{:.2f}"),
-    ("dynamic_stiffness_n_m", "|K*| [kN/m]", 1e-3, "{:.0f}"),
+    ("frequency", "f [Hz]", 1, "{:.3g}"),
+    ("amplitude", "A [mm]", 1e3, "{:.3g}"),
+    ("peak_velocity_rebound", "v reb [m/s]", 1, "{:.3f}"),
+    ("peak_velocity_compression", "v comp [m/s]", 1, "{:.3f}"),
+    ("peak_damping_force_rebound", "Fd reb [kN]", 1e-3, "{:.3f}"),
+    ("peak_damping_force_compression", "Fd comp [kN]", 1e-3, "{:.3f}"),
+    ("peak_force_rebound", "F max [kN]", 1e-3, "{:.2f}"),
+    ("peak_force_compression", "F min [kN]", 1e-3, "{:.2f}"),
+    ("energy_per_cycle", "E/cycle [J]", 1, "{:.1f}"),
+    ("equivalent_damping", "c eq [kN s/m]", 1e-3, "{:.2f}"),
+    ("dynamic_stiffness", "|K*| [kN/m]", 1e-3, "{:.0f}"),
 ]
 
 
@@ -87,12 +87,12 @@ def validity_notes(result: PlanResult) -> list[str]:
     notes = []
     for _, row in result.invalid.iterrows():
         what = {"p1": "rebound-chamber pressure", "p2": "compression-chamber pressure"}.get(row["invalid_quantity"], row["invalid_quantity"])
-        point = f"{row['frequency_hz']:g} Hz / {row['amplitude_m'] * 1e3:g} mm"
+        point = f"{row['frequency']:g} Hz / {row['amplitude'] * 1e3:g} mm"
         if row["invalid_quantity"] in ("p1", "p2"):
-            lowest = row[f"min_{row['invalid_quantity']}_pa"] / 1e6
-            notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time_s']:.4f} s, down to {lowest:.2f} MPa")
+            lowest = row[f"min_{row['invalid_quantity']}"] / 1e6
+            notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time']:.4f} s, down to {lowest:.2f} MPa")
         else:
-            notes.append(f"{point}: the {what} reached zero at t = {row['invalid_time_s']:.4f} s")
+            notes.append(f"{point}: the {what} reached zero at t = {row['invalid_time']:.4f} s")
     return notes
 
 
@@ -124,13 +124,13 @@ def _html(result: PlanResult, figures) -> str:
         f"<tr><td><code>{e(p.key)}</code></td><td>{e(p.symbol)}</td><td class=n>{unit[p.key]:.6g}</td><td>{e(p.unit)}</td><td>{e(p.description)}</td></tr>"
         for p in parameter_table()
     )
-    has_roads = "speed_m_s" in result.summary
+    has_roads = "speed" in result.summary
     head = ("<th>v road [km/h]</th><th>wavelength [m]</th>" if has_roads else "") + "".join(f"<th>{e(h)}</th>" for _, h, _, _ in _SHOWN) + "<th>valid</th>"
     rows = []
     for _, row in result.summary.iterrows():
-        cells = (f"<td class=n>{row['speed_m_s'] * 3.6:.3g}</td><td class=n>{row['wavelength_m']:.3g}</td>" if has_roads else "")
+        cells = (f"<td class=n>{row['speed'] * 3.6:.3g}</td><td class=n>{row['wavelength']:.3g}</td>" if has_roads else "")
         cells += "".join(f"<td class=n>{fmt.format(row[key] * scale)}</td>" for key, _, scale, fmt in _SHOWN)
-        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time_s']:.4f} s</td>"
+        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time']:.4f} s</td>"
         rows.append(f"<tr class={'ok' if row['valid'] else 'bad'}>{cells}</tr>")
     notes = validity_notes(result)
     validity = (

@@ -13,6 +13,7 @@ from typing import Sequence
 import numpy as np
 
 from . import _core
+from .columns import units
 from .errors import ExcitationError, HydrogasError, ParameterError
 from .experiment import Sine, Tabulated
 from .files import write_atomic
@@ -26,11 +27,8 @@ COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "
 EXTRA_COLUMNS = ("v_float", "flow", "power_loss")
 #: The column a thermal or real gas charge adds to the CSV and the DataFrame.
 GAS_TEMPERATURE = "gas_temperature"
-UNITS = {
-    "time": "s", "displacement": "m", "velocity": "m/s", "force": "N", "damping_force": "N",
-    "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "x_float": "m", "v_float": "m/s", "flow": "m^3/s", "power_loss": "W",
-    GAS_TEMPERATURE: "K",
-}
+#: The traces' units, from the one table of names (`hydrogas.columns`).
+UNITS = units(COLUMNS + EXTRA_COLUMNS + (GAS_TEMPERATURE,))
 
 DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()
 
@@ -171,7 +169,7 @@ def simulate(
     >>> import hydrogas as hg
     >>> res = hg.simulate(hg.load_unit("bmr"), hg.Sine(2.0, 0.025), cycles=5)
     >>> p = res.last_cycle().peaks()
-    >>> round(p["force_compression"] / 1e3, 1), round(p["force_rebound"] / 1e3, 1)
+    >>> round(p["peak_force_compression"] / 1e3, 1), round(p["peak_force_rebound"] / 1e3, 1)
     (-57.2, -44.4)
     """
     if isinstance(experiment, Tabulated):

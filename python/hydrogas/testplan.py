@@ -153,16 +153,16 @@ def run_test_plan(
     rows = []
     for (fi, sine), res in zip(points, results):
         c = res.last_cycle()
-        row = {"frequency_hz": sine.frequency, "amplitude_m": sine.amplitude}
+        row = {"frequency": sine.frequency, "amplitude": sine.amplitude}
         if plan.roads:
-            row["speed_m_s"] = plan.roads[fi].speed
-            row["wavelength_m"] = plan.roads[fi].wavelength
+            row["speed"] = plan.roads[fi].speed
+            row["wavelength"] = plan.roads[fi].wavelength
         row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
-        row["min_p1_pa"] = float(res.p1.min())
-        row["min_p2_pa"] = float(res.p2.min())
+        row["min_p1"] = float(res.p1.min())
+        row["min_p2"] = float(res.p2.min())
         bad = res.invalid
         row["valid"] = bad is None
-        row["invalid_time_s"] = bad["time"] if bad else math.nan
+        row["invalid_time"] = bad["time"] if bad else math.nan
         row["invalid_quantity"] = bad["quantity"] if bad else ""
         row["invalid_value"] = bad["value"] if bad else math.nan
         rows.append(row)

@@ -27,9 +27,9 @@ def cmd_gas_spring(args) -> int:
     save_figure(loops, out / "gas_spring_loops", ("png", "svg"))
     save_figure(stiffness, out / "gas_spring_stiffness", ("png", "svg"))
     iso, adi = gas_spring.limits(unit, gamma, args.temperature)
-    peak = table.loc[table["loss_angle_deg"].idxmax()]
+    peak = table.loc[table["loss_angle"].idxmax()]
     print(f"gas spring of the {unit.name} unit: rate {iso / 1e3:.1f} kN/m isothermal to {adi / 1e3:.1f} kN/m adiabatic; "
-          f"largest loss angle {peak['loss_angle_deg']:.2f} deg at {peak['frequency_hz']:.3g} Hz")
+          f"largest loss angle {peak['loss_angle']:.2f} deg at {peak['frequency']:.3g} Hz")
     print(f"wrote {out / 'gas_spring.csv'} and the figures")
     return 0
 

@@ -69,12 +69,12 @@ def cmd_compare(args) -> int:
     table = pd.DataFrame(rows)
     write_csv(table, out / "comparison.csv")
     for row in rows:
-        print(f"{Path(row['file']).name}: {row['frequency_hz']:.3g} Hz, {row['steady_cycles']} steady cycles, "
-              f"NRMS force error {100 * row['nrms_force_error']:.2f} %, peak error rebound {row['peak_force_error_rebound_n'] / 1e3:+.3f} kN "
-              f"compression {row['peak_force_error_compression_n'] / 1e3:+.3f} kN, energy/cycle measured "
-              f"{row['energy_per_cycle_measured_j']:.1f} J simulated {row['energy_per_cycle_simulated_j']:.1f} J")
+        print(f"{Path(row['file']).name}: {row['frequency']:.3g} Hz, {row['steady_cycles']} steady cycles, "
+              f"NRMS force error {100 * row['nrms_force_error']:.2f} %, peak error rebound {row['peak_force_error_rebound'] / 1e3:+.3f} kN "
+              f"compression {row['peak_force_error_compression'] / 1e3:+.3f} kN, energy/cycle measured "
+              f"{row['energy_per_cycle_measured']:.1f} J simulated {row['energy_per_cycle_simulated']:.1f} J")
         if not row["valid"]:
-            print(f"  the simulation left the model's validity: {row['invalid_quantity']} at t = {row['invalid_time_s']:.4f} s")
+            print(f"  the simulation left the model's validity: {row['invalid_quantity']} at t = {row['invalid_time']:.4f} s")
     print(f"wrote {out / 'comparison.csv'} and {len(rows)} figure(s)")
     return 0
 

@@ -9,9 +9,9 @@ def summary(result) -> str:
     p = result.last_cycle().peaks()
     return (
         f"{result.unit_name} unit, sine {result.experiment.label()}, last of {result.cycles} cycles:\n"
-        f"  peak force      rebound {p['force_rebound'] / 1e3:9.3f} kN   compression {p['force_compression'] / 1e3:9.3f} kN\n"
-        f"  peak damping    rebound {p['damping_force_rebound'] / 1e3:9.3f} kN   compression {p['damping_force_compression'] / 1e3:9.3f} kN\n"
-        f"  peak velocity   rebound {p['velocity_rebound']:9.3f} m/s  compression {p['velocity_compression']:9.3f} m/s\n"
+        f"  peak force      rebound {p['peak_force_rebound'] / 1e3:9.3f} kN   compression {p['peak_force_compression'] / 1e3:9.3f} kN\n"
+        f"  peak damping    rebound {p['peak_damping_force_rebound'] / 1e3:9.3f} kN   compression {p['peak_damping_force_compression'] / 1e3:9.3f} kN\n"
+        f"  peak velocity   rebound {p['peak_velocity_rebound']:9.3f} m/s  compression {p['peak_velocity_compression']:9.3f} m/s\n"
         f"  p1 from {result.p1.min() / 1e6:.3f} to {result.p1.max() / 1e6:.3f} MPa, "
         f"p2 from {result.p2.min() / 1e6:.3f} to {result.p2.max() / 1e6:.3f} MPa"
         + (f"\n  gas temperature from {result.gas_temperature.min():.2f} to {result.gas_temperature.max():.2f} K"

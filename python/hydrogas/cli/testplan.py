@@ -44,8 +44,8 @@ def run_plan(args) -> int:
         written = write_test_plan(result, out, progress=lambda stem: bar.update(1))
     s = result.summary
     print(f"{unit.name} unit: {len(s)} points, {len(plan.amplitudes)} amplitudes x {len(plan.frequencies)} frequencies, {plan.cycles} cycles each")
-    print(f"  peak damping force: rebound up to {s['peak_damping_force_rebound_n'].max() / 1e3:.2f} kN, "
-          f"compression down to {s['peak_damping_force_compression_n'].min() / 1e3:.2f} kN")
+    print(f"  peak damping force: rebound up to {s['peak_damping_force_rebound'].max() / 1e3:.2f} kN, "
+          f"compression down to {s['peak_damping_force_compression'].min() / 1e3:.2f} kN")
     print(f"wrote {len(written)} files to {out}: summary.csv, cycles.csv, report.html and the figures")
     notes = validity_notes(result)
     if notes:
