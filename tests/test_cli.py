@@ -15,8 +15,9 @@ def test_simulate_writes_the_csv_and_prints_the_peaks(tmp_path):
     out = tmp_path / "run.csv"
     r = run("simulate", "--frequency", "2", "--amplitude", "25mm", "--cycles", "3", "--points-per-cycle", "100", "--output", str(out))
     assert r.returncode == 0, r.stderr
-    assert out.read_text().splitlines()[0] == "time,displacement,velocity,force,damping_force,p1,p2,p_gas,x_float"
-    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    lines = [line for line in out.read_text().splitlines() if not line.startswith("# ")]
+    assert lines[0] == "time,displacement,velocity,force,damping_force,p1,p2,p_gas,x_float"
+    table = np.loadtxt(lines[1:], delimiter=",")
     assert table.shape == (301, 9)
     assert "peak force" in r.stdout and "rebound" in r.stdout and "compression" in r.stdout
     last = table[-101:, 3]
@@ -31,7 +32,7 @@ def test_overrides_and_user_files(tmp_path):
     out = tmp_path / "a.csv"
     r = run("simulate", "--unit", str(path), "--set", "gas.pressure=12 MPa", "--frequency", "1", "--amplitude", "0", "--cycles", "1", "--points-per-cycle", "10", "--output", str(out))
     assert r.returncode == 0, r.stderr
-    force = np.loadtxt(out, delimiter=",", skiprows=1)[:, 3]
+    force = hg.load_table(out)["force"].to_numpy()
     assert force[0] == pytest.approx(-(12e6 + 1.316 * 9.81 / 0.003216) * 0.005026, rel=1e-9)
 
 

@@ -24,9 +24,9 @@ def test_csv_header_is_the_column_contract(tmp_path, bmr):
     res = hg.simulate(bmr, hg.Sine(1.0, 0.01), cycles=1, points_per_cycle=36)
     path = tmp_path / "out.csv"
     res.to_csv(path)
-    lines = path.read_text().splitlines()
+    lines = [line for line in path.read_text().splitlines() if not line.startswith("# ")]
     assert lines[0] == "time,displacement,velocity,force,damping_force,p1,p2,p_gas,x_float"
-    table = np.loadtxt(path, delimiter=",", skiprows=1)
+    table = np.loadtxt(lines[1:], delimiter=",")
     assert table.shape == (37, 9)
     np.testing.assert_allclose(table[:, 3], res.force, rtol=1e-9)
 

@@ -20,6 +20,7 @@ from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
 from . import columns, examples
+from .tables import read as load_table
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
@@ -57,6 +58,7 @@ __all__ = [
     "columns",
     "examples",
     "available_units",
+    "load_table",
     "load_unit",
     "parameter_table",
     "simulate",

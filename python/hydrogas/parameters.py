@@ -147,6 +147,8 @@ class Unit:
         self.gas = gas
         self.description = description
         self.source = source
+        #: What was changed from the loaded set, as given (``{"gas.pressure": "12 MPa"}``): titles and metadata name it.
+        self.overrides: dict[str, str] = {}
         self._core = _core.CoreUnit(dict(self._values), model, gas)
         self._gas_values = self._core.gas_values()
 
@@ -174,7 +176,14 @@ class Unit:
         for key, raw in overrides.items():
             if key not in ("model", "gas.model"):
                 values[key] = value_of(key, raw, model)
-        return Unit(values, name=self.name, model=model, gas=gas, description=self.description, source=self.source)
+        changed = Unit(values, name=self.name, model=model, gas=gas, description=self.description, source=self.source)
+        changed.overrides = {**self.overrides, **{k: (v if isinstance(v, str) else repr(v)) for k, v in overrides.items()}}
+        return changed
+
+    def label(self) -> str:
+        """``"BMR unit"``, with its overrides where it has some: ``"BMR unit (gas.pressure=12 MPa)"``."""
+        changes = ", ".join(f"{k}={v}" for k, v in self.overrides.items())
+        return f"{self.name} unit" + (f" ({changes})" if changes else "")
 
     def stroke(self) -> tuple[float, float]:
         """``(s_min, s_max)``: travel (m, extension positive) before a chamber or the gas empties."""

@@ -184,17 +184,19 @@ def read_table(
             rows = list(csv.reader(handle, delimiter=sep))
     except (OSError, UnicodeDecodeError) as exc:
         raise RigDataError(f"{path}: cannot read the file ({exc})") from None
-    if not rows:
+    # A metadata header of '#' lines (hydrogas's own CSV files) comes before the column names.
+    first = next((i for i, row in enumerate(rows) if not (row and row[0].lstrip().startswith("#"))), len(rows))
+    if first == len(rows):
         raise _fail(path, 1, "the file is empty")
-    header = [h.strip() for h in rows[0]]
+    header = [h.strip() for h in rows[first]]
     index = {}
     for key, name in names.items():
         if name not in header:
-            raise _fail(path, 1, f"no column {name!r} for {key} (columns: {', '.join(header)})")
+            raise _fail(path, first + 1, f"no column {name!r} for {key} (columns: {', '.join(header)})")
         index[key] = header.index(name)
     data: dict[str, list[float]] = {k: [] for k in names}
     line_of_row = []
-    for n, row in enumerate(rows[1:], start=2):
+    for n, row in enumerate(rows[first + 1 :], start=first + 2):
         if not any(c.strip() for c in row):
             continue
         if len(row) != len(header):

@@ -6,14 +6,14 @@ only wraps the arrays that come back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from . import _core
-from .columns import units
+from .columns import TABLE, units
 from .errors import ExcitationError, HydrogasError, ParameterError
 from .experiment import Sine, Tabulated
 from .files import write_atomic
@@ -62,7 +62,23 @@ class SolverSettings:
             raise ParameterError(f"method: unknown integrator {self.method!r}; known: {', '.join(known)}", "method")
 
 
-@dataclass(frozen=True)
+#: Every trace a result may carry, in order: the CSV contract, the further traces, the gas temperature.
+TRACES = COLUMNS + EXTRA_COLUMNS + (GAS_TEMPERATURE,)
+
+
+def _trace(name: str) -> property:
+    unit, text = TABLE[name]
+
+    def get(self):
+        try:
+            return self.data[name]
+        except KeyError:
+            raise AttributeError(f"this result has no {name!r} (only a thermal or real gas charge has a temperature)") from None
+
+    return property(get, doc=f"{text} ({unit}), at the sample times")
+
+
+@dataclass(frozen=True, repr=False, eq=False)
 class SimulationResult:
     """Traces of one run at its sample times, SI, as named numpy arrays.
 
@@ -71,6 +87,8 @@ class SimulationResult:
     ``power_loss`` (dissipation and the heat a thermal charge gives its wall),
     and ``gas_temperature`` (K) for a thermal or real gas. Displacement,
     velocity and force are positive in extension (tension), as on the rig.
+    Each is an attribute (``res.force``) and an item (``res["force"]``); the
+    names and units are `hydrogas.columns.TABLE`'s.
     """
 
     data: dict
@@ -81,27 +99,92 @@ class SimulationResult:
     stats: dict = field(default_factory=dict)
     #: Where the run first left the model's validity: ``{"time", "quantity", "value"}``, or None.
     invalid: dict | None = None
+    #: The solver settings it ran with.
+    solver: SolverSettings | None = None
+    #: The unit it ran (model, gas model, overrides), where known.
+    unit: Unit | None = None
 
     @property
     def valid(self) -> bool:
         """False where an absolute pressure fell below zero or a volume reached zero."""
         return self.invalid is None
 
-    def __getattr__(self, name):
-        data = self.__dict__.get("data", {})
-        if name in data:
-            return data[name]
-        raise AttributeError(name)
+    @property
+    def invalid_reason(self) -> str | None:
+        """Where and when the run left the model's validity, as a sentence (None when valid)."""
+        if self.invalid is None:
+            return None
+        bad = self.invalid
+        return f"{bad['quantity']} reached {bad['value']:.4g} {UNITS.get(bad['quantity'], '')} at t = {bad['time']:.4g} s".replace("  ", " ")
+
+    def __dir__(self):
+        return sorted(n for n in set(super().__dir__()) if n not in TRACES or n in self.data)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The trace ``name`` (``res["force"]``), an ndarray."""
+        try:
+            return self.data[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"{name!r}: not a trace of this result (traces: {', '.join(self.keys())})") from None
+
+    def __contains__(self, name) -> bool:
+        return name in self.data
+
+    def keys(self) -> tuple[str, ...]:
+        """The traces this result carries, in `TRACES` order."""
+        return tuple(n for n in TRACES if n in self.data)
 
     def __len__(self) -> int:
         return len(self.data["time"])
+
+    def label(self) -> str:
+        """``"BMR unit (gas.pressure=12 MPa), sine 2 Hz / 25 mm"``: the unit, its overrides and the motion."""
+        who = self.unit.label() if self.unit is not None else f"{self.unit_name} unit"
+        motion = self.experiment.label()
+        return f"{who}, {'sine ' if isinstance(self.experiment, Sine) else ''}{motion}"
+
+    def _peak_cycle(self) -> "SimulationResult":
+        return self.last_cycle() if isinstance(self.experiment, Sine) else self
+
+    def __repr__(self) -> str:
+        p = self._peak_cycle().peaks()
+        where = "last cycle" if isinstance(self.experiment, Sine) else "whole run"
+        validity = "valid" if self.valid else f"INVALID: {self.invalid_reason}"
+        return (
+            f"<SimulationResult {self.label()}, {self.cycles} cycle(s) x {self.points_per_cycle} samples, {validity}; "
+            f"{where} peaks rebound / compression: force {p['peak_force_rebound'] / 1e3:.3f} / {p['peak_force_compression'] / 1e3:.3f} kN, "
+            f"damping force {p['peak_damping_force_rebound'] / 1e3:.3f} / {p['peak_damping_force_compression'] / 1e3:.3f} kN, "
+            f"velocity {p['peak_velocity_rebound']:.3f} / {p['peak_velocity_compression']:.3f} m/s>"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        e = html.escape
+        p = self._peak_cycle().peaks()
+        where = "last cycle" if isinstance(self.experiment, Sine) else "whole run"
+        rows = "".join(
+            f"<tr><th style='text-align:left'>{e(what)}</th><td>{p['peak_' + key + '_rebound'] * scale:.3f}</td>"
+            f"<td>{p['peak_' + key + '_compression'] * scale:.3f}</td><td>{e(unit)}</td></tr>"
+            for what, key, scale, unit in (("force", "force", 1e-3, "kN"), ("damping force", "damping_force", 1e-3, "kN"),
+                                           ("velocity", "velocity", 1.0, "m/s"))
+        )
+        validity = ("<span style='color:#1a7f37'>valid</span>" if self.valid
+                    else f"<span style='color:#b35900'><b>invalid</b>: {e(self.invalid_reason)}</span>")
+        solver = "" if self.solver is None else f"; solver {e(self.solver.method)}, rtol {self.solver.rtol:g}, atol {self.solver.atol:g}"
+        traces = ", ".join(f"<code>{e(n)}</code> [{e(UNITS[n])}]" for n in self.keys())
+        return (
+            f"<div><b>SimulationResult</b>: {e(self.label())}, {self.cycles} cycle(s) x {self.points_per_cycle} samples; {validity}{solver}"
+            f"<table><thead><tr><th>{e(where)} peaks</th><th>rebound</th><th>compression</th><th></th></tr></thead>"
+            f"<tbody>{rows}</tbody></table><div>{len(self)} samples of {traces}</div></div>"
+        )
 
     def cycle(self, k: int) -> "SimulationResult":
         """Cycle ``k`` (0-based; negative counts from the end), closed: ``points_per_cycle + 1`` samples."""
         k = k % self.cycles
         m = self.points_per_cycle
         part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
-        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid)
+        return replace(self, data=part, cycles=1)
 
     def last_cycle(self) -> "SimulationResult":
         """The steady cycle the paper reads off a test: the last one."""
@@ -111,21 +194,96 @@ class SimulationResult:
         """The CSV's columns: the contract, then ``gas_temperature`` where the charge has one."""
         return COLUMNS + ((GAS_TEMPERATURE,) if GAS_TEMPERATURE in self.data else ())
 
+    def metadata(self) -> dict:
+        """What the run was: hydrogas version, unit, model, gas model, overrides,
+        motion, sampling, solver settings and validity (JSON-safe values); the
+        header of its CSV, the schema metadata of its Parquet, its frames' ``attrs``."""
+        from . import __version__
+
+        e = self.experiment
+        if isinstance(e, Sine):
+            motion = {"kind": "sine", "frequency": e.frequency, "amplitude": e.amplitude}
+        elif isinstance(e, Tabulated):
+            motion = {"kind": "tabulated", "name": e.name, "samples": len(e.time), "duration": e.duration}
+        else:
+            motion = {"kind": type(e).__name__.lower()}
+        unit = self.unit
+        solver = self.solver
+        return {
+            "hydrogas_version": __version__,
+            "unit": self.unit_name,
+            "model": unit.model if unit else None,
+            "gas_model": unit.gas if unit else None,
+            "unit_source": unit.source if unit else None,
+            "overrides": dict(unit.overrides) if unit else {},
+            "motion": (("sine " if isinstance(e, Sine) else "") + e.label()),
+            "excitation": motion,
+            "cycles": self.cycles,
+            "points_per_cycle": self.points_per_cycle,
+            "solver": None if solver is None else {"method": solver.method, "rtol": solver.rtol, "atol": solver.atol,
+                                                   "step_budget": solver.step_budget},
+            "valid": self.valid,
+            "invalid_reason": self.invalid_reason,
+            "invalid": None if self.invalid is None else dict(self.invalid),
+        }
+
     def to_pandas(self, extra: bool = False):
-        """A DataFrame of the CSV columns (and ``v_float``, ``flow``, ``power_loss`` when ``extra``)."""
-        import pandas as pd
+        """A DataFrame of the CSV columns (and ``v_float``, ``flow``, ``power_loss`` when ``extra``);
+        ``attrs`` carries ``units`` (column -> unit) and the run's `metadata`."""
+        from .tables import frame
 
         names = self.columns() + (EXTRA_COLUMNS if extra else ())
-        return pd.DataFrame({name: self.data[name] for name in names})
+        return frame({name: self.data[name] for name in names}, self.metadata())
+
+    def to_xarray(self, extra: bool = True):
+        """An ``xarray.Dataset`` over the dimension ``time`` (its coordinate), one
+        variable a trace with ``units`` and ``long_name`` in its attrs; the run's
+        `metadata` in the Dataset's attrs (netCDF-safe: dicts as JSON, flags as 0/1)."""
+        import xarray as xr
+
+        from .tables import xarray_attrs
+
+        names = [n for n in self.keys() if n != "time" and (extra or n not in EXTRA_COLUMNS)]
+        coords = {"time": ("time", self.data["time"], {"units": UNITS["time"], "long_name": TABLE["time"][1]})}
+        variables = {n: ("time", self.data[n], {"units": UNITS[n], "long_name": TABLE[n][1]}) for n in names}
+        return xr.Dataset(variables, coords=coords, attrs=xarray_attrs(self.metadata()))
 
     def to_csv(self, path: "str | Path") -> None:
-        """Writes the CSV contract, whole or not at all (written aside, then renamed)."""
-        names = self.columns()
-        write_csv_atomic(path, np.column_stack([self.data[c] for c in names]), names)
+        """Writes the CSV contract with the `metadata` as ``#`` header lines (``pandas.read_csv(path,
+        comment="#")`` reads it; `hydrogas.load_table` gives the metadata too), whole or not at all."""
+        from .tables import write_csv
+
+        write_csv(self.to_pandas(), path)
+
+    def to_parquet(self, path: "str | Path", extra: bool = False) -> None:
+        """Writes the traces as Parquet, the `metadata` in the schema and each column's unit in its field."""
+        from .tables import write_parquet
+
+        write_parquet(self.to_pandas(extra=extra), path)
+
+    def write(self, path: "str | Path") -> None:
+        """`to_csv` or `to_parquet` by the suffix (``.csv``, ``.parquet``); any other is refused."""
+        from .tables import output_format
+
+        (self.to_csv if output_format(path) == "csv" else self.to_parquet)(path)
 
     def peaks(self) -> dict[str, float]:
         """Peak force in rebound (tension, max) and compression (min), and the damping and velocity peaks."""
         return peaks(self.data["velocity"], self.data["force"], self.data["damping_force"])
+
+    def plot(self, kind: str = "loops", ax=None, **style):
+        """One call to a figure: ``kind`` "loops" (force against displacement),
+        "force-velocity" or "time" (force against time), on ``ax`` (a new figure
+        when None); returns the Axes. Sines show their last cycle."""
+        from . import plot
+
+        return plot.draw([self], kind=kind, ax=ax, **style)
+
+
+# The traces as documented properties: seen by dir(), tab completion and help().
+for _name in TRACES:
+    setattr(SimulationResult, _name, _trace(_name))
+del _name
 
 
 def write_csv_atomic(path: "str | Path", table: np.ndarray, header: Sequence[str]) -> None:
@@ -180,7 +338,7 @@ def simulate(
         unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
         settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
-    return _result(data, experiment, cycles, points_per_cycle, unit)
+    return _result(data, experiment, cycles, points_per_cycle, unit, settings)
 
 
 def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, times) -> SimulationResult:
@@ -193,14 +351,14 @@ def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, time
         settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
     data["time"] = data["time"] + t0
-    return _result(data, table, 1, len(sample) - 1, unit)
+    return _result(data, table, 1, len(sample) - 1, unit, settings)
 
 
-def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
+def _result(data: dict, experiment, cycles: int, points_per_cycle: int, unit: Unit, settings: SolverSettings) -> SimulationResult:
     stats = data.pop("stats")
     bad = data.pop("invalid")
     invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}
-    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid)
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid, settings, unit)
 
 
 def simulate_batch(
@@ -237,5 +395,5 @@ def simulate_batch(
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, cycles, points_per_cycle, unit))
+        results.append(_result(item, experiment, cycles, points_per_cycle, unit, settings))
     return results
