@@ -77,3 +77,26 @@ def test_an_unwritable_output_is_refused_before_any_work(tmp_path):
 def test_version_names_the_platform():
     r = run("--version")
     assert r.returncode == 0 and "hydrogas" in r.stdout and "Python" in r.stdout
+
+
+def test_simulate_writes_what_the_suffix_says_and_refuses_others(tmp_path):
+    import hydrogas as hg
+
+    for suffix in (".xlsx", ".txt", ""):
+        bad = tmp_path / f"x{suffix}"
+        r = run("simulate", "--frequency", "2", "--amplitude", "25mm", "--output", str(bad))
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+        assert "not a format" in r.stderr and ".csv or .parquet" in r.stderr
+        assert not bad.exists() and r.stdout == ""
+    pq, csv = tmp_path / "run.parquet", tmp_path / "run.csv"
+    for out in (pq, csv):
+        r = run("simulate", "--set", "gas.pressure=12 MPa", "--frequency", "2", "--amplitude", "25mm", "--cycles", "2",
+                "--points-per-cycle", "40", "--output", str(out))
+        assert r.returncode == 0, r.stderr
+    assert pq.read_bytes()[:4] == b"PAR1"
+    a, b = hg.load_table(pq), hg.load_table(csv)
+    np.testing.assert_allclose(a["force"], b["force"], rtol=1e-9)
+    for meta in (a.attrs, b.attrs):
+        assert meta["overrides"] == {"gas.pressure": "12 MPa"} and meta["unit"] == "BMR" and meta["model"] == "paper"
+        assert meta["gas_model"] == "polytropic" and meta["solver"]["method"] == "rodas4p" and meta["valid"] is True
+        assert meta["hydrogas_version"] == hg.__version__

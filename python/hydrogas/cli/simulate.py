@@ -23,14 +23,17 @@ def cmd_simulate(args) -> int:
     from ..experiment import Sine
     from ..simulation import SolverSettings, simulate
 
+    from ..tables import output_format
+
     output = check_output_file(args.output)
+    output_format(output)  # .csv or .parquet, refused before any work otherwise
     plot = check_output_file(args.plot, "plot") if args.plot else None
     unit = load_from_args(args)
     sine = Sine(args.frequency, args.amplitude)
     unit._core.check_sine(sine.frequency, sine.amplitude)
     settings = SolverSettings(method=args.method) if args.rtol is None else SolverSettings(rtol=args.rtol, method=args.method)
     result = simulate(unit, sine, cycles=args.cycles, points_per_cycle=args.points_per_cycle, solver=settings)
-    result.to_csv(output)
+    result.write(output)
     if plot:
         from ..plotting import plot_loops
 
@@ -41,7 +44,7 @@ def cmd_simulate(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("simulate", help="run a sine test and write its traces as CSV")
+    p = sub.add_parser("simulate", help="run a sine test and write its traces (CSV or Parquet, with their metadata)")
     unit_options(p)
     p.add_argument("--frequency", required=True, help="Hz (a unit may follow: 2Hz)")
     p.add_argument("--amplitude", required=True, help="m, or with a unit: 25mm")
@@ -49,6 +52,7 @@ def register(sub) -> None:
     p.add_argument("--points-per-cycle", type=int, default=720)
     p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver")
     p.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
-    p.add_argument("--output", required=True, help="CSV file to write")
+    p.add_argument("--output", required=True,
+                   help="file to write, by its suffix: .csv (a '# key: value' metadata header, then the columns) or .parquet")
     p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
     p.set_defaults(run=cmd_simulate)
