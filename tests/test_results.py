@@ -53,7 +53,7 @@ def test_damping_force_is_force_minus_the_static_curve(bmr):
     np.testing.assert_allclose(res.damping_force, res.force - hg.static_curve(bmr, res.displacement).force, atol=1e-6)
 
 
-@pytest.mark.parametrize("module", ["hydrogas", "hydrogas.parameters", "hydrogas.experiment", "hydrogas.simulation", "hydrogas.static"])
+@pytest.mark.parametrize("module", ["hydrogas", "hydrogas.parameters", "hydrogas.experiment", "hydrogas.simulation", "hydrogas.static", "hydrogas.plot"])
 def test_docstring_examples_run(module):
     import importlib
 

@@ -19,7 +19,7 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
-from . import columns, examples
+from . import columns, examples, plot
 from .tables import read as load_table
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
@@ -61,6 +61,7 @@ __all__ = [
     "load_table",
     "load_unit",
     "parameter_table",
+    "plot",
     "simulate",
     "simulate_batch",
     "static_curve",

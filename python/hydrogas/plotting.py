@@ -1,6 +1,8 @@
 """Figures, drawn the way the paper draws them: force in kN, travel in mm,
-extension and tension positive. Points outside the model's validity are
-drawn dashed and grey and say so in the legend.
+extension and tension positive (the MTS convention, docs/physics.md section 2)
+in every figure. Points outside the model's validity are drawn dashed and grey
+and say so in the legend. The panels are `hydrogas.plot`'s one-call plots;
+titles name the unit with its overrides.
 """
 
 from __future__ import annotations
@@ -10,18 +12,11 @@ from pathlib import Path
 import numpy as np
 
 from .files import write_atomic
+from .plot import INVALID_STYLE, _pyplot, draw, motion_label, unit_label
 from .simulation import SimulationResult
 
-INVALID_STYLE = {"color": "0.6", "linestyle": "--"}
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+__all__ = ["INVALID_STYLE", "plot_characteristic", "plot_damping_family", "plot_loops", "plot_peak_damping", "plot_static",
+           "save_figure"]
 
 
 def save_figure(fig, path: "str | Path", formats: tuple[str, ...] | None = None) -> list[Path]:
@@ -36,57 +31,43 @@ def save_figure(fig, path: "str | Path", formats: tuple[str, ...] | None = None)
 
 
 def _label(result: SimulationResult) -> str:
-    text = f"{result.experiment.amplitude * 1e3:g} mm"
-    return text if result.valid else text + " (invalid)"
-
-
-def _style(result: SimulationResult, color=None) -> dict:
-    return dict(INVALID_STYLE) if not result.valid else ({} if color is None else {"color": color})
+    return f"{result.experiment.amplitude * 1e3:g} mm"
 
 
 def plot_loops(result: SimulationResult, path: "str | Path | None" = None):
     """Force against time, displacement and velocity (the paper's Figs. 5-7)."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5), constrained_layout=True)
-    kn = result.force / 1e3
-    panels = [
-        (result.time, "time [s]", "Force against time"),
-        (result.displacement * 1e3, "displacement [mm] (extension +)", "Force against displacement"),
-        (result.velocity, "velocity [m/s] (extension +)", "Force against velocity"),
-    ]
-    for ax, (x, label, title) in zip(axes, panels):
-        ax.plot(x, kn, lw=1.4, **_style(result))
-        ax.set_xlabel(label)
-        ax.set_ylabel("force [kN] (tension +)")
+    for ax, kind, title in zip(axes, ("time", "loops", "force-velocity"),
+                               ("Force against time", "Force against displacement", "Force against velocity")):
+        draw([result], kind, ax=ax, labels=[""])
         ax.set_title(title)
-        ax.grid(alpha=0.3)
     note = "" if result.valid else " - outside the model's validity"
-    fig.suptitle(f"{result.unit_name} unit, sine {result.experiment.label()}{note}")
+    fig.suptitle(f"{result.label()}{note}")
     if path is not None:
         save_figure(fig, path)
     return fig
 
 
-def plot_damping_family(results: list[SimulationResult], frequency: float):
+def plot_damping_family(results: list[SimulationResult], frequency: float, what: str | None = None):
     """Damping force against displacement and against velocity at one frequency,
-    the amplitudes as a family (the paper's Figs. 10-15)."""
+    the amplitudes as a family (the paper's Figs. 10-15); ``what`` names the
+    point (default "f Hz"; a road plan gives its speed and wavelength)."""
     plt = _pyplot()
     fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
     colors = plt.cm.viridis(np.linspace(0, 0.9, max(len(results), 2)))
-    for result, color in zip(results, colors):
-        c = result.last_cycle()
-        style = _style(result, color)
-        ax_s.plot(c.displacement * 1e3, c.damping_force / 1e3, label=_label(result), lw=1.3, **style)
-        ax_v.plot(c.velocity, c.damping_force / 1e3, label=_label(result), lw=1.3, **style)
-    ax_s.set_xlabel("displacement [mm] (extension +)")
-    ax_v.set_xlabel("velocity [m/s] (extension +)")
-    ax_s.set_title(f"Damping force against displacement, {frequency:g} Hz")
-    ax_v.set_title(f"Damping force against velocity, {frequency:g} Hz")
+    labels = [_label(r) for r in results]
+    for result, color, label in zip(results, colors, labels):
+        for ax, kind in ((ax_s, "loops"), (ax_v, "force-velocity")):
+            draw([result], kind, ax=ax, labels=[label], y="damping_force", color=color, lw=1.3)
+    what = what or f"{frequency:g} Hz"
+    ax_s.set_title(f"Damping force against displacement, {what}", fontsize=10)
+    ax_v.set_title(f"Damping force against velocity, {what}", fontsize=10)
     for ax in (ax_s, ax_v):
-        ax.set_ylabel("damping force [kN] (rebound +)")
-        ax.grid(alpha=0.3)
         ax.axhline(0, color="k", lw=0.5)
     ax_v.legend(title="amplitude", fontsize=8)
+    if results:
+        fig.suptitle(unit_label(results[0]))
     return fig
 
 
@@ -120,19 +101,14 @@ def plot_characteristic(result: SimulationResult, static_displacement, static_fo
     loop over the gas-spring curve, and the force against velocity."""
     plt = _pyplot()
     fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
-    c = result.last_cycle()
-    style = _style(result)
-    ax_s.plot(c.displacement * 1e3, c.force / 1e3, lw=1.4, label="force loop", **style)
+    draw([result], "loops", ax=ax_s, labels=["force loop"])
     ax_s.plot(np.asarray(static_displacement) * 1e3, np.asarray(static_force) / 1e3, "k--", lw=1, label="static (gas spring)")
-    ax_v.plot(c.velocity, c.force / 1e3, lw=1.4, **style)
-    ax_s.set_xlabel("displacement [mm] (extension +)")
-    ax_v.set_xlabel("velocity [m/s] (extension +)")
+    draw([result], "force-velocity", ax=ax_v, labels=[""])
     for ax in (ax_s, ax_v):
-        ax.set_ylabel("force [kN] (tension +)")
-        ax.grid(alpha=0.3)
+        ax.set_title("")
     ax_s.legend(fontsize=8)
     note = "" if result.valid else " (outside the model's validity)"
-    fig.suptitle(f"Characteristic of the {result.unit_name} unit at {result.experiment.label()}{note}")
+    fig.suptitle(f"Characteristic of the {unit_label(result)} at {motion_label(result)}{note}")
     return fig
 
 

@@ -8,7 +8,7 @@ from .common import check_output_file, load_from_args, unit_options
 def summary(result) -> str:
     p = result.last_cycle().peaks()
     return (
-        f"{result.unit_name} unit, sine {result.experiment.label()}, last of {result.cycles} cycles:\n"
+        f"{result.label()}, last of {result.cycles} cycles:\n"
         f"  peak force      rebound {p['peak_force_rebound'] / 1e3:9.3f} kN   compression {p['peak_force_compression'] / 1e3:9.3f} kN\n"
         f"  peak damping    rebound {p['peak_damping_force_rebound'] / 1e3:9.3f} kN   compression {p['peak_damping_force_compression'] / 1e3:9.3f} kN\n"
         f"  peak velocity   rebound {p['peak_velocity_rebound']:9.3f} m/s  compression {p['peak_velocity_compression']:9.3f} m/s\n"
