@@ -59,10 +59,13 @@ pub struct Flow {
 }
 
 impl Passage {
-    /// `p_cr` of `count` equal round holes of total area `area` at the critical
-    /// Reynolds number `re`, for an oil of density `rho` and kinematic viscosity `nu`.
-    pub fn transition_pressure(area: f64, count: f64, discharge: f64, re: f64, rho: f64, nu: f64) -> f64 {
-        let diameter = (4.0 * area / count / std::f64::consts::PI).sqrt();
+    /// `p_cr` of a round hole of area `area` (one orifice's: the Reynolds
+    /// number and the hydraulic diameter `D_h = sqrt(4 A / pi)` are each hole's,
+    /// however many there are) at the critical Reynolds number `re`, for an oil
+    /// of density `rho` and kinematic viscosity `nu`. The speed through each of
+    /// `n` equal holes is `Q / (n A)`, so the transition pressure does not depend on `n`.
+    pub fn transition_pressure(area: f64, discharge: f64, re: f64, rho: f64, nu: f64) -> f64 {
+        let diameter = (4.0 * area / std::f64::consts::PI).sqrt();
         (0.5 * rho * (re * nu / (discharge * diameter)).powi(2)).max(MIN_TRANSITION)
     }
 

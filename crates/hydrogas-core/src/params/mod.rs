@@ -49,8 +49,8 @@ pub(crate) const fn spec(key: &'static str, symbol: &'static str, unit: &'static
 
 /// Every parameter of the paper model, in docs/physics.md order.
 pub const PAPER_PARAMETERS: &[ParameterSpec] = &[
-    spec("orifice.area", "A_o", "m^2", Kind::Positive, "total area of the piston orifices"),
-    spec("orifice.count", "n", "1", Kind::Count, "number of orifices of area A_o"),
+    spec("orifice.area", "A_o", "m^2", Kind::Positive, "area of one piston orifice (flow area n A_o)"),
+    spec("orifice.count", "n", "1", Kind::Count, "number of equal piston orifices, each of area A_o"),
     spec("orifice.discharge_coefficient", "C_d", "1", Kind::Within { lo: 0.0, hi: 1.0, lo_closed: false }, "discharge coefficient"),
     spec("oil.density", "rho", "kg/m^3", Kind::Positive, "oil density"),
     spec("oil.bulk_modulus", "beta", "Pa", Kind::Positive, "oil bulk modulus"),

@@ -111,23 +111,24 @@ impl ExtendedUnit {
             params.atmospheric_pressure,
             params.vapour_pressure,
         );
+        // docs/physics.md section 4: `orifice.area` is one orifice's, `orifice.count`
+        // the number; the flow area is `n A_o` (as eq. 1), the Reynolds number each hole's.
         let orifice_transition = Passage::transition_pressure(
             b.orifice_area,
-            b.orifice_count,
             b.discharge_coefficient,
             params.critical_reynolds,
             b.oil_density,
             params.kinematic_viscosity,
         );
         let mut passages = vec![Passage {
-            flow_area: b.discharge_coefficient * b.orifice_area,
+            flow_area: b.orifice_count * b.discharge_coefficient * b.orifice_area,
             transition: orifice_transition,
             opening: Opening::Fixed,
         }];
         for v in &params.valves {
             passages.push(Passage {
                 flow_area: v.discharge_coefficient * v.area,
-                transition: Passage::transition_pressure(v.area, 1.0, v.discharge_coefficient, params.critical_reynolds, b.oil_density, params.kinematic_viscosity),
+                transition: Passage::transition_pressure(v.area, v.discharge_coefficient, params.critical_reynolds, b.oil_density, params.kinematic_viscosity),
                 opening: Opening::Directional { sign: v.direction, cracking: v.cracking_pressure, full: v.full_open_pressure, leak: v.leak_fraction },
             });
         }
@@ -563,6 +564,43 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Peak rebound damping force (N) of the last of three 2 Hz / 25 mm cycles.
+    fn rebound_damping(unit: &dyn Model) -> f64 {
+        use crate::simulate::{simulate, RunOptions};
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let trace = simulate(unit, &sine, &sine.sample_times(3, 200), &RunOptions::default()).unwrap();
+        trace.damping_force[400..].iter().cloned().fold(f64::MIN, f64::max)
+    }
+
+    #[test]
+    fn orifice_count_means_the_same_in_both_models() {
+        // docs/physics.md section 4: orifice.area is one orifice's, the flow area n A_o in
+        // every model, the Reynolds number each orifice's. At 2 Hz / 25 mm the orifice
+        // runs at Re ~ 1e4, far above Re_cr = 12: the laminar range plays no part.
+        let a = PaperParameters::bmr().orifice_area;
+        let paper = |count: f64, area: f64| {
+            let mut p = PaperParameters::bmr();
+            p.orifice_count = count;
+            p.orifice_area = area;
+            rebound_damping(&crate::unit::PaperUnit::new(p))
+        };
+        let extended = |count: f64, area: f64| {
+            rebound_damping(&unit(&[("orifice.count", count), ("orifice.area", area), ("orifice.critical_reynolds", 12.0)]))
+        };
+        let (p1, e1) = (paper(1.0, a), extended(1.0, a));
+        // Two orifices of half the area: the same flow area, the same flow.
+        let (p2, e2) = (paper(2.0, 0.5 * a), extended(2.0, 0.5 * a));
+        assert!((p2 / p1 - 1.0).abs() < 1e-9, "paper {p2} vs {p1}");
+        assert!((e2 / e1 - 1.0).abs() < 1e-3, "extended {e2} vs {e1}");
+        // The models agree with each other (they differ in the mass balance only).
+        assert!((e1 / p1 - 1.0).abs() < 0.02, "{e1} vs {p1}");
+        // Two orifices of the whole area: twice the flow area, a quarter of the
+        // orifice's pressure drop (dp ~ Q^2 / (n C_d A_o)^2), in both models alike.
+        let (p4, e4) = (paper(2.0, a) / p1, extended(2.0, a) / e1);
+        assert!((p4 - 0.25).abs() < 0.03 && (e4 - 0.25).abs() < 0.03, "paper {p4}, extended {e4}");
+        assert!((p4 - e4).abs() < 0.01, "paper {p4}, extended {e4}");
     }
 
     #[test]
