@@ -15,7 +15,7 @@ import hydrogas as hg
 # Many small chunks, so that a kill lands while most of the sweep is still to run.
 SPEC = """
 name = "reliability"
-measures = ["peak_force_rebound_n", "peak_damping_force_compression_n", "max(p1-p2)"]
+measures = ["peak_force_rebound", "peak_damping_force_compression", "max(p1-p2)"]
 chunk = {chunk}
 [factors]
 "gas.pressure" = {{ range = ["8 MPa", "12 MPa"] }}

@@ -23,7 +23,7 @@ points_per_cycle = 60
 
 def test_every_row_is_the_test_plan_of_that_design_bit_for_bit(tmp_path):
     sweep = hg.Sweep.from_text("""
-measures = ["peak_force_rebound_n", "energy_per_cycle_j", "max(p1-p2)", "min(p1-p2)"]
+measures = ["peak_force_rebound", "energy_per_cycle", "max(p1-p2)", "min(p1-p2)"]
 [factors]
 "gas.pressure" = { range = ["9 MPa", "12 MPa"] }
 "orifice.discharge_coefficient" = { distribution = "normal", mean = 0.65, std = 0.02 }
@@ -39,7 +39,7 @@ seed = 11
         unit = hg.load_unit("bmr", overrides=values)
         direct = hg.run_test_plan(unit, plan)
         rows = frame[frame["design"] == d].reset_index(drop=True)
-        for col in ("peak_force_rebound_n", "energy_per_cycle_j", "frequency_hz", "amplitude_m"):
+        for col in ("peak_force_rebound", "energy_per_cycle", "frequency", "amplitude"):
             assert rows[col].tolist() == direct.summary[col].tolist()
         for j, res in enumerate(direct.results):
             dp = res.last_cycle().p1 - res.last_cycle().p2
@@ -72,7 +72,7 @@ def test_failed_and_invalid_designs_are_rows_with_their_reason(tmp_path):
     # Small gas volumes cannot take the 50 mm stroke (the core refuses the sine); a 1 mm
     # orifice at 3 Hz / 30 mm drives a chamber's pressure below zero (outside the validity).
     sweep = hg.Sweep.from_text("""
-measures = ["peak_force_rebound_n"]
+measures = ["peak_force_rebound"]
 [factors]
 "gas.volume" = { values = ["0.2 L", "1.351 L"] }
 "orifice.diameter" = { values = ["1 mm", "5.5 mm"] }
@@ -90,7 +90,7 @@ points_per_cycle = 60
     assert len(f) == 4 * 3  # nothing dropped
     failed = f[f["status"] == "failed"]
     assert len(failed) and np.allclose(failed["gas.volume"], 0.2e-3, rtol=1e-12)
-    assert failed["reason"].str.contains("ExcitationError").all() and failed["peak_force_rebound_n"].isna().all()
+    assert failed["reason"].str.contains("ExcitationError").all() and failed["peak_force_rebound"].isna().all()
     assert (~failed["valid"]).all()
     invalid = f[f["status"] == "invalid"]
     assert len(invalid) and (~invalid["valid"]).all() and invalid["reason"].str.contains("outside the model's validity").all()
@@ -99,13 +99,13 @@ points_per_cycle = 60
     for _, row in f.iterrows():
         unit = hg.load_unit("bmr", {"gas.volume": row["gas.volume"], "orifice.area": math.pi * row["orifice.diameter"] ** 2 / 4})
         try:
-            unit._core.check_sine(3.0, row["amplitude_m"])
+            unit._core.check_sine(3.0, row["amplitude"])
         except hg.ExcitationError:
             assert row["status"] == "failed"
             continue
-        res = hg.simulate(unit, hg.Sine(3.0, row["amplitude_m"]), 2, 60)
+        res = hg.simulate(unit, hg.Sine(3.0, row["amplitude"]), 2, 60)
         assert row["status"] == ("ok" if res.valid else "invalid")
-        assert row["peak_force_rebound_n"] == summary_row(hg.Sine(3.0, row["amplitude_m"]), res)["peak_force_rebound_n"]
+        assert row["peak_force_rebound"] == summary_row(hg.Sine(3.0, row["amplitude"]), res)["peak_force_rebound"]
 
 
 def test_a_solver_failure_is_a_row_and_does_not_stop_the_sweep(tmp_path):
@@ -129,7 +129,7 @@ def test_a_grid_is_an_xarray_dataset_with_the_factors_as_coordinates(tmp_path):
     import xarray as xr
 
     sweep = hg.Sweep.from_text("""
-measures = ["peak_force_rebound_n"]
+measures = ["peak_force_rebound"]
 [factors]
 "gas.pressure" = { values = ["9 MPa", "11 MPa"] }
 "gas.model" = { values = ["polytropic", "real"] }
@@ -139,23 +139,23 @@ kind = "grid"
     result = sweep.run(tmp_path / "out")
     result.write(figures=False)
     ds = xr.open_dataset(tmp_path / "out" / "grid.nc", engine="h5netcdf")
-    assert ds["peak_force_rebound_n"].dims == ("gas.pressure", "gas.model", "frequency_hz", "amplitude_m")
+    assert ds["peak_force_rebound"].dims == ("gas.pressure", "gas.model", "frequency", "amplitude")
     assert list(ds["gas.model"].values) == ["polytropic", "real"] and list(ds["gas.pressure"].values) == [9e6, 11e6]
     unit = hg.load_unit("bmr", {"gas.pressure": 11e6, "gas.model": "real"})
     direct = hg.run_test_plan(unit, hg.TestPlan([1, 3], [0.01, 0.03], cycles=2, points_per_cycle=60)).summary
-    v = ds["peak_force_rebound_n"].sel({"gas.pressure": 11e6, "gas.model": "real", "frequency_hz": 3.0, "amplitude_m": 0.03})
-    assert float(v) == direct.loc[(direct.frequency_hz == 3) & (direct.amplitude_m == 0.03), "peak_force_rebound_n"].item()
+    v = ds["peak_force_rebound"].sel({"gas.pressure": 11e6, "gas.model": "real", "frequency": 3.0, "amplitude": 0.03})
+    assert float(v) == direct.loc[(direct.frequency == 3) & (direct.amplitude == 0.03), "peak_force_rebound"].item()
 
 
 def _linear_frame(sweep, c):
     """A stand-in for the simulator with a closed-form answer: y = sum c_j u_j over the unit cube."""
     y = sweep.designs.unit @ np.asarray(c)
-    return pd.DataFrame({"design": range(len(y)), "point": 0, "peak_force_rebound_n": y, "valid": True})
+    return pd.DataFrame({"design": range(len(y)), "point": 0, "peak_force_rebound": y, "valid": True})
 
 
 def test_sobol_indices_of_a_linear_model_are_its_variance_shares():
     sweep = hg.Sweep.from_text("""
-measures = ["peak_force_rebound_n"]
+measures = ["peak_force_rebound"]
 [factors]
 "gas.pressure" = { range = ["9 MPa", "11 MPa"] }
 "orifice.discharge_coefficient" = { range = [0.6, 0.7] }
@@ -179,7 +179,7 @@ kind = "sine"
 def test_morris_mu_star_is_the_slope_and_zero_for_a_factor_the_model_ignores(tmp_path):
     # With no heat exchange (tau = inf) the wall's temperature cannot act: every elementary effect is 0 exactly.
     sweep = hg.Sweep.from_text("""
-measures = ["peak_force_rebound_n"]
+measures = ["peak_force_rebound"]
 [set]
 "gas.model" = "thermal"
 "gas.time_constant" = "inf"
@@ -207,7 +207,7 @@ points_per_cycle = 60
 
 def test_the_pareto_front_is_the_designs_no_other_beats_on_both():
     sweep = hg.Sweep.from_text("""
-measures = ["peak_force_rebound_n", "energy_per_cycle_j"]
+measures = ["peak_force_rebound", "energy_per_cycle"]
 [factors]
 "gas.pressure" = { range = ["9 MPa", "11 MPa"] }
 [design]
@@ -216,13 +216,13 @@ samples = 60
 [experiment]
 kind = "sine"
 [pareto]
-x = "peak_force_rebound_n"
-y = "energy_per_cycle_j"
+x = "peak_force_rebound"
+y = "energy_per_cycle"
 sense = ["min", "max"]
 """)
     rng = np.random.default_rng(0)
     x, y = rng.random(60), rng.random(60)
-    frame = pd.DataFrame({"design": range(60), "point": 0, "peak_force_rebound_n": x, "energy_per_cycle_j": y, "valid": True})
+    frame = pd.DataFrame({"design": range(60), "point": 0, "peak_force_rebound": x, "energy_per_cycle": y, "valid": True})
     table = sensitivity.pareto_table(sweep, frame).set_index("design")
     for i in range(60):
         beaten = any(x[j] <= x[i] and y[j] >= y[i] and (x[j] < x[i] or y[j] > y[i]) for j in range(60))

@@ -13,7 +13,7 @@ from hydrogas.sweep.experiments import summary_columns
 
 GOOD = """
 unit = "bmr"
-measures = ["peak_force_rebound_n"]
+measures = ["peak_force_rebound"]
 [factors]
 "gas.pressure" = { range = ["9 MPa", "11 MPa"], levels = 3 }
 [design]
@@ -42,14 +42,14 @@ def test_values_ranges_and_units_are_read_in_si():
     (f,) = s.factors
     assert (f.low, f.high) == (9e6, 11e6)
     assert f.grid() == [9e6, 10e6, 11e6]
-    assert s.measures == ("peak_force_rebound_n",)
+    assert s.measures == ("peak_force_rebound",)
 
 
 def test_every_summary_column_of_the_test_plan_is_a_measure(bmr):
     """The sweep takes the test plan's own column names, whatever they are today."""
     plan = hg.run_test_plan(bmr, hg.TestPlan([2.0], [0.02], cycles=2, points_per_cycle=40))
     assert tuple(plan.summary.columns) == summary_columns()
-    text = GOOD.replace('measures = ["peak_force_rebound_n"]', f"measures = {list(plan.summary.columns[2:])!r}".replace("'", '"'))
+    text = GOOD.replace('measures = ["peak_force_rebound"]', f"measures = {list(plan.summary.columns[2:])!r}".replace("'", '"'))
     assert specmod.parse(text).measures == tuple(plan.summary.columns[2:])
 
 
@@ -89,7 +89,7 @@ def test_orifice_diameter_sets_the_area_of_a_round_orifice():
         (('{ range = ["9 MPa", "11 MPa"], levels = 3 }', '{ values = [] }'), "empty design"),
         (('"gas.pressure" = { range = ["9 MPa", "11 MPa"], levels = 3 }', ''), "empty design"),
         (('{ range = ["9 MPa", "11 MPa"], levels = 3 }', '{ range = ["9 MPa", "11 MPa"] }'), "a grid needs levels"),
-        (('["peak_force_rebound_n"]', '["peak_force_rebond_n"]'), "did you mean 'peak_force_rebound_n'"),
+        (('["peak_force_rebound"]', '["peak_force_rebond"]'), "did you mean 'peak_force_rebound'"),
         (('["9 MPa", "11 MPa"]', '["-1 MPa", "11 MPa"]'), "must be positive"),
         (('["9 MPa", "11 MPa"]', '["9 kg", "11 MPa"]'), "not in units of Pa"),
         (('kind = "sine"', 'kind = "ride"'), "unknown experiment kind 'ride'"),

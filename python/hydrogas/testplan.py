@@ -125,10 +125,10 @@ class PlanResult:
 
 def point_columns(sine: Sine, road: RoadPoint | None = None) -> dict:
     """The columns of summary.csv that say which point a row is."""
-    row = {"frequency_hz": sine.frequency, "amplitude_m": sine.amplitude}
+    row = {"frequency": sine.frequency, "amplitude": sine.amplitude}
     if road is not None:
-        row["speed_m_s"] = road.speed
-        row["wavelength_m"] = road.wavelength
+        row["speed"] = road.speed
+        row["wavelength"] = road.wavelength
     return row
 
 
@@ -137,11 +137,11 @@ def summary_row(sine: Sine, res: SimulationResult, road: RoadPoint | None = None
     c = res.last_cycle()
     row = point_columns(sine, road)
     row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
-    row["min_p1_pa"] = float(res.p1.min())
-    row["min_p2_pa"] = float(res.p2.min())
+    row["min_p1"] = float(res.p1.min())
+    row["min_p2"] = float(res.p2.min())
     bad = res.invalid
     row["valid"] = bad is None
-    row["invalid_time_s"] = bad["time"] if bad else math.nan
+    row["invalid_time"] = bad["time"] if bad else math.nan
     row["invalid_quantity"] = bad["quantity"] if bad else ""
     row["invalid_value"] = bad["value"] if bad else math.nan
     return row

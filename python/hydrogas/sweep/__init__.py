@@ -4,7 +4,7 @@ machine or on a Dask cluster, resumable, with sensitivity analysis.
 >>> import hydrogas as hg
 >>> sweep = hg.Sweep.from_text('''
 ... unit = "bmr"
-... measures = ["peak_force_rebound_n"]
+... measures = ["peak_force_rebound"]
 ... [factors]
 ... "gas.pressure" = { values = ["9 MPa", "11 MPa"] }
 ... [design]

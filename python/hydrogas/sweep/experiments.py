@@ -195,7 +195,7 @@ class PlanExperiment(Experiment):
 def _invalid_reason(res: SimulationResult) -> str:
     reason = getattr(res, "invalid_reason", None)  # the result's own wording where it has one
     if isinstance(reason, str) and reason:
-        return reason
+        return f"{reason} (outside the model's validity)"
     bad = res.invalid or {}
     return f"{bad.get('quantity', '?')} = {bad.get('value', math.nan):.6g} at t = {bad.get('time', math.nan):.6g} s (outside the model's validity)"
 

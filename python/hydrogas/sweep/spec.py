@@ -4,7 +4,7 @@
 
     name = "orifice"
     unit = "bmr"                       # built-in unit or parameter file (relative to this file)
-    measures = ["peak_force_rebound_n", "max(p1-p2)"]
+    measures = ["peak_force_rebound", "max(p1-p2)"]
 
     [set]                              # fixed changes to the base, every design
     "gas.pressure" = "10 MPa"
@@ -58,8 +58,8 @@ NORMAL_CUT = 4.0
 
 
 def _diameter_to_area(d: float, values: dict) -> float:
-    """The total orifice area of ``orifice.count`` round orifices of diameter ``d``."""
-    return values.get("orifice.count", 1.0) * math.pi * d * d / 4.0
+    """The area of one round orifice of diameter ``d`` (``orifice.area`` is one orifice's)."""
+    return math.pi * d * d / 4.0
 
 
 #: Keys a sweep takes that the parameter files may not: ``key -> (parameter it sets,
