@@ -279,6 +279,21 @@ mod tests {
     }
 
     #[test]
+    fn a_batch_of_many_units_gives_each_unit_its_own_run() {
+        let a = bmr();
+        let mut p = PaperParameters::bmr();
+        p.gas_pressure = 12e6;
+        let b = PaperUnit::new(p);
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let times = sine.sample_times(2, 50);
+        let jobs: Vec<(&dyn Model, Job)> = vec![(&a, Job { excitation: &sine, times: times.clone() }), (&b, Job { excitation: &sine, times: times.clone() })];
+        let batch = simulate_units_batch(&jobs, &RunOptions::default());
+        assert_eq!(batch[0].as_ref().unwrap(), &simulate(&a, &sine, &times, &RunOptions::default()).unwrap());
+        assert_eq!(batch[1].as_ref().unwrap(), &simulate(&b, &sine, &times, &RunOptions::default()).unwrap());
+        assert_ne!(batch[0].as_ref().unwrap(), batch[1].as_ref().unwrap());
+    }
+
+    #[test]
     fn a_tabulated_sine_drives_the_unit_as_the_sine_does() {
         use crate::excitation::Tabulated;
         let unit = bmr();
