@@ -227,3 +227,66 @@ sense = ["min", "max"]
     for i in range(60):
         beaten = any(x[j] <= x[i] and y[j] >= y[i] and (x[j] < x[i] or y[j] > y[i]) for j in range(60))
         assert table.loc[i, "on_front"] == (not beaten)
+
+
+@pytest.mark.parametrize("design, tables", [
+    ('kind = "sobol"\nsamples = 8', ["sobol.csv", "statistics.csv"]),
+    ('kind = "morris"\nsamples = 4', ["morris.csv", "statistics.csv"]),
+])
+def test_the_command_writes_the_indices_and_their_figures(tmp_path, design, tables):
+    import subprocess
+    import sys
+
+    spec = tmp_path / "s.toml"
+    spec.write_text(f"""
+measures = ["peak_damping_force_rebound", "energy_per_cycle"]
+[factors]
+"gas.pressure" = {{ range = ["9 MPa", "11 MPa"] }}
+"orifice.discharge_coefficient" = {{ range = [0.6, 0.7] }}
+[design]
+{design}
+[experiment]
+kind = "sine"
+cycles = 2
+points_per_cycle = 60
+""")
+    r = subprocess.run([sys.executable, "-m", "hydrogas", "sweep", str(spec), "--output", str(tmp_path / "out")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for name in tables:
+        table = pd.read_csv(tmp_path / "out" / name)
+        assert set(table["measure"]) == {"peak_damping_force_rebound", "energy_per_cycle"}
+    kind = design.split('"')[1]
+    figures = sorted(p.name for p in (tmp_path / "out" / "figures").glob(f"{kind}_*.png"))
+    assert figures == sorted(f"{kind}_{m}_p0.png" for m in ("peak_damping_force_rebound", "energy_per_cycle"))
+    index = pd.read_csv(tmp_path / "out" / tables[0]).set_index(["measure", "factor"])
+    # The orifice, not the charge, sets the damping at 2 Hz / 25 mm.
+    first = "ST" if kind == "sobol" else "mu_star"
+    m = "peak_damping_force_rebound"
+    assert index.loc[(m, "orifice.discharge_coefficient"), first] > index.loc[(m, "gas.pressure"), first]
+
+
+def test_the_command_on_a_local_dask_cluster_gives_the_local_rows(tmp_path):
+    import subprocess
+    import sys
+
+    spec = tmp_path / "s.toml"
+    spec.write_text("""
+measures = ["peak_force_rebound", "min(p2)"]
+[factors]
+"gas.pressure" = { range = ["9 MPa", "11 MPa"] }
+[design]
+kind = "monte-carlo"
+samples = 12
+[experiment]
+kind = "sine"
+cycles = 2
+points_per_cycle = 60
+""")
+    for where, extra in (("local", ["--workers", "1"]), ("dask", ["--dask", "local:2", "--chunk", "2"])):
+        r = subprocess.run([sys.executable, "-m", "hydrogas", "sweep", str(spec), "--output", str(tmp_path / where), "--no-figures", *extra],
+                           capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+    assert "LocalCluster of 2 processes" in r.stdout
+    a, b = (pd.read_parquet(tmp_path / w / "results").sort_values("key").reset_index(drop=True) for w in ("local", "dask"))
+    assert len(a) == 12 and len(list((tmp_path / "dask" / "results").glob("part-*.parquet"))) == 6
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
