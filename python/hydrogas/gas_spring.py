@@ -74,13 +74,14 @@ def plot_gas_spring(unit: Unit, time_constant, amplitude, table, *, gamma: float
     fig1, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
     for tau, style, label in (("1 us", "k--", "isothermal"), (math.inf, "k:", "adiabatic" + ("" if gamma is None else f" (gamma {gamma:g})"))):
         edge = gas_loop(unit, 1.0, a, tau, gamma=gamma, temperature=temperature, cycles=1)
-        ax.plot(-edge["displacement"] * 1e3, -edge["force"] / 1e3, style, lw=1.1, label=label)
+        ax.plot(edge["displacement"] * 1e3, edge["force"] / 1e3, style, lw=1.1, label=label)
     for f in (0.01, 10.0):
         loop = gas_loop(unit, f, a, time_constant, gamma=gamma, temperature=temperature)
         n = 401
-        ax.plot(-loop["displacement"][-n:] * 1e3, -loop["force"][-n:] / 1e3, lw=1.4, label=f"thermal model, {f:g} Hz")
-    ax.set_xlabel("travel [mm] (compression +)")
-    ax.set_ylabel("gas force on the rod [kN]")
+        ax.plot(loop["displacement"][-n:] * 1e3, loop["force"][-n:] / 1e3, lw=1.4, label=f"thermal model, {f:g} Hz")
+    # The MTS convention of every figure (docs/physics.md section 2): extension and tension positive.
+    ax.set_xlabel("displacement [mm] (extension +)")
+    ax.set_ylabel("gas force on the rod [kN] (tension +)")
     gas = "real-gas nitrogen" if gamma is None else "ideal gas"
     ax.set_title(f"The gas spring ({gas}), thermal time constant {to_si(time_constant, 's', 'time_constant'):g} s")
     ax.grid(alpha=0.3)

@@ -115,27 +115,29 @@ def plot_characteristic(result: SimulationResult, static_displacement, static_fo
 def plot_static(curve, linear_force, linear_energy):
     """The gas spring's static force-deflection curve beside a linear spring (a
     torsion bar) of the same static load and mid-stroke rate, and the energy
-    each stores (the paper's Figs. 1-2). Wheel travel is compression positive."""
+    each stores (the paper's Figs. 1-2), in the MTS convention of every figure:
+    displacement extension positive, force tension positive (the static load is
+    a negative force, growing in magnitude towards compression, on the left)."""
     plt = _pyplot()
     fig, (ax_f, ax_e) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
-    travel = -curve.displacement * 1e3
-    ax_f.plot(travel, -curve.force / 1e3, lw=1.6, label="hydro-gas unit (static)")
-    ax_f.plot(travel, -np.asarray(linear_force) / 1e3, "--", lw=1.2, label="linear spring, same load and rate")
-    ax_f.set_ylabel("compressive force [kN]")
-    ax_f.set_title("Static force against travel")
+    s_mm = curve.displacement * 1e3
+    ax_f.plot(s_mm, curve.force / 1e3, lw=1.6, label="hydro-gas unit (static)")
+    ax_f.plot(s_mm, np.asarray(linear_force) / 1e3, "--", lw=1.2, label="linear spring, same load and rate")
+    ax_f.set_ylabel("static force [kN] (tension +)")
+    ax_f.set_title("Static force against displacement")
     # The static load's own work (F_0 Z) is the same for both springs: show what each stores above it.
     f0 = -curve.force[int(np.argmin(np.abs(curve.displacement)))]
     preload = f0 * (-curve.displacement)
     gas_e, lin_e = (curve.energy - preload) / 1e3, (np.asarray(linear_energy) - preload) / 1e3
-    ax_e.plot(travel, gas_e, lw=1.6, label="hydro-gas unit")
-    ax_e.plot(travel, lin_e, "--", lw=1.2, label="linear spring")
-    i = int(np.argmax(travel))
-    ax_e.annotate(f"{gas_e[i]:.3f} kJ", (travel[i], gas_e[i]), textcoords="offset points", xytext=(-70, 4), fontsize=8)
-    ax_e.annotate(f"{lin_e[i]:.3f} kJ", (travel[i], lin_e[i]), textcoords="offset points", xytext=(-20, -14), fontsize=8)
+    ax_e.plot(s_mm, gas_e, lw=1.6, label="hydro-gas unit")
+    ax_e.plot(s_mm, lin_e, "--", lw=1.2, label="linear spring")
+    i = int(np.argmin(s_mm))  # the deepest compression
+    ax_e.annotate(f"{gas_e[i]:.3f} kJ", (s_mm[i], gas_e[i]), textcoords="offset points", xytext=(8, 4), fontsize=8)
+    ax_e.annotate(f"{lin_e[i]:.3f} kJ", (s_mm[i], lin_e[i]), textcoords="offset points", xytext=(8, -14), fontsize=8)
     ax_e.set_ylabel("energy stored above the static load [kJ]")
-    ax_e.set_title("Energy stored to a travel")
+    ax_e.set_title("Energy stored to a displacement")
     for ax in (ax_f, ax_e):
-        ax.set_xlabel("travel [mm] (compression +)")
+        ax.set_xlabel("displacement [mm] (extension +)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return fig
