@@ -117,7 +117,7 @@ def test_the_command_writes_its_files_and_names_the_invalid_points(tmp_path):
     assert {"summary.csv", "cycles.csv", "report.html"} <= names
     for stem in ["loops", "damping_2hz", "damping_5hz", "peak_damping", "characteristic", "static"]:
         assert {f"{stem}.png", f"{stem}.svg"} <= names, stem
-    s = pd.read_csv(out / "summary.csv")
+    s = pd.read_csv(out / "summary.csv", comment="#")
     assert len(s) == 4 and s["valid"].sum() == 3
     assert "1 of 4 points are outside the model's validity" in r.stdout
     assert "5 Hz / 50 mm" in r.stdout

@@ -71,26 +71,32 @@ def plot_damping_family(results: list[SimulationResult], frequency: float, what:
     return fig
 
 
-def plot_peak_damping(summary, frequencies):
+def plot_peak_damping(summary, frequencies=None, *, groups=None, title: str | None = None):
     """Peak damping force against peak velocity in rebound and compression, one
-    curve a frequency (the paper's Figs. 16-18); invalid points hollow, dashed."""
+    curve a frequency (the paper's Figs. 16-18); invalid points hollow, dashed.
+
+    ``groups`` (``[(label, row indices), ...]``) draws one curve a group instead:
+    a road plan's roads, two of one frequency apart. ``title`` names the unit."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
-    colors = plt.cm.plasma(np.linspace(0, 0.85, max(len(frequencies), 2)))
-    for f, color in zip(frequencies, colors):
-        rows = summary[summary["frequency"] == f].sort_values("amplitude")
+    if groups is None:
+        frequencies = list(dict.fromkeys(summary["frequency"] if frequencies is None else frequencies))
+        groups = [(f"{f:g} Hz", list(summary.index[summary["frequency"] == f])) for f in frequencies]
+    colors = plt.cm.plasma(np.linspace(0, 0.85, max(len(groups), 2)))
+    for (label, indices), color in zip(groups, colors):
+        rows = summary.loc[indices].sort_values("amplitude")
         v = np.concatenate([rows["peak_velocity_compression"].to_numpy()[::-1], rows["peak_velocity_rebound"].to_numpy()])
         d = np.concatenate([rows["peak_damping_force_compression"].to_numpy()[::-1], rows["peak_damping_force_rebound"].to_numpy()]) / 1e3
-        ok = np.concatenate([rows["valid"].to_numpy()[::-1], rows["valid"].to_numpy()])
+        ok = np.concatenate([rows["valid"].to_numpy()[::-1], rows["valid"].to_numpy()]).astype(bool)
         ax.plot(v, d, color=color, lw=0.8, **({"linestyle": "--"} if not ok.all() else {}))
-        ax.plot(v[ok], d[ok], "o", color=color, label=f"{f:g} Hz")
+        ax.plot(v[ok], d[ok], "o", color=color, label=label)
         if (~ok).any():
-            ax.plot(v[~ok], d[~ok], "o", mfc="none", color=color, label=f"{f:g} Hz (invalid)")
+            ax.plot(v[~ok], d[~ok], "o", mfc="none", color=color, label=f"{label} (invalid)")
     ax.axhline(0, color="k", lw=0.5)
     ax.axvline(0, color="k", lw=0.5)
     ax.set_xlabel("peak velocity [m/s] (rebound +, compression -)")
     ax.set_ylabel("peak damping force [kN] (rebound +)")
-    ax.set_title("Peak damping force against peak velocity")
+    ax.set_title("Peak damping force against peak velocity" + (f", {title}" if title else ""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     return fig

@@ -6,17 +6,14 @@ from __future__ import annotations
 import base64
 import datetime as _dt
 import html
-import math
 from pathlib import Path
 from typing import Callable
 
 
-from . import __version__
-from .experiment import Sine
+from . import __version__, tables
 from .files import write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
-from .simulation import SimulationResult, simulate
 from .testplan import PlanResult, linear_spring
 
 FIGURE_FORMATS = ("png", "svg")
@@ -38,41 +35,41 @@ _SHOWN = [
 
 
 def write_csv(frame, path: Path) -> None:
-    write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
-
-
-def _point(result: PlanResult, frequency: float, amplitude: float) -> SimulationResult:
-    """The plan's run at (frequency, amplitude) if it has one, else a run of it
-    (clipped into the plan's ranges) on the same unit."""
-    for r in result.results:
-        if math.isclose(r.experiment.frequency, frequency) and math.isclose(r.experiment.amplitude, amplitude):
-            return r
-    f = min(max(frequency, min(result.plan.frequencies)), max(result.plan.frequencies))
-    a = min(max(amplitude, min(result.plan.amplitudes)), max(result.plan.amplitudes))
-    return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle)
+    """``frame`` as CSV, whole or not at all; a frame with ``attrs`` (a plan's
+    summary and cycles, a result's traces) gets them as the ``# key: value``
+    header of `hydrogas.tables` (``pandas.read_csv(path, comment="#")``)."""
+    if frame.attrs:
+        tables.write_csv(frame, path)
+    else:
+        write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
 
 
 def _figures(result: PlanResult):
-    """(file stem, title, caption, figure factory) for every figure of the report."""
+    """(file stem, title, caption, figure factory) for every figure of the report,
+    drawn only from the plan's own points: the loops and the characteristic at
+    the points nearest the paper's 2 Hz / 25 mm and 2 Hz / 30 mm, one damping
+    figure a distinct frequency (a road plan: a distinct road)."""
     summary = result.summary
-    freqs = list(dict.fromkeys(result.plan.frequencies))
-    headline = _point(result, 2.0, 0.025)
-    character = _point(result, 2.0, 0.030)
+    i_head = result.nearest_point(2.0, 0.025)
+    i_char = result.nearest_point(2.0, 0.030)
+    headline, character = result.results[i_head], result.results[i_char]
     lin_force, lin_energy = linear_spring(result.static)
     out = [
-        ("loops", f"Force against time, displacement and velocity, {headline.experiment.label()}",
+        ("loops", f"Force against time, displacement and velocity, {result.point_label(i_head)}",
          "The last cycle (the paper's Figs. 5-7).", lambda: plot_loops(headline.last_cycle())),
     ]
-    for f in freqs:
-        runs = [r for r in result.results if math.isclose(r.experiment.frequency, f)]
-        out.append((f"damping_{f:g}hz".replace(".", "p"), f"Damping force at {f:g} Hz",
+    groups = result.plan.groups()
+    for label, stem, indices in groups:
+        runs = [result.results[i] for i in indices]
+        frequency = runs[0].experiment.frequency
+        out.append((f"damping_{stem}", f"Damping force at {label}",
                     "Damping force against displacement and velocity, the amplitudes as a family (the paper's Figs. 10-15).",
-                    lambda runs=runs, f=f: plot_damping_family(runs, f)))
+                    lambda runs=runs, f=frequency, label=label: plot_damping_family(runs, f, label)))
     out += [
         ("peak_damping", "Peak damping force against peak velocity",
-         "Rebound and compression, one curve a frequency (the paper's Figs. 16-18).",
-         lambda: plot_peak_damping(summary, freqs)),
-        ("characteristic", f"Characteristic at {character.experiment.label()}",
+         "Rebound and compression, one curve a " + ("road" if result.plan.roads else "frequency") + " (the paper's Figs. 16-18).",
+         lambda: plot_peak_damping(summary, groups=[(label, indices) for label, _, indices in groups], title=result.unit.label())),
+        ("characteristic", f"Characteristic at {result.point_label(i_char)}",
          "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
          lambda: plot_characteristic(character, result.static.displacement, result.static.force)),
         ("static", "Static force-deflection curve and stored energy",
@@ -82,12 +79,18 @@ def _figures(result: PlanResult):
     return out
 
 
+def figure_count(plan) -> int:
+    """How many figures the report of ``plan`` draws."""
+    return len(plan.groups()) + 4
+
+
 def validity_notes(result: PlanResult) -> list[str]:
-    """One sentence a point outside the model's validity."""
+    """One sentence a point outside the model's validity, naming the point as the
+    plan states it (a road by its speed and wavelength, not only its frequency)."""
     notes = []
-    for _, row in result.invalid.iterrows():
+    for i, row in result.invalid.iterrows():
         what = {"p1": "rebound-chamber pressure", "p2": "compression-chamber pressure"}.get(row["invalid_quantity"], row["invalid_quantity"])
-        point = f"{row['frequency']:g} Hz / {row['amplitude'] * 1e3:g} mm"
+        point = result.point_label(i)
         if row["invalid_quantity"] in ("p1", "p2"):
             lowest = row[f"min_{row['invalid_quantity']}"] / 1e6
             notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time']:.4f} s, down to {lowest:.2f} MPa")

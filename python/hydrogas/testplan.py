@@ -23,6 +23,7 @@ from .parameters import Unit
 from .quantities import to_si
 from .simulation import SimulationResult, SolverSettings, simulate_batch
 from .static import StaticCurve, static_curve
+from .tables import set_attrs
 
 #: The paper's plan (docs/physics.md section 5): 1-5 Hz x 10-50 mm.
 PAPER_FREQUENCIES = (1.0, 2.0, 3.0, 4.0, 5.0)
@@ -54,6 +55,14 @@ class RoadPoint:
     @property
     def frequency(self) -> float:
         return self.speed / self.wavelength
+
+    def label(self) -> str:
+        """``"36 km/h on 4 m (2.5 Hz)"``: two roads of one frequency stay apart."""
+        return f"{self.speed * 3.6:.4g} km/h on {self.wavelength:.4g} m ({self.frequency:.4g} Hz)"
+
+    def stem(self) -> str:
+        """A file-name stem: ``"36kmh_4m"``."""
+        return f"{self.speed * 3.6:.4g}kmh_{self.wavelength:.4g}m".replace(".", "p")
 
 
 @dataclass(frozen=True)
@@ -88,8 +97,26 @@ class TestPlan:
         """``(frequency index, Sine)`` for every point, frequency-major."""
         return [(i, Sine(f, a)) for i, f in enumerate(self.frequencies) for a in self.amplitudes]
 
+    def frequency_label(self, i: int) -> str:
+        """The ``i``-th frequency as the plan states it: ``"2 Hz"``, or its road ``"36 km/h on 4 m (2.5 Hz)"``."""
+        return self.roads[i].label() if self.roads else f"{self.frequencies[i]:g} Hz"
 
-@dataclass
+    def groups(self) -> list[tuple[str, str, list[int]]]:
+        """``(label, file stem, point indices)`` a distinct frequency of the plan, or
+        a distinct road (two roads of one frequency are two groups), in plan order."""
+        n = len(self.amplitudes)
+        out, seen = [], set()
+        for i, f in enumerate(self.frequencies):
+            key = (self.roads[i].speed, self.roads[i].wavelength) if self.roads else f
+            if key in seen:
+                continue
+            seen.add(key)
+            stem = self.roads[i].stem() if self.roads else f"{f:g}hz".replace(".", "p")
+            out.append((self.frequency_label(i), stem, list(range(i * n, (i + 1) * n))))
+        return out
+
+
+@dataclass(repr=False)
 class PlanResult:
     """Every point's last cycle and characteristics.
 
@@ -109,8 +136,25 @@ class PlanResult:
         """The rows of ``summary`` outside the model's validity."""
         return self.summary[~self.summary["valid"]]
 
+    def point_label(self, i: int) -> str:
+        """Point ``i`` as the plan states it: ``"2 Hz / 25 mm"``, or ``"36 km/h on 4 m (2.5 Hz) / 20 mm"``."""
+        fi = i // len(self.plan.amplitudes)
+        return f"{self.plan.frequency_label(fi)} / {self.results[i].experiment.amplitude * 1e3:g} mm"
+
+    def nearest_point(self, frequency: float, amplitude: float) -> int:
+        """The index of the plan's point nearest (frequency, amplitude), on log scales
+        (a zero amplitude only where the plan has no other)."""
+        best, pick = math.inf, 0
+        for i, r in enumerate(self.results):
+            f, a = r.experiment.frequency, r.experiment.amplitude
+            d = math.log(f / frequency) ** 2 + (math.log(a / amplitude) ** 2 if a > 0 else 1e6)
+            if d < best:
+                best, pick = d, i
+        return pick
+
     def cycles(self):
-        """The last cycle of every point in long form: the CSV columns plus frequency and amplitude."""
+        """The last cycle of every point in long form: the CSV columns plus point, frequency and
+        amplitude (and road speed and wavelength in a road plan)."""
         import pandas as pd
 
         frames = []
@@ -118,9 +162,89 @@ class PlanResult:
             df = r.last_cycle().to_pandas()
             df.insert(0, "amplitude", r.experiment.amplitude)
             df.insert(0, "frequency", r.experiment.frequency)
+            if self.plan.roads:
+                road = self.plan.roads[i // len(self.plan.amplitudes)]
+                df.insert(0, "wavelength", road.wavelength)
+                df.insert(0, "speed", road.speed)
             df.insert(0, "point", i)
+            df.attrs.clear()
             frames.append(df)
-        return pd.concat(frames, ignore_index=True)
+        return set_attrs(pd.concat(frames, ignore_index=True), self.metadata())
+
+    def metadata(self) -> dict:
+        """What the plan was: hydrogas version, unit, model, gas model, overrides,
+        frequencies, amplitudes (and roads), sampling, solver settings and validity
+        (JSON-safe); the header of summary.csv and cycles.csv and the tables' ``attrs``."""
+        from . import __version__
+
+        plan, unit = self.plan, self.unit
+        solver = self.results[0].solver if self.results else None
+        bad = int((~self.summary["valid"]).sum()) if len(self.summary) else 0
+        return {
+            "hydrogas_version": __version__,
+            "unit": unit.name,
+            "model": unit.model,
+            "gas_model": unit.gas,
+            "unit_source": unit.source,
+            "overrides": dict(unit.overrides),
+            "frequencies": list(plan.frequencies),
+            "amplitudes": list(plan.amplitudes),
+            "roads": None if not plan.roads else [{"speed": r.speed, "wavelength": r.wavelength} for r in plan.roads],
+            "cycles": plan.cycles,
+            "points_per_cycle": plan.points_per_cycle,
+            "solver": None if solver is None else {"method": solver.method, "rtol": solver.rtol, "atol": solver.atol,
+                                                   "step_budget": solver.step_budget},
+            "valid": bad == 0,
+            "invalid_points": bad,
+        }
+
+    def __repr__(self) -> str:
+        n, bad = len(self.summary), int((~self.summary["valid"]).sum())
+        grid = f"{len(self.plan.groups())} {'roads' if self.plan.roads else 'frequencies'} x {len(self.plan.amplitudes)} amplitudes"
+        return f"<PlanResult {self.unit.label()}: {n} points ({grid}), {'all valid' if not bad else f'{bad} invalid'}>"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        return f"<div><b>{html.escape(repr(self)[1:-1])}</b>{self.summary._repr_html_()}</div>"
+
+    def to_xarray(self):
+        """The summary as an ``xarray.Dataset`` over the plan's grid: dimensions
+        ``frequency`` (or ``road``, with ``speed``, ``wavelength`` and ``frequency``
+        coordinates, so that two roads of one frequency stay apart) and
+        ``amplitude``; every characteristic a variable with its ``units``; the
+        plan's `metadata` in the Dataset's attrs."""
+        import xarray as xr
+
+        from .columns import TABLE
+        from .tables import xarray_attrs
+
+        plan, s = self.plan, self.summary
+        n_f, n_a = len(plan.frequencies), len(plan.amplitudes)
+        first = "road" if plan.roads else "frequency"
+        coords = {"amplitude": ("amplitude", np.asarray(plan.amplitudes), {"units": "m", "long_name": TABLE["amplitude"][1]})}
+        if plan.roads:
+            for name in ("speed", "wavelength", "frequency"):
+                values = np.asarray([getattr(r, name) for r in plan.roads])
+                coords[name] = ("road", values, {"units": TABLE[name][0], "long_name": TABLE[name][1]})
+        else:
+            coords["frequency"] = ("frequency", np.asarray(plan.frequencies), {"units": "Hz", "long_name": TABLE["frequency"][1]})
+        skip = {"frequency", "amplitude", "speed", "wavelength"}
+        variables = {}
+        for name in s.columns:
+            if name in skip:
+                continue
+            values = s[name].to_numpy().reshape(n_f, n_a)
+            unit, text = TABLE.get(name, ("", ""))
+            variables[name] = ((first, "amplitude"), values, {"units": unit, "long_name": text})
+        return xr.Dataset(variables, coords=coords, attrs=xarray_attrs(self.metadata()))
+
+    def to_parquet(self, path, table: str = "summary") -> None:
+        """Writes the ``summary`` (or ``table="cycles"``) as Parquet with the plan's metadata in the schema."""
+        from .tables import write_parquet
+
+        frame = self.summary if table == "summary" else self.cycles()
+        write_parquet(set_attrs(frame.copy(), self.metadata()), path)
 
 
 def run_test_plan(
@@ -168,7 +292,9 @@ def run_test_plan(
         rows.append(row)
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
-    return PlanResult(unit, plan, results, pd.DataFrame(rows), curve)
+    out = PlanResult(unit, plan, results, pd.DataFrame(rows), curve)
+    set_attrs(out.summary, out.metadata())
+    return out
 
 
 def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:

@@ -21,7 +21,7 @@ def plan_from_args(args):
 
 
 def run_plan(args) -> int:
-    from ..report import validity_notes, write_test_plan
+    from ..report import figure_count, validity_notes, write_test_plan
     from ..testplan import run_test_plan
 
     plan = plan_from_args(args)
@@ -32,7 +32,7 @@ def run_plan(args) -> int:
         unit._core.check_sine(sine.frequency, sine.amplitude)
     out = check_output_dir(args.output)
     n_points = len(plan.frequencies) * len(plan.amplitudes)
-    n_figures = len(set(plan.frequencies)) + 4
+    n_figures = figure_count(plan)
     with progress_bar(n_points + n_figures, "test plan") as bar:
         state = {"done": 0}
 
