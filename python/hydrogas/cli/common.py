@@ -15,15 +15,23 @@ EXIT_INPUT, EXIT_SOLVER, EXIT_INTERNAL = 2, 3, 1
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse, with its errors on one line."""
+    """argparse, with its errors on one line, and every option's default in its help."""
 
     def error(self, message):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message}\n")
 
+    def add_argument(self, *args, **kwargs):
+        """As argparse's; a help text that does not state its default gets ``(default: %(default)s)``."""
+        text, default = kwargs.get("help"), kwargs.get("default")
+        if (text and text is not argparse.SUPPRESS and "%(default)" not in text
+                and default not in (None, False, argparse.SUPPRESS) and kwargs.get("action") not in ("help", "version")):
+            kwargs["help"] = f"{text} (default: %(default)s)"
+        return super().add_argument(*args, **kwargs)
+
 
 def unit_options(p):
-    p.add_argument("--unit", default="bmr", help="built-in unit name or parameter file (TOML); default bmr")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help='override a parameter, e.g. "gas.pressure=12 MPa"')
+    p.add_argument("--unit", default="bmr", help="built-in unit name or parameter file (TOML)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help='override a parameter, e.g. "gas.pressure=12 MPa" (repeatable; default: none, the unit as loaded)')
 
 
 def overrides(pairs: list[str]) -> dict[str, str]:

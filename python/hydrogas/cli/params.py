@@ -51,7 +51,7 @@ def register(sub) -> None:
     psub = params.add_subparsers(dest="params_command", required=True, parser_class=Parser)
     p = psub.add_parser("show", help="print a unit's parameter table with units")
     p.add_argument("unit", nargs="?", default="bmr", help="built-in unit name or parameter file")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a parameter")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a parameter (repeatable; default: none)")
     p.set_defaults(run=cmd_params_show)
     p = psub.add_parser("list", help="list the built-in units")
     p.set_defaults(run=cmd_params_list)

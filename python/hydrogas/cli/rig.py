@@ -39,9 +39,9 @@ def read_record(path: str, args):
 
 def rig_options(p):
     p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto", help="file kind (auto: by its first line)")
-    p.add_argument("--channels", help="MTS channel names, e.g. 'displacement=LVDT,force=Load Cell'")
-    p.add_argument("--columns", help="CSV column names, e.g. 'time=t,displacement=x,force=F'")
-    p.add_argument("--units", help="CSV units, e.g. 'displacement=mm,force=kN' (default SI)")
+    p.add_argument("--channels", help="MTS channel names, e.g. 'displacement=LVDT,force=Load Cell' (default: the MTS 793 names)")
+    p.add_argument("--columns", help="CSV column names, e.g. 'time=t,displacement=x,force=F' (default: time, displacement, force)")
+    p.add_argument("--units", help="CSV units, e.g. 'displacement=mm,force=kN' (default: SI)")
     p.add_argument("--convention", choices=["mts", "compression-positive"], default="mts",
                    help="the file's signs (mts: extension and tension positive, as the product's)")
 
@@ -139,17 +139,17 @@ def register(sub) -> None:
     unit_options(p)
     p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
     rig_options(p)
-    p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
-    p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
+    p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison")
+    p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures (required)")
     p.set_defaults(run=cmd_compare)
 
 
     p = sub.add_parser("fit", help="identify a unit's parameters from rig files (bounded least squares)")
     unit_options(p)
     p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
-    p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus")
-    p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (default a factor of 3 either way)")
+    p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus (required)")
+    p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (repeatable; default: a factor of 3 either way)")
     p.add_argument("--loss", default="linear", help="linear, soft_l1, huber, cauchy or arctan (robust to outliers)")
     rig_options(p)
-    p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
+    p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures (required)")
     p.set_defaults(run=cmd_fit)

@@ -70,16 +70,16 @@ def cmd_demo(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("test-plan", help="run a frequency x amplitude plan and write its tables, figures and report")
     unit_options(p)
-    p.add_argument("--frequencies", help="comma-separated, Hz (default the paper's 1,2,3,4,5)")
-    p.add_argument("--amplitudes", default="10,20,30,40,50mm", help="comma-separated; a unit on the last applies to all (default 10,20,30,40,50mm)")
-    p.add_argument("--speeds", help="road speeds, e.g. 5,10,20km/h (with --wavelengths: f = v / a)")
-    p.add_argument("--wavelengths", help="road wavelengths, e.g. 2,4m")
-    p.add_argument("--cycles", type=int, default=5)
-    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.add_argument("--frequencies", help="comma-separated, Hz (default: the paper's 1,2,3,4,5)")
+    p.add_argument("--amplitudes", default="10,20,30,40,50mm", help="comma-separated; a unit on the last applies to all")
+    p.add_argument("--speeds", help="road speeds, e.g. 5,10,20km/h (with --wavelengths: f = v / a; default: none, --frequencies)")
+    p.add_argument("--wavelengths", help="road wavelengths, e.g. 2,4m (with --speeds; default: none)")
+    p.add_argument("--cycles", type=int, default=5, help="sine periods a point, read off the last")
+    p.add_argument("--output", required=True, help="folder to write into (made if missing; required)")
     p.set_defaults(run=cmd_test_plan)
 
 
     p = sub.add_parser("demo", help="the main job: the paper's plan on the BMR unit, with its report")
     unit_options(p)
-    p.add_argument("--output", default="out", help="folder for the tables, figures and report (default out)")
+    p.add_argument("--output", default="out", help="folder for the tables, figures and report")
     p.set_defaults(run=cmd_demo)
