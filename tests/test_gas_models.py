@@ -126,8 +126,9 @@ def test_heat_exchange_adds_loop_area_between_the_isothermal_and_adiabatic_limit
 def test_a_thermal_run_reports_the_gas_temperature_in_its_csv(tmp_path):
     res = hg.simulate(_unit("paper", "real"), hg.Sine(2.0, 0.02), cycles=2, points_per_cycle=50)
     res.to_csv(tmp_path / "r.csv")
-    header = (tmp_path / "r.csv").read_text().splitlines()[0]
+    header = next(line for line in (tmp_path / "r.csv").read_text().splitlines() if not line.startswith("#"))
     assert header == ",".join(hg.COLUMNS) + ",gas_temperature"
+    assert hg.load_table(tmp_path / "r.csv").attrs["units"]["gas_temperature"] == "K"
     assert res.gas_temperature[0] == pytest.approx(293.15)
     polytropic = hg.simulate(hg.load_unit("bmr"), hg.Sine(2.0, 0.02), cycles=2, points_per_cycle=50)
     assert "gas_temperature" not in polytropic.to_pandas().columns

@@ -77,6 +77,7 @@ def test_nearest_point_is_the_plans(bmr):
 
 def test_the_tables_carry_their_metadata(roads, tmp_path):
     write_test_plan(roads, tmp_path)
+    assert "<h1>Test plan of the BMR unit (gas.pressure=10.5 MPa)</h1>" in (tmp_path / "report.html").read_text()
     summary = hg.load_table(tmp_path / "summary.csv")
     assert summary.attrs["overrides"] == {"gas.pressure": "10.5 MPa"} and summary.attrs["unit"] == "BMR"
     assert summary.attrs["valid"] is False and summary.attrs["invalid_points"] == int((~roads.summary["valid"]).sum())

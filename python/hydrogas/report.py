@@ -157,7 +157,7 @@ def _html(result: PlanResult, figures) -> str:
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>hydrogas test plan: {e(unit.name)} unit</title>
+<title>hydrogas test plan: {e(unit.label())}</title>
 <style>
 body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }}
 table {{ border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }}
@@ -171,7 +171,7 @@ figure img {{ max-width: 100%; border: 1px solid #ddd; }}
 figcaption {{ font-size: 0.9em; color: #444; }}
 </style></head>
 <body>
-<h1>Test plan of the {e(unit.name)} unit</h1>
+<h1>Test plan of the {e(unit.label())}</h1>
 <p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>, gas <code>{e(unit.gas)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
 {plan.points_per_cycle} samples a cycle, read off the last cycle. Forces are positive in tension, displacements and
 velocities in extension (the MTS convention); the damping force is the force minus the static force at the same
