@@ -10,6 +10,14 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import hydrogas as hg  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
 from hydrogas.report import _figures, validity_notes, write_test_plan  # noqa: E402
 
 
