@@ -136,3 +136,11 @@ def test_the_rig_csv_reader_reads_the_projects_own_csv(res, tmp_path):
     record = hg.read_table(tmp_path / "run.csv")
     np.testing.assert_allclose(record.force, res.force, rtol=1e-9)
     np.testing.assert_allclose(record.displacement, res.displacement, rtol=1e-9, atol=1e-15)
+
+
+def test_special_outputs_take_csv():
+    from hydrogas.tables import output_format
+
+    # Standard output and devices are written through by hydrogas.files; they take CSV.
+    assert output_format("-") == "csv" and output_format("/dev/null") == "csv"
+    assert output_format("a.PARQUET") == "parquet"

@@ -149,9 +149,20 @@ def write(df, path: "str | Path", metadata: dict | None = None) -> Path:
 
 
 def output_format(path: "str | Path") -> str:
-    """``"csv"`` or ``"parquet"`` by the suffix; a one-line `HydrogasError` for any other."""
+    """``"csv"`` or ``"parquet"`` by the suffix; a one-line `HydrogasError` for any
+    other. ``-`` (standard output) and an existing FIFO or device take CSV."""
+    import os
+    import stat
+
     from .errors import HydrogasError
 
+    if str(path) == "-":
+        return "csv"
+    try:
+        if not (stat.S_ISREG(os.stat(path).st_mode) or stat.S_ISDIR(os.stat(path).st_mode)):
+            return "csv"
+    except OSError:
+        pass
     suffix = Path(path).suffix.lower()
     if suffix not in FORMATS:
         shown = suffix or "no suffix"
