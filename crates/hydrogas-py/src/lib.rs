@@ -3,7 +3,7 @@
 //! release the GIL; a panic comes back as an exception, never a crash.
 
 use hydrogas_core::error::Error;
-use hydrogas_core::excitation::{Excitation, Sine, Tabulated};
+use hydrogas_core::excitation::{Excitation, Sine, Step, Tabulated, Triangle};
 use hydrogas_core::params::{EXTENDED_PARAMETERS, GAS_PARAMETERS, PAPER_PARAMETERS, VALVE_PARAMETERS};
 use hydrogas_core::simulate::{self, Job, RunOptions, Trace};
 use hydrogas_core::solver;
@@ -105,6 +105,12 @@ impl CoreUnit {
         Ok(force.into_pyarray(py))
     }
 
+    /// Checks a motion of the core's (`motion_from`) against the unit, computing nothing.
+    fn check_motion(&self, py: Python<'_>, kind: &str, params: Vec<f64>) -> PyResult<()> {
+        let motion = motion_from(kind, &params).map_err(|e| to_py_err(py, e))?;
+        motion.validate().and_then(|_| self.model().check_travel(motion.as_ref())).map_err(|e| to_py_err(py, e))
+    }
+
     /// Checks a sine against the unit, computing nothing.
     fn check_sine(&self, py: Python<'_>, frequency: f64, amplitude: f64) -> PyResult<()> {
         let sine = Sine { frequency, amplitude };
@@ -190,6 +196,57 @@ fn simulate_sine<'py>(
     trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
 }
 
+/// The core's motion `kind` from its numbers: "triangle" `(peak_velocity, amplitude, rounding)`,
+/// "step" `(height, rise_time, delay)`, "sine" `(frequency, amplitude)`.
+fn motion_from(kind: &str, params: &[f64]) -> Result<Box<dyn Excitation>, Error> {
+    let want = |n: usize| -> Result<(), Error> {
+        if params.len() == n {
+            Ok(())
+        } else {
+            Err(Error::excitation(format!("a {kind} takes {n} numbers, got {}", params.len())))
+        }
+    };
+    let motion: Box<dyn Excitation> = match kind {
+        "triangle" => {
+            want(3)?;
+            Box::new(Triangle { peak_velocity: params[0], amplitude: params[1], rounding: params[2] })
+        }
+        "step" => {
+            want(3)?;
+            Box::new(Step { height: params[0], rise_time: params[1], delay: params[2] })
+        }
+        "sine" => {
+            want(2)?;
+            Box::new(Sine { frequency: params[0], amplitude: params[1] })
+        }
+        other => return Err(Error::excitation(format!("unknown motion '{other}' (known: sine, triangle, step)"))),
+    };
+    motion.validate()?;
+    Ok(motion)
+}
+
+/// Runs one of the core's motions (`motion_from`) and samples it at `sample_times` (from 0).
+#[pyfunction]
+#[pyo3(signature = (unit, kind, params, sample_times, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
+#[allow(clippy::too_many_arguments)]
+fn simulate_motion<'py>(
+    py: Python<'py>,
+    unit: &CoreUnit,
+    kind: &str,
+    params: Vec<f64>,
+    sample_times: PyReadonlyArray1<'py, f64>,
+    rtol: f64,
+    atol: Option<f64>,
+    step_budget: usize,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let times = sample_times.as_slice()?.to_vec();
+    let opts = run_options(rtol, atol, step_budget, method)?;
+    let motion = motion_from(kind, &params).map_err(|e| to_py_err(py, e))?;
+    let result = run_released(py, || simulate::simulate(unit.model(), motion.as_ref(), &times, &opts))?;
+    trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
+}
+
 /// Runs a tabulated displacement `(time, displacement)` and samples it at `sample_times`.
 #[pyfunction]
 #[pyo3(signature = (unit, time, displacement, sample_times, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
@@ -224,7 +281,7 @@ fn simulate_table<'py>(
 /// none), an ideal gas of ratio `gamma` or (`gamma` None) real nitrogen: a
 /// dict of time, displacement, force (`-P A_r`), pressure, temperature.
 #[pyfunction]
-#[pyo3(signature = (pressure, volume, rod_area, gamma, time_constant, temperature, frequency, amplitude, cycles, points_per_cycle, rtol=1e-9))]
+#[pyo3(signature = (pressure, volume, rod_area, gamma, time_constant, temperature, frequency, amplitude, cycles, points_per_cycle, rtol=1e-9, atol=None, step_budget=2_000_000, method="rodas4p"))]
 #[allow(clippy::too_many_arguments)]
 fn gas_loop<'py>(
     py: Python<'py>,
@@ -239,8 +296,12 @@ fn gas_loop<'py>(
     cycles: usize,
     points_per_cycle: usize,
     rtol: f64,
+    atol: Option<f64>,
+    step_budget: usize,
+    method: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     use hydrogas_core::components::thermal_gas::{Equation, GasUnderVolume, ThermalGas};
+    let run = run_options(rtol, atol.or(Some(rtol)), step_budget, method)?;
     use hydrogas_core::solver::{samples, solve, SolverOptions};
     let checks = [("gas.pressure", pressure), ("gas.volume", volume), ("piston.rod_area", rod_area), ("temperature", temperature), ("frequency", frequency)];
     if let Some((key, v)) = checks.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
@@ -273,8 +334,8 @@ fn gas_loop<'py>(
             },
         };
         let mut cols: [Vec<f64>; 5] = Default::default();
-        let opts = SolverOptions { rtol, ..Default::default() };
-        let result = solve(&sys, 0.0, [temperature], &[rtol * temperature], &times, &opts, samples(|_, t, y: &[f64; 1]| {
+        let opts = SolverOptions { rtol: run.rtol, step_budget: run.step_budget, method: run.method, ..Default::default() };
+        let result = solve(&sys, 0.0, [temperature], &[run.atol * temperature], &times, &opts, samples(|_, t, y: &[f64; 1]| {
             let s = amplitude * (omega * t).sin();
             let p = gas.pressure(y[0], volume + rod_area * s);
             for (c, v) in cols.iter_mut().zip([t, s, -p * rod_area, p, y[0]]) {
@@ -362,6 +423,13 @@ fn nitrogen_properties<'py>(py: Python<'py>, rho: PyReadonlyArray1<'py, f64>, te
     Ok(d)
 }
 
+/// Where real-gas nitrogen is taken (the reference equation's table): `((T_lo, T_hi) K, (P_lo, P_hi) Pa)`.
+#[pyfunction]
+fn nitrogen_range() -> ((f64, f64), (f64, f64)) {
+    use hydrogas_core::components::nitrogen;
+    (nitrogen::TEMPERATURE_RANGE, nitrogen::PRESSURE_RANGE)
+}
+
 /// The solver's default `(rtol, atol)`.
 #[pyfunction]
 fn default_tolerances() -> (f64, f64) {
@@ -374,10 +442,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_motion, m)?)?;
     m.add_function(wrap_pyfunction!(gas_loop, m)?)?;
     m.add_function(wrap_pyfunction!(parameter_table, m)?)?;
     m.add_function(wrap_pyfunction!(nitrogen_properties, m)?)?;
     m.add_function(wrap_pyfunction!(default_tolerances, m)?)?;
+    m.add_function(wrap_pyfunction!(nitrogen_range, m)?)?;
     m.add_function(wrap_pyfunction!(solver_methods, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -5,10 +5,14 @@
 use crate::error::Error;
 
 mod sine;
+mod step;
 mod tabulated;
+mod triangle;
 
 pub use sine::Sine;
+pub use step::Step;
 pub use tabulated::Tabulated;
+pub use triangle::Triangle;
 
 /// Displacement `s` (m), velocity `ds/dt` (m/s) and acceleration (m/s^2) at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,7 +8,7 @@
 use super::{check, spec, Kind, ParameterSpec};
 use crate::components::nitrogen;
 use crate::components::thermal_gas::Equation;
-use crate::error::Error;
+use crate::error::{human, Error};
 use std::collections::BTreeMap;
 
 /// The names `gas.model` takes.
@@ -85,13 +85,13 @@ fn check_nitrogen(values: &BTreeMap<String, f64>, temperature: f64, wall_tempera
     let (t_lo, t_hi) = nitrogen::TEMPERATURE_RANGE;
     for (key, t) in [("gas.temperature", temperature), ("gas.wall_temperature", wall_temperature)] {
         if !(t_lo..=t_hi).contains(&t) {
-            return Err(Error::parameter(key, format!("must lie in [{t_lo}, {t_hi}] K for real-gas nitrogen (below it the charge nears condensation), got {t} K")));
+            return Err(Error::parameter(key, format!("must lie in [{t_lo}, {t_hi}] K for real-gas nitrogen (below it the charge nears condensation), got {} K", human(t))));
         }
     }
     let (p_lo, p_hi) = nitrogen::PRESSURE_RANGE;
     if let Some(&p) = values.get("gas.pressure") {
         if !(p_lo..=p_hi).contains(&p) {
-            return Err(Error::parameter("gas.pressure", format!("must lie in [{p_lo}, {p_hi}] Pa for real-gas nitrogen, got {p} Pa")));
+            return Err(Error::parameter("gas.pressure", format!("must lie in [{}, {}] Pa for real-gas nitrogen, got {} Pa", human(p_lo), human(p_hi), human(p))));
         }
     }
     Ok(())

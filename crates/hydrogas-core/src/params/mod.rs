@@ -1,7 +1,7 @@
 //! The unit's parameters under their public dotted names (docs/physics.md section 4),
 //! in SI, with the checks that make them describe a physical unit.
 
-use crate::error::Error;
+use crate::error::{human, Error};
 use std::collections::BTreeMap;
 
 mod extended;
@@ -97,13 +97,14 @@ pub(crate) fn check(key: &str, kind: Kind, value: f64) -> Result<(), Error> {
     if !value.is_finite() {
         return fail(format!("must be a finite number, got {value}"));
     }
+    let shown = human(value);
     match kind {
-        Kind::Positive if value <= 0.0 => fail(format!("must be positive, got {value}")),
-        Kind::NonNegative if value < 0.0 => fail(format!("must not be negative, got {value}")),
+        Kind::Positive if value <= 0.0 => fail(format!("must be positive, got {shown}")),
+        Kind::NonNegative if value < 0.0 => fail(format!("must not be negative, got {shown}")),
         Kind::Count if value < 1.0 || value.fract() != 0.0 => fail(format!("must be a whole number of at least 1, got {value}")),
         Kind::Within { lo, hi, lo_closed } if value < lo || (value == lo && !lo_closed) || value > hi => {
             let open = if lo_closed { "[" } else { "(" };
-            fail(format!("must lie in {open}{lo}, {hi}], got {value}"))
+            fail(format!("must lie in {open}{lo}, {hi}], got {shown}"))
         }
         _ => Ok(()),
     }
