@@ -34,7 +34,7 @@ def test_stiffness_rises_with_frequency_and_the_loop_dissipates_near_its_time_co
 @pytest.mark.parametrize(
     "kw, says",
     [({"temperature": "-5 K"}, "temperature"), ({"time_constant": "0 s"}, "time_constant"),
-     ({"gamma": 0.9}, "heat capacity ratio"), ({"amplitude": "0.5 m"}, "would empty the gas volume")],
+     ({"gamma": 0.9}, "heat_capacity_ratio"), ({"amplitude": "0.5 m"}, "would empty the gas volume")],
 )
 def test_bad_gas_input_is_refused(bmr, kw, says):
     args = {"frequency": 1.0, "amplitude": "10 mm", "time_constant": "1 s", **kw}

@@ -133,7 +133,11 @@ def test_bad_run_settings_are_refused(bmr):
 
 
 def test_a_step_budget_ends_a_run_with_a_solver_error_not_a_nan(bmr):
+    # A sine that would overrun is refused before it starts (tests/test_solver_settings.py);
+    # a tabulated motion is not estimated, and the core's budget ends it.
+    t = np.linspace(0, 2.5, 501)
+    table = hg.Tabulated(t, 0.025 * np.sin(2 * np.pi * 2.0 * t))
     with pytest.raises(hg.SolverError, match="step budget") as err:
-        hg.simulate(bmr, hg.Sine(2.0, 0.025), solver=hg.SolverSettings(step_budget=50))
+        hg.simulate(bmr, table, solver=hg.SolverSettings(step_budget=50))
     assert err.value.time > 0 and len(err.value.state) == 4
     assert all(np.isfinite(err.value.state))

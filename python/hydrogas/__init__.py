@@ -13,9 +13,11 @@ reads parameter files, runs experiments and hands back named arrays.
 
 from ._core import __version__
 from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
-from .experiment import Sine, Tabulated
+from .experiment import Sine, Step, Tabulated, Triangle
 from .parameters import ParameterInfo, Unit, available_units, load_unit, parameter_table
-from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, simulate_batch
+from .simulation import COLUMNS, AccuracyWarning, SimulationResult, SolverSettings, estimate_steps, simulate, simulate_batch
+from .validity import ValidityWarning, warn_if_invalid
+from .display import human
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
@@ -23,8 +25,17 @@ from . import examples
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from .fv import velocity_sweep
 
 __all__ = [
+    "AccuracyWarning",
+    "Step",
+    "Triangle",
+    "ValidityWarning",
+    "estimate_steps",
+    "human",
+    "velocity_sweep",
+    "warn_if_invalid",
     "COLUMNS",
     "ExcitationError",
     "HydrogasError",

@@ -49,7 +49,7 @@ def _point(result: PlanResult, frequency: float, amplitude: float) -> Simulation
             return r
     f = min(max(frequency, min(result.plan.frequencies)), max(result.plan.frequencies))
     a = min(max(amplitude, min(result.plan.amplitudes)), max(result.plan.amplitudes))
-    return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle)
+    return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle, solver=result.solver)
 
 
 def _figures(result: PlanResult):

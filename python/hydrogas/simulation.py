@@ -6,6 +6,8 @@ only wraps the arrays that come back.
 
 from __future__ import annotations
 
+import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -13,11 +15,14 @@ from typing import Sequence
 import numpy as np
 
 from . import _core
-from .errors import ExcitationError, HydrogasError, ParameterError
+from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
 from .experiment import Sine, Tabulated
+from .display import human
 from .files import write_atomic
 from .metrics import peaks
 from .parameters import Unit
+from .validity import reason as _reason
+from .validity import warn_if_invalid, warn_points
 
 #: The CSV column contract (SI units), in order.
 COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "p2", "p_gas", "x_float")
@@ -33,35 +38,80 @@ UNITS = {
 }
 
 DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()
+#: ``atol`` follows ``rtol`` at this ratio where it is not given (the defaults' ratio):
+#: a tighter ``rtol`` then tightens the whole error control, not only the large states'.
+ATOL_PER_RTOL = DEFAULT_ATOL / DEFAULT_RTOL
+#: Tolerances looser than this are refused: at rtol 0.5 the rebound damping comes out 12 kN instead of 3.55.
+LOOSEST_TOLERANCE = 1e-2
+#: Tolerances looser than this run, with a warning: the loop's force is then off by more than about 1 %.
+WARN_TOLERANCE = 1e-3
+#: Tighter than this, double precision cannot keep up (the step would drown in rounding).
+TIGHTEST_RTOL = 1e-13
+DEFAULT_STEP_BUDGET = 2_000_000
+
+
+class AccuracyWarning(UserWarning):
+    """Solver settings loose enough that the result's accuracy is in question."""
 
 
 @dataclass(frozen=True)
 class SolverSettings:
     """Error control and budget of a run (any unit runs with any settings).
 
-    ``atol`` is relative to each state's typical size: the gas pressure for
-    the pressures, and for the floating piston's travel and speed what is worth
-    that much pressure. The defaults keep the force within about 1e-4 of the
-    loop's peak-to-peak force of the converged answer (1.3e-4 at most, measured).
+    ``rtol`` is the relative tolerance on every state. ``atol`` is relative to
+    each state's typical size: the gas pressure for the pressures, and for the
+    floating piston's travel and speed what is worth that much pressure; left
+    out, it follows ``rtol`` (``atol = rtol / 100``, the defaults' ratio), so
+    that a tighter ``rtol`` really tightens the run. The defaults (1e-5, 1e-7)
+    keep the force within about 1e-4 of the loop's peak-to-peak force of the
+    converged answer (1.3e-4 at most, measured).
+
+    A tolerance looser than 1e-2 is refused; one looser than 1e-3 warns
+    (`AccuracyWarning`). ``step_budget`` is the most steps a run may take;
+    `simulate` estimates beforehand whether a run will need more and says so.
     """
 
     rtol: float = DEFAULT_RTOL
-    atol: float = DEFAULT_ATOL
-    step_budget: int = 2_000_000
+    atol: float | None = None
+    step_budget: int = DEFAULT_STEP_BUDGET
     #: The integrator: "rodas4p" (Steinebach's coefficients, the default) or
     #: "rodas4" (Hairer and Wanner's), the same 6-stage Rosenbrock method.
     method: str = "rodas4p"
 
     def __post_init__(self):
+        if self.atol is None and isinstance(self.rtol, (int, float)) and not isinstance(self.rtol, bool):
+            object.__setattr__(self, "atol", float(self.rtol) * ATOL_PER_RTOL)
         for name in ("rtol", "atol"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 < v < 1):
-                raise ParameterError(f"{name}: must lie in (0, 1), got {v!r}", name)
-        if not (isinstance(self.step_budget, int) and self.step_budget >= 1):
-            raise ParameterError(f"step_budget: must be a whole number of at least 1, got {self.step_budget!r}")
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ParameterError(f"{name}: must be a positive number, got {v!r}", name)
+            if v > LOOSEST_TOLERANCE:
+                raise ParameterError(
+                    f"{name}: {human(v)} is looser than {human(LOOSEST_TOLERANCE)}, too loose for a meaningful result "
+                    f"(the default is {human(DEFAULT_RTOL if name == 'rtol' else DEFAULT_ATOL)})", name)
+        if self.rtol < TIGHTEST_RTOL:
+            raise ParameterError(f"rtol: {human(self.rtol)} is tighter than double precision can hold (at least {human(TIGHTEST_RTOL)})", "rtol")
+        object.__setattr__(self, "rtol", float(self.rtol))
+        object.__setattr__(self, "atol", float(self.atol))
+        if isinstance(self.step_budget, bool) or not (isinstance(self.step_budget, (int, np.integer)) and self.step_budget >= 1):
+            raise ParameterError(f"step_budget: must be a whole number of at least 1, got {self.step_budget!r}", "step_budget")
+        object.__setattr__(self, "step_budget", int(self.step_budget))
         known = _core.solver_methods()
-        if self.method not in known:
+        if not isinstance(self.method, str) or self.method.lower() not in known:
             raise ParameterError(f"method: unknown integrator {self.method!r}; known: {', '.join(known)}", "method")
+        object.__setattr__(self, "method", self.method.lower())
+        loose = [n for n in ("rtol", "atol") if getattr(self, n) > WARN_TOLERANCE]
+        if loose:
+            warnings.warn(
+                f"{' and '.join(f'{n} {human(getattr(self, n))}' for n in loose)} looser than {human(WARN_TOLERANCE)}: "
+                "the forces may be off by a percent or more", AccuracyWarning, stacklevel=3)
+
+    def describe(self) -> str:
+        """One line for summaries: ``"rodas4p, rtol 1e-05, atol 1e-07, step budget 2000000"``."""
+        return f"{self.method}, rtol {human(self.rtol)}, atol {human(self.atol)}, step budget {self.step_budget}"
+
+    def as_dict(self) -> dict:
+        return {"method": self.method, "rtol": self.rtol, "atol": self.atol, "step_budget": self.step_budget}
 
 
 @dataclass(frozen=True)
@@ -83,11 +133,18 @@ class SimulationResult:
     stats: dict = field(default_factory=dict)
     #: Where the run first left the model's validity: ``{"time", "quantity", "value"}``, or None.
     invalid: dict | None = None
+    #: The solver settings it ran with.
+    solver: SolverSettings | None = None
 
     @property
     def valid(self) -> bool:
         """False where an absolute pressure fell below zero or a volume reached zero."""
         return self.invalid is None
+
+    @property
+    def invalid_reason(self) -> str | None:
+        """Where, when and by how much the run left the model's validity, as a sentence (None when valid)."""
+        return _reason(self.invalid)
 
     def __getattr__(self, name):
         data = self.__dict__.get("data", {})
@@ -103,7 +160,7 @@ class SimulationResult:
         k = k % self.cycles
         m = self.points_per_cycle
         part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
-        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid)
+        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid, self.solver)
 
     def last_cycle(self) -> "SimulationResult":
         """The steady cycle the paper reads off a test: the last one."""
@@ -174,15 +231,48 @@ def simulate(
     >>> round(p["force_compression"] / 1e3, 1), round(p["force_rebound"] / 1e3, 1)
     (-57.2, -44.4)
     """
-    if isinstance(experiment, Tabulated):
-        return _simulate_table(unit, experiment, _settings(solver, rtol), times)
-    _check_counts(cycles, points_per_cycle)
     settings = _settings(solver, rtol)
-    data = _core.simulate_sine(
-        unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method,
-    )
-    return _result(data, experiment, cycles, points_per_cycle, unit)
+    if isinstance(experiment, Tabulated):
+        result = _simulate_table(unit, experiment, settings, times)
+    elif isinstance(experiment, Sine):
+        _check_counts(cycles, points_per_cycle)
+        check_step_budget(unit, experiment, cycles, settings)
+        data = _core.simulate_sine(
+            unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
+            settings.rtol, settings.atol, settings.step_budget, settings.method,
+        )
+        result = _result(data, experiment, cycles, points_per_cycle, unit, settings)
+    else:
+        result = _simulate_motion(unit, experiment, cycles, points_per_cycle, settings, times)
+    warn_if_invalid(result, f"{unit.name} unit, {_label(experiment)}")
+    return result
+
+
+def _label(experiment) -> str:
+    label = experiment.label()
+    return label if not isinstance(experiment, Sine) else f"sine {label}"
+
+
+def _simulate_motion(unit: Unit, motion, cycles: int, points_per_cycle: int, settings: SolverSettings, times) -> SimulationResult:
+    """A motion of the core's own (triangle, step): periodic ones run ``cycles`` periods, a step its duration."""
+    kind, params = motion.core_motion()
+    if getattr(motion, "period", None) is not None:
+        _check_counts(cycles, points_per_cycle)
+        sample = motion.sample_times(cycles, points_per_cycle)
+        check_step_budget(unit, motion, cycles, settings)
+        n_cycles, per = cycles, points_per_cycle
+    else:
+        if times is None:
+            _check_counts(1, points_per_cycle)
+            sample = motion.sample_times(points_per_cycle)
+        else:
+            sample = np.ascontiguousarray(times, dtype=float)
+            if sample.ndim != 1 or len(sample) < 2 or np.any(np.diff(sample) <= 0) or not np.all(np.isfinite(sample)) or sample[0] < 0:
+                raise ExcitationError("times: must be an increasing 1-d array of at least 2 finite times from 0")
+        n_cycles, per = 1, len(sample) - 1
+    data = _core.simulate_motion(unit._core, kind, params, np.ascontiguousarray(sample, dtype=float),
+                                 settings.rtol, settings.atol, settings.step_budget, settings.method)
+    return _result(data, motion, n_cycles, per, unit, settings)
 
 
 def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, times) -> SimulationResult:
@@ -195,14 +285,62 @@ def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, time
         settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
     data["time"] = data["time"] + t0
-    return _result(data, table, 1, len(sample) - 1, unit)
+    return _result(data, table, 1, len(sample) - 1, unit, settings)
 
 
-def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
+def _result(data: dict, experiment, cycles: int, points_per_cycle: int, unit: Unit, settings: SolverSettings) -> SimulationResult:
     stats = data.pop("stats")
     bad = data.pop("invalid")
     invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}
-    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid)
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid, settings)
+
+
+#: Steps per period the probe-free guess allows for at the default tolerances: the
+#: BMR plan's dearest point takes 658 (5 Hz / 50 mm), the others 250-340. Steps grow as
+#: atol^(-1/4), a fourth-order method's rate (measured: 1194 at rtol 1e-6, 32358 at 1e-12).
+STEPS_PER_CYCLE_GUESS = 2000.0
+
+
+def estimate_steps(unit: Unit, experiment, cycles: int, settings: SolverSettings | None = None, *, probe: bool = True) -> int:
+    """Steps (accepted and rejected) a run of ``cycles`` periods of ``experiment`` will take.
+
+    Without ``probe`` a quick upper guess from the tolerance alone; with it, a
+    probe: the first period run at the same settings (sampled coarsely), its
+    steps times ``cycles`` (the first period, the start-up one, is the dearest).
+    """
+    settings = settings or SolverSettings()
+    if not probe:
+        return int(math.ceil(cycles * STEPS_PER_CYCLE_GUESS * (settings.atol / DEFAULT_ATOL) ** -0.25))
+    budget = settings.step_budget
+    try:
+        if isinstance(experiment, Sine):
+            data = _core.simulate_sine(unit._core, experiment.frequency, experiment.amplitude, 1, 8,
+                                       settings.rtol, settings.atol, budget, settings.method)
+        else:
+            kind, params = experiment.core_motion()
+            data = _core.simulate_motion(unit._core, kind, params, experiment.sample_times(1, 8),
+                                         settings.rtol, settings.atol, budget, settings.method)
+    except SolverError as exc:
+        if "budget" in str(exc) or "steps" in str(exc):
+            return budget * cycles + 1
+        raise
+    stats = data["stats"]
+    return int(cycles * (stats["accepted_steps"] + stats["rejected_steps"]))
+
+
+def check_step_budget(unit: Unit, experiment, cycles: int, settings: SolverSettings) -> None:
+    """Refuses, before the work, a run that will run out of steps (ParameterError naming the
+    estimate and the budget to give). Costs nothing where the quick guess fits the budget;
+    otherwise a probe of one period."""
+    if estimate_steps(unit, experiment, cycles, settings, probe=False) <= settings.step_budget:
+        return
+    needed = estimate_steps(unit, experiment, cycles, settings, probe=True)
+    if needed > settings.step_budget:
+        suggest = int(float(f"{1.5 * needed:.2g}"))
+        raise ParameterError(
+            f"step_budget: {_label(experiment)} over {cycles} cycles at {settings.describe()} needs about "
+            f"{needed} steps (a probe of one period), more than the budget: raise step_budget (--step-budget {suggest})",
+            "step_budget")
 
 
 def simulate_batch(
@@ -227,6 +365,18 @@ def simulate_batch(
     experiments = list(experiments)
     if not experiments:
         raise ExcitationError("experiments: the list is empty")
+    results = _batch(unit, experiments, cycles, points_per_cycle, settings, errors)
+    warn_points(((f"{unit.name} unit, {_label(e)}", r) for e, r in zip(experiments, results)), "runs")
+    return results
+
+
+def _batch(unit: Unit, experiments: list, cycles: int, points_per_cycle: int, settings: SolverSettings, errors: str) -> list:
+    """`simulate_batch` without its warning (the test plan warns once for the whole plan)."""
+    for e in experiments:
+        if not isinstance(e, Sine):
+            raise ExcitationError(f"experiments: a batch runs sines, got {type(e).__name__}")
+    worst = max(experiments, key=lambda e: e.peak_velocity)
+    check_step_budget(unit, worst, cycles, settings)
     raw = _core.simulate_sine_batch(
         unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
         settings.rtol, settings.atol, settings.step_budget, settings.method,
@@ -239,5 +389,5 @@ def simulate_batch(
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, cycles, points_per_cycle, unit))
+        results.append(_result(item, experiment, cycles, points_per_cycle, unit, settings))
     return results

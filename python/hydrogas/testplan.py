@@ -21,7 +21,8 @@ from .experiment import Sine
 from .metrics import cycle_metrics
 from .parameters import Unit
 from .quantities import to_si
-from .simulation import SimulationResult, SolverSettings, simulate_batch
+from .simulation import SimulationResult, SolverSettings, _batch, check_step_budget
+from .validity import warn_points
 from .static import StaticCurve, static_curve
 
 #: The paper's plan (docs/physics.md section 5): 1-5 Hz x 10-50 mm.
@@ -95,7 +96,8 @@ class PlanResult:
 
     ``summary`` is a DataFrame, one row a point (the columns of `cycle_metrics`,
     frequency, amplitude, road speed and wavelength where given, and validity);
-    ``results`` the runs; ``static`` the unit's static curve over the plan's travel.
+    ``results`` the runs; ``static`` the unit's static curve over the plan's travel;
+    ``solver`` the settings every point ran with. ``valid`` is False when any point left the model's validity.
     """
 
     unit: Unit
@@ -103,6 +105,17 @@ class PlanResult:
     results: list[SimulationResult]
     summary: "object"
     static: StaticCurve
+    solver: SolverSettings | None = None
+
+    @property
+    def valid(self) -> bool:
+        return bool(self.summary["valid"].all())
+
+    @property
+    def invalid_reason(self) -> str | None:
+        """Every invalid point's reason, in one sentence each (None when all are valid)."""
+        bad = [(r.experiment.label(), r.invalid_reason) for r in self.results if not r.valid]
+        return "; ".join(f"{label}: {text}" for label, text in bad) or None
 
     @property
     def invalid(self):
@@ -140,16 +153,19 @@ def run_test_plan(
     import pandas as pd
 
     plan = plan or TestPlan()
+    solver = solver or SolverSettings()
     points = plan.points()
     for _, sine in points:
         unit._core.check_sine(sine.frequency, sine.amplitude)
+    check_step_budget(unit, max((s for _, s in points), key=lambda s: s.peak_velocity), plan.cycles, solver)
     chunk = max(2 * (os.cpu_count() or 1), 1)
     results: list[SimulationResult] = []
     for start in range(0, len(points), chunk):
         sines = [s for _, s in points[start : start + chunk]]
-        results += simulate_batch(unit, sines, plan.cycles, plan.points_per_cycle, solver=solver)
+        results += _batch(unit, sines, plan.cycles, plan.points_per_cycle, solver, "raise")
         if progress:
             progress(len(results), len(points))
+    warn_points(((_point_label(plan, fi, sine), r) for (fi, sine), r in zip(points, results)), "points of the test plan")
     rows = []
     for (fi, sine), res in zip(points, results):
         c = res.last_cycle()
@@ -168,7 +184,14 @@ def run_test_plan(
         rows.append(row)
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
-    return PlanResult(unit, plan, results, pd.DataFrame(rows), curve)
+    return PlanResult(unit, plan, results, pd.DataFrame(rows), curve, solver)
+
+
+def _point_label(plan: TestPlan, fi: int, sine: Sine) -> str:
+    if plan.roads:
+        road = plan.roads[fi]
+        return f"{sine.label()} ({road.speed * 3.6:g} km/h on {road.wavelength:g} m)"
+    return sine.label()
 
 
 def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:

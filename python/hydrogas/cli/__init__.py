@@ -2,8 +2,10 @@
 
 Each subcommand calls the functions a Python user would; one module a command
 group, each with a ``register(sub)`` that adds its parsers. Errors are one line
-on stderr; exit codes: 0 done, 2 bad input, 3 the solver failed, 1 an internal
-error.
+on stderr, and so is each warning (a result outside the model's validity
+names its time and quantity); exit codes: 0 done, 2 bad input, 3 the solver
+failed, 4 a result outside the model's validity under ``--strict``, 1 an
+internal error.
 """
 
 from __future__ import annotations
@@ -14,11 +16,11 @@ import sys
 
 from .. import __version__
 from ..errors import HydrogasError, SolverError
-from . import gas_spring, params, rig, simulate, testplan
-from .common import EXIT_INPUT, EXIT_INTERNAL, EXIT_SOLVER, Parser
+from . import fv, gas_spring, params, rig, simulate, testplan
+from .common import EXIT_INPUT, EXIT_INTERNAL, EXIT_INVALID, EXIT_SOLVER, Parser, ValidityRecorder
 
 # The command groups, in the order `hydrogas --help` lists them.
-COMMANDS = [simulate, testplan, rig, gas_spring, params]
+COMMANDS = [simulate, testplan, rig, gas_spring, params, fv]
 
 
 def _version() -> str:
@@ -37,7 +39,12 @@ def build_parser() -> Parser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
+        with ValidityRecorder() as recorder:
+            code = args.run(args)
+        if code == 0 and recorder.invalid and getattr(args, "strict", False):
+            print("hydrogas: error: --strict: a result left the model's validity (see the warning above)", file=sys.stderr)
+            return EXIT_INVALID
+        return code
     except SolverError as exc:
         print(f"hydrogas: error: {exc}", file=sys.stderr)
         return EXIT_SOLVER

@@ -12,6 +12,8 @@ from pathlib import Path
 from ..errors import HydrogasError
 
 EXIT_INPUT, EXIT_SOLVER, EXIT_INTERNAL = 2, 3, 1
+#: ``--strict``: a result outside the model's validity (docs/physics.md section 6).
+EXIT_INVALID = 4
 
 
 class Parser(argparse.ArgumentParser):
@@ -24,6 +26,76 @@ class Parser(argparse.ArgumentParser):
 def unit_options(p):
     p.add_argument("--unit", default="bmr", help="built-in unit name or parameter file (TOML); default bmr")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help='override a parameter, e.g. "gas.pressure=12 MPa"')
+
+
+def solver_options(p):
+    """``--rtol``, ``--atol``, ``--method``, ``--step-budget``: every command that simulates takes them
+    (and `strict_option`'s ``--strict``, added apart)."""
+    from ..simulation import DEFAULT_RTOL, DEFAULT_STEP_BUDGET, LOOSEST_TOLERANCE, WARN_TOLERANCE
+
+    g = p.add_argument_group("solver")
+    g.add_argument("--rtol", type=float, default=None,
+                   help=f"relative tolerance of the solver (default {DEFAULT_RTOL:g}; refused above {LOOSEST_TOLERANCE:g}, "
+                        f"a warning above {WARN_TOLERANCE:g})")
+    g.add_argument("--atol", type=float, default=None,
+                   help="absolute tolerance, relative to each state's size (the gas pressure for the pressures); "
+                        "default rtol / 100, so a tighter --rtol tightens it too")
+    g.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
+    g.add_argument("--step-budget", type=int, default=None,
+                   help=f"most solver steps a run may take (default {DEFAULT_STEP_BUDGET}); a run that would need more "
+                        "is refused before it starts")
+
+
+def strict_option(p):
+    p.add_argument("--strict", action="store_true",
+                   help=f"exit with code {EXIT_INVALID} when any result leaves the model's validity (default: warn on stderr, exit 0)")
+
+
+def solver_from_args(args, default=None):
+    """The `SolverSettings` of ``--rtol``, ``--atol``, ``--method``, ``--step-budget``; what is not
+    given comes from ``default`` (`SolverSettings()` if None), but for ``atol``, which follows a given ``--rtol``."""
+    from ..simulation import SolverSettings
+
+    given = {name: getattr(args, name, None) for name in ("rtol", "atol", "method", "step_budget")}
+    given = {k: v for k, v in given.items() if v is not None}
+    if default is None:
+        return SolverSettings(**given)
+    base = default.as_dict()
+    if "rtol" in given and "atol" not in given:
+        base.pop("atol")
+    return SolverSettings(**{**base, **given})
+
+
+class ValidityRecorder:
+    """Prints each warning as one line on stderr as it comes (``hydrogas: warning: ...``)
+    and remembers whether any said a result left the model's validity (for ``--strict``)."""
+
+    def __init__(self):
+        self.invalid = 0
+        self._seen: set[str] = set()
+
+    def __enter__(self):
+        import warnings
+
+        self._catcher = warnings.catch_warnings()
+        self._catcher.__enter__()
+        warnings.simplefilter("always")
+        warnings.showwarning = self._show
+        return self
+
+    def __exit__(self, *exc):
+        return self._catcher.__exit__(*exc)
+
+    def _show(self, message, category, filename, lineno, file=None, line=None):
+        from ..validity import ValidityWarning
+
+        text = str(message)
+        if issubclass(category, ValidityWarning):
+            self.invalid += 1
+        if text in self._seen:
+            return
+        self._seen.add(text)
+        print(f"hydrogas: warning: {text}", file=sys.stderr)
 
 
 def overrides(pairs: list[str]) -> dict[str, str]:

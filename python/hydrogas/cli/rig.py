@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import HydrogasError
-from .common import check_output_dir, load_from_args, progress_bar, unit_options
+from .common import check_output_dir, load_from_args, progress_bar, solver_options, unit_options
 
 
 def mapping(text: str | None, what: str) -> dict[str, str]:
@@ -140,6 +140,7 @@ def register(sub) -> None:
     p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
     rig_options(p)
     p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
+    solver_options(p)
     p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
     p.set_defaults(run=cmd_compare)
 
@@ -151,5 +152,6 @@ def register(sub) -> None:
     p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (default a factor of 3 either way)")
     p.add_argument("--loss", default="linear", help="linear, soft_l1, huber, cauchy or arctan (robust to outliers)")
     rig_options(p)
+    solver_options(p)
     p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
     p.set_defaults(run=cmd_fit)

@@ -1,14 +1,19 @@
-"""``hydrogas simulate``: one sine test, its traces as CSV."""
+"""``hydrogas simulate``: one sine (or triangle) test, its traces as CSV."""
 
 from __future__ import annotations
 
-from .common import check_output_file, load_from_args, unit_options
+from ..errors import HydrogasError
+from .common import check_output_file, load_from_args, solver_from_args, solver_options, strict_option, unit_options
 
 
 def summary(result) -> str:
     p = result.last_cycle().peaks()
+    label = result.experiment.label()
+    motion = label if label.startswith("triangle") else f"sine {label}"
+    solver = f"\n  solver {result.solver.describe()}" if getattr(result, "solver", None) is not None else ""
+    validity = "" if result.valid else f"\n  OUTSIDE THE MODEL'S VALIDITY: {result.invalid_reason}"
     return (
-        f"{result.unit_name} unit, sine {result.experiment.label()}, last of {result.cycles} cycles:\n"
+        f"{result.unit_name} unit, {motion}, last of {result.cycles} cycles:\n"
         f"  peak force      rebound {p['force_rebound'] / 1e3:9.3f} kN   compression {p['force_compression'] / 1e3:9.3f} kN\n"
         f"  peak damping    rebound {p['damping_force_rebound'] / 1e3:9.3f} kN   compression {p['damping_force_compression'] / 1e3:9.3f} kN\n"
         f"  peak velocity   rebound {p['velocity_rebound']:9.3f} m/s  compression {p['velocity_compression']:9.3f} m/s\n"
@@ -16,20 +21,48 @@ def summary(result) -> str:
         f"p2 from {result.p2.min() / 1e6:.3f} to {result.p2.max() / 1e6:.3f} MPa"
         + (f"\n  gas temperature from {result.gas_temperature.min():.2f} to {result.gas_temperature.max():.2f} K"
            if "gas_temperature" in result.data else "")
+        + solver + validity
     )
 
 
+def motion_from_args(args):
+    """The sine of ``--frequency``/``--amplitude`` or of ``--peak-velocity``/``--stroke``, or
+    (``--motion triangle``) the triangle of ``--peak-velocity``/``--stroke``."""
+    from ..experiment import Sine, Triangle
+
+    by_frequency = args.frequency is not None or args.amplitude is not None
+    by_velocity = args.peak_velocity is not None or args.stroke is not None
+    if by_frequency and by_velocity:
+        raise HydrogasError("give either --frequency with --amplitude or --peak-velocity with --stroke, not both")
+    if args.motion == "triangle":
+        if by_frequency or args.peak_velocity is None or args.stroke is None:
+            raise HydrogasError("--motion triangle: give --peak-velocity and --stroke (its constant speed and end-to-end travel)")
+        return Triangle(args.peak_velocity, args.stroke, args.rounding)
+    if by_velocity:
+        if args.peak_velocity is None or args.stroke is None:
+            raise HydrogasError("--peak-velocity and --stroke go together")
+        return Sine.from_peak_velocity(args.peak_velocity, args.stroke)
+    if args.frequency is None:
+        raise HydrogasError("the following arguments are required: --frequency with --amplitude (or --peak-velocity with --stroke)")
+    if args.amplitude is None:
+        raise HydrogasError("the following arguments are required: --amplitude (with --frequency)")
+    return Sine(args.frequency, args.amplitude)
+
+
 def cmd_simulate(args) -> int:
-    from ..experiment import Sine
-    from ..simulation import SolverSettings, simulate
+    from ..simulation import check_step_budget, simulate
 
     output = check_output_file(args.output)
     plot = check_output_file(args.plot, "plot") if args.plot else None
+    settings = solver_from_args(args)
+    motion = motion_from_args(args)
     unit = load_from_args(args)
-    sine = Sine(args.frequency, args.amplitude)
-    unit._core.check_sine(sine.frequency, sine.amplitude)
-    settings = SolverSettings(method=args.method) if args.rtol is None else SolverSettings(rtol=args.rtol, method=args.method)
-    result = simulate(unit, sine, cycles=args.cycles, points_per_cycle=args.points_per_cycle, solver=settings)
+    kind, params = motion.core_motion()
+    unit._core.check_motion(kind, params)
+    if not (isinstance(args.cycles, int) and args.cycles >= 1):
+        raise HydrogasError(f"cycles: must be a whole number of at least 1, got {args.cycles}")
+    check_step_budget(unit, motion, args.cycles, settings)
+    result = simulate(unit, motion, cycles=args.cycles, points_per_cycle=args.points_per_cycle, solver=settings)
     result.to_csv(output)
     if plot:
         from ..plotting import plot_loops
@@ -41,14 +74,20 @@ def cmd_simulate(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("simulate", help="run a sine test and write its traces as CSV")
+    p = sub.add_parser("simulate", help="run a sine (or triangle) test and write its traces as CSV")
     unit_options(p)
-    p.add_argument("--frequency", required=True, help="Hz (a unit may follow: 2Hz)")
-    p.add_argument("--amplitude", required=True, help="m, or with a unit: 25mm")
-    p.add_argument("--cycles", type=int, default=5)
-    p.add_argument("--points-per-cycle", type=int, default=720)
-    p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver")
-    p.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
+    p.add_argument("--frequency", help="Hz (a unit may follow: 2Hz); with --amplitude")
+    p.add_argument("--amplitude", help="m, or with a unit: 25mm; with --frequency")
+    p.add_argument("--peak-velocity", help="the damper industry's way: peak velocity, e.g. 0.5m/s (with --stroke; f = v / (pi stroke))")
+    p.add_argument("--stroke", help="end-to-end travel (twice the amplitude), e.g. 50mm; with --peak-velocity")
+    p.add_argument("--motion", choices=["sine", "triangle"], default="sine",
+                   help="sine (default) or triangle: constant --peak-velocity over the --stroke, turning on a quarter-sine")
+    p.add_argument("--rounding", type=float, default=0.1,
+                   help="triangle only: the part of the amplitude each turnaround takes, in (0, 1] (default 0.1)")
+    p.add_argument("--cycles", type=int, default=5, help="periods to run (default 5); the summary reads the last")
+    p.add_argument("--points-per-cycle", type=int, default=720, help="samples a period (default 720)")
+    solver_options(p)
+    strict_option(p)
     p.add_argument("--output", required=True, help="CSV file to write")
     p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
     p.set_defaults(run=cmd_simulate)

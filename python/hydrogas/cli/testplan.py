@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..errors import HydrogasError
-from .common import check_output_dir, load_from_args, progress_bar, split_list, unit_options
+from .common import check_output_dir, load_from_args, progress_bar, solver_from_args, solver_options, split_list, strict_option, unit_options
 
 
 def plan_from_args(args):
@@ -24,12 +24,16 @@ def run_plan(args) -> int:
     from ..report import validity_notes, write_test_plan
     from ..testplan import run_test_plan
 
+    from ..simulation import check_step_budget
+
+    settings = solver_from_args(args)
     plan = plan_from_args(args)
     if not (isinstance(plan.cycles, int) and plan.cycles >= 1):
         raise HydrogasError(f"cycles: must be a whole number of at least 1, got {plan.cycles}")
     unit = load_from_args(args)
     for _, sine in plan.points():
         unit._core.check_sine(sine.frequency, sine.amplitude)
+    check_step_budget(unit, max((s for _, s in plan.points()), key=lambda s: s.peak_velocity), plan.cycles, settings)
     out = check_output_dir(args.output)
     n_points = len(plan.frequencies) * len(plan.amplitudes)
     n_figures = len(set(plan.frequencies)) + 4
@@ -40,10 +44,11 @@ def run_plan(args) -> int:
             bar.update(done - state["done"])
             state["done"] = done
 
-        result = run_test_plan(unit, plan, progress=simulated)
+        result = run_test_plan(unit, plan, solver=settings, progress=simulated)
         written = write_test_plan(result, out, progress=lambda stem: bar.update(1))
     s = result.summary
     print(f"{unit.name} unit: {len(s)} points, {len(plan.amplitudes)} amplitudes x {len(plan.frequencies)} frequencies, {plan.cycles} cycles each")
+    print(f"  solver {settings.describe()}")
     print(f"  peak damping force: rebound up to {s['peak_damping_force_rebound_n'].max() / 1e3:.2f} kN, "
           f"compression down to {s['peak_damping_force_compression_n'].min() / 1e3:.2f} kN")
     print(f"wrote {len(written)} files to {out}: summary.csv, cycles.csv, report.html and the figures")
@@ -74,12 +79,16 @@ def register(sub) -> None:
     p.add_argument("--amplitudes", default="10,20,30,40,50mm", help="comma-separated; a unit on the last applies to all (default 10,20,30,40,50mm)")
     p.add_argument("--speeds", help="road speeds, e.g. 5,10,20km/h (with --wavelengths: f = v / a)")
     p.add_argument("--wavelengths", help="road wavelengths, e.g. 2,4m")
-    p.add_argument("--cycles", type=int, default=5)
+    p.add_argument("--cycles", type=int, default=5, help="periods each point runs (default 5); the last is read off")
+    solver_options(p)
+    strict_option(p)
     p.add_argument("--output", required=True, help="folder to write into (made if missing)")
     p.set_defaults(run=cmd_test_plan)
 
 
     p = sub.add_parser("demo", help="the main job: the paper's plan on the BMR unit, with its report")
     unit_options(p)
+    solver_options(p)
+    strict_option(p)
     p.add_argument("--output", default="out", help="folder for the tables, figures and report (default out)")
     p.set_defaults(run=cmd_demo)

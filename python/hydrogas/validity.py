@@ -1,0 +1,93 @@
+"""Where a result left the model's validity, said where the user looks.
+
+Every result carries ``valid`` and ``invalid_reason``; the functions that
+return results (``simulate``, ``simulate_batch``, ``run_test_plan``, the gas
+spring's, ``compare`` and ``fit``) call `warn_if_invalid`, which issues a
+`ValidityWarning`. It is a `UserWarning`, so the usual filters apply::
+
+    import warnings, hydrogas as hg
+    warnings.simplefilter("error", hg.ValidityWarning)   # invalid results raise
+    warnings.simplefilter("ignore", hg.ValidityWarning)  # or pass silently
+
+The command line prints each warning as one line on stderr, and ``--strict``
+turns any of them into exit code 4.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Iterable
+
+from .display import human
+
+
+class ValidityWarning(UserWarning):
+    """A result lies (partly) outside the model's validity (docs/physics.md section 6):
+    an absolute pressure fell to zero or below, or a volume reached zero."""
+
+
+#: What each quantity the core watches is, in words, and its SI unit.
+QUANTITIES = {
+    "p1": ("the rebound-chamber pressure p1", "Pa"),
+    "p2": ("the compression-chamber pressure p2", "Pa"),
+    "rebound_volume": ("the rebound-chamber volume", "m^3"),
+    "compression_volume": ("the compression-chamber volume", "m^3"),
+    "gas_volume": ("the gas volume", "m^3"),
+    "gas_temperature": ("the gas temperature", "K"),
+}
+
+
+def reason(invalid: dict | None) -> str | None:
+    """The sentence for a core's ``{"time", "quantity", "value"}`` record (None when valid).
+
+    >>> reason({"time": 0.1234567, "quantity": "p1", "value": -1.5e6})
+    'at t = 0.123457 s the rebound-chamber pressure p1 fell to -1.5 MPa, below zero absolute: real oil cavitates there'
+    """
+    if invalid is None:
+        return None
+    if "reason" in invalid:
+        return invalid["reason"]
+    quantity, value, time = invalid["quantity"], float(invalid["value"]), float(invalid["time"])
+    words, unit = QUANTITIES.get(quantity, (quantity, ""))
+    at = f"at t = {human(time, 's')}"
+    if unit == "Pa":
+        floor = "below zero absolute" if value <= 0 else "to the oil's vapour pressure"
+        return f"{at} {words} fell to {human(value / 1e6, 'MPa')}, {floor}: real oil cavitates there"
+    if unit == "m^3":
+        return f"{at} {words} reached {human(value, 'm^3')}: the unit has run out of travel there"
+    return f"{at} {words} reached {human(value, unit)}, outside the model's range"
+
+
+def _reason_of(item) -> str | None:
+    if item is None or isinstance(item, str):
+        return item
+    if isinstance(item, dict):
+        return reason(item)
+    return getattr(item, "invalid_reason", None)
+
+
+def warn_if_invalid(result_or_reason, where: str = "", *, stacklevel: int = 2) -> bool:
+    """Issues one `ValidityWarning` when ``result_or_reason`` is invalid: a
+    result (anything with ``invalid_reason``), a core record dict, a reason
+    string, or None (valid). ``where`` names the run ("2 Hz / 25 mm", "fit").
+    Returns True when it warned."""
+    text = _reason_of(result_or_reason)
+    if not text:
+        return False
+    prefix = f"{where}: " if where else ""
+    warnings.warn(f"{prefix}outside the model's validity: {text}", ValidityWarning, stacklevel=stacklevel + 1)
+    return True
+
+
+def warn_points(items: Iterable[tuple[str, object]], what: str = "points", *, stacklevel: int = 2) -> int:
+    """One `ValidityWarning` naming every invalid item of ``(label, result_or_reason)``
+    pairs (a test plan's points, a batch's runs); returns how many were invalid."""
+    bad = [(label, _reason_of(item)) for label, item in items]
+    bad = [(label, text) for label, text in bad if text]
+    if bad:
+        listed = "; ".join(f"{label}: {text}" for label, text in bad)
+        warnings.warn(f"{len(bad)} {what} outside the model's validity: {listed}", ValidityWarning, stacklevel=stacklevel + 1)
+    return len(bad)
+
+
+__all__ = ["QUANTITIES", "ValidityWarning", "reason", "warn_if_invalid", "warn_points"]
