@@ -21,7 +21,8 @@ from .display import human
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
-from . import examples
+from . import columns, examples, plot
+from .tables import read as load_table
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
@@ -65,10 +66,13 @@ __all__ = [
     "run_test_plan",
     "Unit",
     "__version__",
+    "columns",
     "examples",
     "available_units",
+    "load_table",
     "load_unit",
     "parameter_table",
+    "plot",
     "simulate",
     "simulate_batch",
     "static_curve",

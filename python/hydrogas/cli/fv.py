@@ -32,8 +32,8 @@ def cmd_fv(args) -> int:
     print("  v [m/s]   f [Hz]   rebound [kN]   compression [kN]")
     for _, row in table.iterrows():
         mark = "" if row["valid"] else "   outside the model's validity"
-        print(f"  {row['peak_velocity_m_s']:7.3f}  {row['frequency_hz']:7.3f}  {row['peak_damping_force_rebound_n'] / 1e3:13.3f}"
-              f"  {row['peak_damping_force_compression_n'] / 1e3:17.3f}{mark}")
+        print(f"  {row['peak_velocity']:7.3f}  {row['frequency']:7.3f}  {row['peak_damping_force_rebound'] / 1e3:13.3f}"
+              f"  {row['peak_damping_force_compression'] / 1e3:17.3f}{mark}")
     print(f"wrote {out / 'fv.csv'}, fv.png and fv.svg")
     return 0
 

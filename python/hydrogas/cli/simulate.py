@@ -8,15 +8,13 @@ from .common import check_output_file, load_from_args, solver_from_args, solver_
 
 def summary(result) -> str:
     p = result.last_cycle().peaks()
-    label = result.experiment.label()
-    motion = label if label.startswith("triangle") else f"sine {label}"
     solver = f"\n  solver {result.solver.describe()}" if getattr(result, "solver", None) is not None else ""
     validity = "" if result.valid else f"\n  OUTSIDE THE MODEL'S VALIDITY: {result.invalid_reason}"
     return (
-        f"{result.unit_name} unit, {motion}, last of {result.cycles} cycles:\n"
-        f"  peak force      rebound {p['force_rebound'] / 1e3:9.3f} kN   compression {p['force_compression'] / 1e3:9.3f} kN\n"
-        f"  peak damping    rebound {p['damping_force_rebound'] / 1e3:9.3f} kN   compression {p['damping_force_compression'] / 1e3:9.3f} kN\n"
-        f"  peak velocity   rebound {p['velocity_rebound']:9.3f} m/s  compression {p['velocity_compression']:9.3f} m/s\n"
+        f"{result.label()}, last of {result.cycles} cycles:\n"
+        f"  peak force      rebound {p['peak_force_rebound'] / 1e3:9.3f} kN   compression {p['peak_force_compression'] / 1e3:9.3f} kN\n"
+        f"  peak damping    rebound {p['peak_damping_force_rebound'] / 1e3:9.3f} kN   compression {p['peak_damping_force_compression'] / 1e3:9.3f} kN\n"
+        f"  peak velocity   rebound {p['peak_velocity_rebound']:9.3f} m/s  compression {p['peak_velocity_compression']:9.3f} m/s\n"
         f"  p1 from {result.p1.min() / 1e6:.3f} to {result.p1.max() / 1e6:.3f} MPa, "
         f"p2 from {result.p2.min() / 1e6:.3f} to {result.p2.max() / 1e6:.3f} MPa"
         + (f"\n  gas temperature from {result.gas_temperature.min():.2f} to {result.gas_temperature.max():.2f} K"
@@ -51,8 +49,10 @@ def motion_from_args(args):
 
 def cmd_simulate(args) -> int:
     from ..simulation import check_step_budget, simulate
+    from ..tables import output_format
 
     output = check_output_file(args.output)
+    output_format(output)  # .csv or .parquet, refused before any work otherwise
     plot = check_output_file(args.plot, "plot") if args.plot else None
     settings = solver_from_args(args)
     motion = motion_from_args(args)
@@ -63,7 +63,7 @@ def cmd_simulate(args) -> int:
         raise HydrogasError(f"cycles: must be a whole number of at least 1, got {args.cycles}")
     check_step_budget(unit, motion, args.cycles, settings)
     result = simulate(unit, motion, cycles=args.cycles, points_per_cycle=args.points_per_cycle, solver=settings)
-    result.to_csv(output)
+    result.write(output)
     if plot:
         from ..plotting import plot_loops
 
@@ -74,7 +74,7 @@ def cmd_simulate(args) -> int:
 
 
 def register(sub) -> None:
-    p = sub.add_parser("simulate", help="run a sine (or triangle) test and write its traces as CSV")
+    p = sub.add_parser("simulate", help="run a sine (or triangle) test and write its traces (CSV or Parquet, with their metadata)")
     unit_options(p)
     p.add_argument("--frequency", help="Hz (a unit may follow: 2Hz); with --amplitude")
     p.add_argument("--amplitude", help="m, or with a unit: 25mm; with --frequency")
@@ -88,6 +88,7 @@ def register(sub) -> None:
     p.add_argument("--points-per-cycle", type=int, default=720, help="samples a period (default 720)")
     solver_options(p)
     strict_option(p)
-    p.add_argument("--output", required=True, help="CSV file to write")
+    p.add_argument("--output", required=True,
+                   help="file to write, by its suffix: .csv (a '# key: value' metadata header, then the columns) or .parquet")
     p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
     p.set_defaults(run=cmd_simulate)

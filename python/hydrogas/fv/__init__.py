@@ -4,7 +4,7 @@ cycle, giving the F-v table and curve a damper is specified by.
 
 >>> import hydrogas as hg
 >>> table = hg.velocity_sweep(hg.load_unit("bmr"), [0.1, 0.2], stroke="50 mm", cycles=3, points_per_cycle=200)
->>> list(table["peak_velocity_m_s"]), [round(f, 3) for f in table["frequency_hz"]]
+>>> list(table["peak_velocity"]), [round(f, 3) for f in table["frequency"]]
 ([0.1, 0.2], [0.637, 1.273])
 """
 
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
+from ..columns import units
 from ..display import human
 from ..errors import ExcitationError
 from ..experiment import Sine
@@ -22,9 +23,9 @@ from ..simulation import SolverSettings, _batch
 from ..validity import warn_points
 
 #: The F-v table's columns, in order.
-COLUMNS = ("peak_velocity_m_s", "stroke_m", "frequency_hz", "amplitude_m",
-           "peak_damping_force_rebound_n", "peak_damping_force_compression_n",
-           "peak_force_rebound_n", "peak_force_compression_n", "energy_per_cycle_j", "valid", "invalid_reason")
+COLUMNS = ("peak_velocity", "stroke", "frequency", "amplitude",
+           "peak_damping_force_rebound", "peak_damping_force_compression",
+           "peak_force_rebound", "peak_force_compression", "energy_per_cycle", "valid", "invalid_reason")
 
 
 def velocity_sweep(unit: Unit, velocities: Sequence, stroke, *, cycles: int = 5, points_per_cycle: int = 720,
@@ -50,14 +51,15 @@ def velocity_sweep(unit: Unit, velocities: Sequence, stroke, *, cycles: int = 5,
     for sine, res in zip(sines, results):
         c = res.last_cycle()
         m = cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude)
-        row = {"peak_velocity_m_s": sine.peak_velocity, "stroke_m": sine.stroke, "frequency_hz": sine.frequency,
-               "amplitude_m": sine.amplitude, "valid": res.valid, "invalid_reason": res.invalid_reason or ""}
+        row = {"peak_velocity": sine.peak_velocity, "stroke": sine.stroke, "frequency": sine.frequency,
+               "amplitude": sine.amplitude, "valid": res.valid, "invalid_reason": res.invalid_reason or ""}
         row.update({k: m[k] for k in COLUMNS if k in m})
         rows.append({k: row[k] for k in COLUMNS})
     warn_points(((f"{human(s.peak_velocity, 'm/s')} ({s.label()})", r) for s, r in zip(sines, results)),
                 f"peak velocities of the {unit.name} unit's F-v test")
     table = pd.DataFrame(rows, columns=list(COLUMNS))
     table.attrs["unit"] = unit.name
+    table.attrs["units"] = units(COLUMNS)
     table.attrs["solver"] = settings.as_dict()
     return table
 
@@ -69,10 +71,10 @@ def plot_fv(table, title: str = ""):
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5), constrained_layout=True)
-    v = table["peak_velocity_m_s"].to_numpy()
+    v = table["peak_velocity"].to_numpy()
     ok = table["valid"].to_numpy(dtype=bool)
-    for column, label, colour in (("peak_damping_force_rebound_n", "rebound (extension)", "tab:blue"),
-                                  ("peak_damping_force_compression_n", "compression", "tab:red")):
+    for column, label, colour in (("peak_damping_force_rebound", "rebound (extension)", "tab:blue"),
+                                  ("peak_damping_force_compression", "compression", "tab:red")):
         f = table[column].to_numpy() / 1e3
         ax.plot(v, f, "-", color=colour, lw=1.2, label=label)
         ax.plot(v[ok], f[ok], "o", color=colour, ms=5)
@@ -81,7 +83,7 @@ def plot_fv(table, title: str = ""):
     ax.axhline(0, color="k", lw=0.6)
     ax.set_xlabel("peak velocity [m/s]")
     ax.set_ylabel("peak damping force [kN] (tension +)")
-    stroke = table["stroke_m"].iloc[0] * 1e3
+    stroke = table["stroke"].iloc[0] * 1e3
     ax.set_title(title or f"F-v curve of the {table.attrs.get('unit', '')} unit, sines of {human(stroke, 'mm')} stroke")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
