@@ -450,34 +450,41 @@ STEPS_PER_CYCLE_GUESS = 2000.0
 def estimate_steps(unit: Unit, experiment, cycles: int, settings: SolverSettings | None = None, *, probe: bool = True) -> int:
     """Steps (accepted and rejected) a run of ``cycles`` periods of ``experiment`` will take.
 
-    Without ``probe`` a quick upper guess from the tolerance alone; with it, a
-    probe: the first period run at the same settings (sampled coarsely), its
-    steps times ``cycles`` (the first period, the start-up one, is the dearest).
+    Without ``probe`` a quick guess from the tolerance alone, meant to err high;
+    with it, a probe at the same settings (sampled coarsely): one period and two,
+    the first (start-up) period's steps plus ``cycles - 1`` times the second's.
     """
     settings = settings or SolverSettings()
     if not probe:
         return int(math.ceil(cycles * STEPS_PER_CYCLE_GUESS * (settings.atol / DEFAULT_ATOL) ** -0.25))
     budget = settings.step_budget
-    try:
-        if isinstance(experiment, Sine):
-            data = _core.simulate_sine(unit._core, experiment.frequency, experiment.amplitude, 1, 8,
-                                       settings.rtol, settings.atol, budget, settings.method)
-        else:
-            kind, params = experiment.core_motion()
-            data = _core.simulate_motion(unit._core, kind, params, experiment.sample_times(1, 8),
-                                         settings.rtol, settings.atol, budget, settings.method)
-    except SolverError as exc:
-        if "budget" in str(exc) or "steps" in str(exc):
-            return budget * cycles + 1
-        raise
-    stats = data["stats"]
-    return int(cycles * (stats["accepted_steps"] + stats["rejected_steps"]))
+
+    def steps(n: int) -> int:
+        try:
+            if isinstance(experiment, Sine):
+                data = _core.simulate_sine(unit._core, experiment.frequency, experiment.amplitude, n, 8,
+                                           settings.rtol, settings.atol, budget, settings.method)
+            else:
+                kind, params = experiment.core_motion()
+                data = _core.simulate_motion(unit._core, kind, params, experiment.sample_times(n, 8),
+                                             settings.rtol, settings.atol, budget, settings.method)
+        except SolverError as exc:
+            if "budget" in str(exc):
+                return budget + 1
+            raise
+        return int(data["stats"]["accepted_steps"] + data["stats"]["rejected_steps"])
+
+    first = steps(1)
+    if cycles <= 1 or first > budget:
+        return first * max(cycles, 1)
+    two = steps(2)
+    return first + (cycles - 1) * max(two - first, 1)
 
 
 def check_step_budget(unit: Unit, experiment, cycles: int, settings: SolverSettings) -> None:
     """Refuses, before the work, a run that will run out of steps (ParameterError naming the
     estimate and the budget to give). Costs nothing where the quick guess fits the budget;
-    otherwise a probe of one period."""
+    otherwise a probe of three periods' work."""
     if estimate_steps(unit, experiment, cycles, settings, probe=False) <= settings.step_budget:
         return
     needed = estimate_steps(unit, experiment, cycles, settings, probe=True)
@@ -485,7 +492,7 @@ def check_step_budget(unit: Unit, experiment, cycles: int, settings: SolverSetti
         suggest = int(float(f"{1.5 * needed:.2g}"))
         raise ParameterError(
             f"step_budget: {_label(experiment)} over {cycles} cycles at {settings.describe()} needs about "
-            f"{needed} steps (a probe of one period), more than the budget: raise step_budget (--step-budget {suggest})",
+            f"{needed} steps (a probe of two periods), more than the budget: raise step_budget (--step-budget {suggest})",
             "step_budget")
 
 
