@@ -21,10 +21,11 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from . import _core
+from .display import human
 from .errors import ParameterError
 from .quantities import to_si
 
-METADATA_KEYS = ("name", "model", "description")
+METADATA_KEYS = ("name", "model", "description", "base")
 MODELS = ("paper", "extended")
 #: The gas models (``gas.model``): the paper's polytropic gas, an ideal gas with
 #: heat transfer, and real-gas nitrogen with heat transfer.
@@ -94,6 +95,92 @@ def spec_of(key: str, model: str = "extended") -> ParameterInfo:
 
 #: Keys that may be infinite (``inf``: none of it), as TOML writes a bare ``inf``.
 MAY_BE_INFINITE = ("gas.time_constant",)
+
+
+#: Geometry as designers give it: a diameter in place of an area (``A = pi d^2 / 4``),
+#: exactly one of each pair in a file.
+DIAMETERS = {
+    "orifice.diameter": "orifice.area",
+    "piston.bore": "piston.area",
+    "piston.rod_diameter": "piston.rod_area",
+    "floating_piston.diameter": "floating_piston.area",
+}
+#: Keys that hold an absolute pressure, and so may be given as a gauge pressure
+#: (``"100 barg"``, ``"10 MPa gauge"``), the atmosphere added.
+ABSOLUTE_PRESSURES = ("gas.pressure", "oil.vapour_pressure")
+#: The atmosphere a gauge pressure is taken against where ``oil.atmospheric_pressure`` is not stated.
+STANDARD_ATMOSPHERE = 101_325.0
+
+_GAUGE_WORD = re.compile(r"^(?P<value>.*?)\s*(?:\(gauge\)|gauge|\bg)\s*$", re.IGNORECASE)
+_GAUGE_SUFFIX = re.compile(r"^(?P<value>.*?\d\s*(?:[kMG]?Pa|bar|psi|mbar|kbar|atm))g\s*$")
+
+
+def gauge_value(raw) -> str | None:
+    """The value of a gauge pressure without its gauge mark (``"100 barg"`` -> ``"100 bar"``,
+    ``"10 MPa gauge"`` -> ``"10 MPa"``), or None where ``raw`` is no gauge pressure."""
+    if not isinstance(raw, str):
+        return None
+    text = raw.strip()
+    match = _GAUGE_SUFFIX.match(text)
+    if match:
+        return match.group("value")
+    match = _GAUGE_WORD.match(text)
+    if match and match.group("value") and re.search(r"[A-Za-z]", match.group("value")) and text != match.group("value"):
+        return match.group("value")
+    return None
+
+
+def absolute_from_gauge(key: str, raw, atmosphere: float) -> float:
+    """A gauge pressure ``raw`` for ``key`` as the absolute pressure (Pa): its value plus ``atmosphere``."""
+    text = gauge_value(raw)
+    if text is None:
+        raise ParameterError(f"parameter '{key}': {raw!r} is not a gauge pressure", key)
+    if key not in ABSOLUTE_PRESSURES:
+        raise ParameterError(f"parameter '{key}': a gauge pressure ({raw!r}) means something only where an absolute "
+                             f"pressure is meant ({', '.join(ABSOLUTE_PRESSURES)}); this one is a pressure drop", key)
+    return to_si(text, "Pa", f"parameter '{key}'") + atmosphere
+
+
+def area_from_diameter(key: str, raw) -> float:
+    d = to_si(raw, "m", f"parameter '{key}'")
+    if not d > 0:
+        raise ParameterError(f"parameter '{key}': a diameter must be positive, got {human(d, 'm')}", key)
+    return math.pi * d * d / 4
+
+
+def _atmosphere(flat: Mapping[str, Any], model: str) -> float:
+    raw = flat.get("oil.atmospheric_pressure")
+    return STANDARD_ATMOSPHERE if raw is None else value_of("oil.atmospheric_pressure", raw, model)
+
+
+def values_of(flat: Mapping[str, Any], model: str, where=lambda key: "", atmosphere: float | None = None) -> dict[str, float]:
+    """Every key of a parameter file (or override set) in SI: diameters turned into
+    areas (exactly one of each pair), gauge pressures into absolute ones against
+    ``atmosphere`` (default: the set's own ``oil.atmospheric_pressure``, else 101325 Pa).
+    ``where(key)`` names a key's place for errors."""
+    def fail(key: str, exc: ParameterError):
+        place = where(key)
+        return ParameterError(f"{place}: {exc}" if place else str(exc), key)
+
+    try:
+        atm = _atmosphere(flat, model) if atmosphere is None else atmosphere
+    except ParameterError as exc:
+        raise fail("oil.atmospheric_pressure", exc) from None
+    values: dict[str, float] = {}
+    for key, raw in flat.items():
+        try:
+            if key in DIAMETERS:
+                target = DIAMETERS[key]
+                if target in flat:
+                    raise ParameterError(f"give either '{target}' or '{key}', not both (the one follows from the other)", key)
+                values[target] = area_from_diameter(key, raw)
+            elif gauge_value(raw) is not None and spec_of(key, model).unit == "Pa":
+                values[key] = absolute_from_gauge(key, raw, atm)
+            else:
+                values[key] = value_of(key, raw, model)
+        except ParameterError as exc:
+            raise fail(key, exc) from None
+    return values
 
 
 def value_of(key: str, raw, model: str) -> float:
@@ -173,9 +260,11 @@ class Unit:
         values = dict(self._values)
         model = overrides.get("model", self.model)
         gas = check_gas_model(overrides.get("gas.model", self.gas))
-        for key, raw in overrides.items():
-            if key not in ("model", "gas.model"):
-                values[key] = value_of(key, raw, model)
+        given = {k: v for k, v in overrides.items() if k not in ("model", "gas.model")}
+        atmosphere = values.get("oil.atmospheric_pressure", STANDARD_ATMOSPHERE)
+        if "oil.atmospheric_pressure" in given:
+            atmosphere = value_of("oil.atmospheric_pressure", given["oil.atmospheric_pressure"], model)
+        values.update(values_of(given, model, atmosphere=atmosphere))
         changed = Unit(values, name=self.name, model=model, gas=gas, description=self.description, source=self.source)
         changed.overrides = {**self.overrides, **{k: (v if isinstance(v, str) else repr(v)) for k, v in overrides.items()}}
         return changed
@@ -263,27 +352,28 @@ def _read_file(path: Path, label: str) -> tuple[dict[str, Any], str]:
         raise ParameterError(f"{label}: not a valid TOML file ({exc})") from None
 
 
-def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | None = None) -> Unit:
-    """A unit from a built-in set's name (``"bmr"``) or a TOML file's path, with overrides.
-
-    Every parameter of the model must be given; values may carry units.
-    Raises `ParameterError` naming the file, line and key of a bad value.
-    """
-    if isinstance(unit, Unit):
-        return unit.with_overrides(overrides or {})
-    name = str(unit)
+def _locate(name: str, relative_to: Path | None = None) -> tuple[Path, str]:
     if name in BUILT_IN:
-        path = Path(str(resources.files("hydrogas") / "data" / BUILT_IN[name]))
-        label = f"built-in unit '{name}'"
-    else:
-        path = Path(name)
-        if not path.is_file():
-            known = ", ".join(available_units())
-            raise ParameterError(f"unit '{name}': neither a built-in unit ({known}) nor a parameter file")
-        label = str(path)
+        return Path(str(resources.files("hydrogas") / "data" / BUILT_IN[name])), f"built-in unit '{name}'"
+    path = Path(name)
+    if relative_to is not None and not path.is_absolute():
+        path = relative_to / path
+    if not path.is_file():
+        known = ", ".join(available_units())
+        raise ParameterError(f"unit '{name}': neither a built-in unit ({known}) nor a parameter file")
+    return path, str(path)
+
+
+def _read_set(path: Path, label: str, chain: tuple[Path, ...] = ()) -> tuple[dict, dict, dict]:
+    """A parameter file with what it inherits (``base = "bmr"`` or a path, relative to the
+    file): ``(flat raw values, metadata, where)``, ``where[key]`` the file and line
+    that set it. The file's own keys replace its base's; a diameter replaces its base's area."""
+    if path.resolve() in chain:
+        names = " -> ".join(str(p) for p in chain + (path,))
+        raise ParameterError(f"{label}: 'base' goes round in a circle ({names})", "base")
     data, text = _read_file(path, label)
 
-    def where(key: str) -> str:
+    def here(key: str) -> str:
         line = _line_of(text, key)
         return f"{label}:{line}" if line else label
 
@@ -291,21 +381,59 @@ def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | 
     meta = {k: flat.pop(k) for k in METADATA_KEYS if k in flat}
     for key, raw in meta.items():
         if not isinstance(raw, str):
-            raise ParameterError(f"{where(key)}: '{key}' must be a string, got {raw!r}", key)
+            raise ParameterError(f"{here(key)}: '{key}' must be a string, got {raw!r}", key)
+    for alternative, target in DIAMETERS.items():
+        if alternative in flat and target in flat:
+            raise ParameterError(f"{here(alternative)}: give either '{target}' or '{alternative}', not both "
+                                 f"(the one follows from the other; '{target}' is set at {here(target)})", alternative)
+    where = {key: here(key) for key in flat}
+    where.update({f"meta.{k}": here(k) for k in meta})
+    if "base" not in meta:
+        return flat, meta, where
+    try:
+        base_path, base_label = _locate(meta["base"], path.parent)
+    except ParameterError as exc:
+        raise ParameterError(f"{here('base')}: base {str(exc).removeprefix('unit ')}", "base") from None
+    base_flat, base_meta, base_where = _read_set(base_path, base_label, chain + (path.resolve(),))
+    for alternative, target in DIAMETERS.items():  # the file's own form of a pair replaces its base's
+        if alternative in flat:
+            base_flat.pop(target, None)
+        if target in flat:
+            base_flat.pop(alternative, None)
+    merged_meta = {k: v for k, v in base_meta.items() if k in ("model",)}
+    merged_meta.update({k: v for k, v in meta.items() if k != "base"})
+    merged_meta.setdefault("description", f"based on {base_meta.get('name', meta['base'])}")
+    return {**base_flat, **flat}, merged_meta, {**base_where, **where}
+
+
+def load_unit(unit: "str | Path | Unit" = "bmr", overrides: Mapping[str, Any] | None = None) -> Unit:
+    """A unit from a built-in set's name (``"bmr"``) or a TOML file's path, with overrides.
+
+    Every parameter of the model must be given, by the file or by the set it
+    names as its ``base`` (a built-in name or a path; the file states only what
+    differs). Values may carry units; a diameter may stand for an area
+    (`DIAMETERS`) and a gauge pressure for an absolute one (`ABSOLUTE_PRESSURES`).
+    Raises `ParameterError` naming the file, line and key of a bad value.
+    """
+    if isinstance(unit, Unit):
+        return unit.with_overrides(overrides or {})
+    path, label = _locate(str(unit))
+    flat, meta, places = _read_set(path, label)
+
+    def where(key: str) -> str:
+        return places.get(key, places.get(f"meta.{key}", label))
+
     model = meta.get("model", "paper")
     if model not in MODELS:
         raise ParameterError(f"{where('model')}: unknown model {model!r} (known: {', '.join(MODELS)})", "model")
     gas = check_gas_model(flat.pop("gas.model", "polytropic"), where("gas.model"))
-    values: dict[str, float] = {}
-    for key, raw in flat.items():
-        try:
-            values[key] = value_of(key, raw, model)
-        except ParameterError as exc:
-            raise ParameterError(f"{where(key)}: {exc}", key) from None
+    values = values_of(flat, model, where)
     optional = {"gas.polytropic_index"} if gas != "polytropic" else set()
     missing = [k for k in _SPECS if k not in values and k not in optional]
     if missing:
-        raise ParameterError(f"{label}: missing parameter{'s' if len(missing) > 1 else ''} {', '.join(missing)}", missing[0])
+        hint = [next((a for a, t in DIAMETERS.items() if t == k), None) for k in missing]
+        named = ", ".join(k + (f" (or {h})" if h else "") for k, h in zip(missing, hint))
+        raise ParameterError(f"{label}: missing parameter{'s' if len(missing) > 1 else ''} {named}", missing[0])
     try:
         loaded = Unit(
             values,
