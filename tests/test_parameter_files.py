@@ -123,3 +123,9 @@ def test_orifice_count_is_one_meaning_in_both_models():
         one = damping(model)
         assert damping(model, **{"orifice.count": 2}) / one == pytest.approx(0.25, abs=0.03)
         assert damping(model, **{"orifice.count": 2, "orifice.area": "1.187915e-5 m^2"}) == pytest.approx(one, rel=1e-3)
+
+
+def test_the_readme_parameter_file_example_loads(tmp_path):
+    block = next(b for b in re.findall(r"```toml\n(.*?)```", README.read_text(), re.S) if 'bore = "100 mm"' in b)
+    unit = hg.load_unit(write(tmp_path, "example.toml", block))
+    assert unit["gas.pressure"] == pytest.approx(119e5 + 101325) and unit["piston.area"] == pytest.approx(math.pi * 0.01 / 4)
