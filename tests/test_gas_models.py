@@ -128,6 +128,7 @@ def test_a_thermal_run_reports_the_gas_temperature_in_its_csv(tmp_path):
     res.to_csv(tmp_path / "r.csv")
     header = next(line for line in (tmp_path / "r.csv").read_text().splitlines() if not line.startswith("#"))
     assert header == ",".join(hg.COLUMNS) + ",gas_temperature"
+    assert hg.load_table(tmp_path / "r.csv").attrs["units"]["gas_temperature"] == "K"
     assert res.gas_temperature[0] == pytest.approx(293.15)
     polytropic = hg.simulate(hg.load_unit("bmr"), hg.Sine(2.0, 0.02), cycles=2, points_per_cycle=50)
     assert "gas_temperature" not in polytropic.to_pandas().columns

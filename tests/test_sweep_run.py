@@ -109,18 +109,23 @@ points_per_cycle = 60
 
 
 def test_a_solver_failure_is_a_row_and_does_not_stop_the_sweep(tmp_path):
-    sweep = hg.Sweep.from_text("""
+    text = """
 [factors]
 "gas.pressure" = { values = ["10 MPa", "11 MPa"] }
 [design]
 kind = "grid"
-[solver]
-step_budget = 5
 [experiment]
 kind = "sine"
 cycles = 2
 points_per_cycle = 60
-""")
+"""
+    # A budget the base cannot run in is refused before any work ...
+    with pytest.raises(hg.ParameterError, match=r"\[solver\] step_budget: .* needs about \d+ steps"):
+        hg.Sweep.from_text(text + "[solver]\nstep_budget = 5\n")
+    # ... and a design that runs out of steps all the same (here: the budget cut after the
+    # check) is a row with the solver's reason, as is every other design.
+    sweep = hg.Sweep.from_text(text)
+    sweep.spec.solver = hg.SolverSettings(step_budget=5)
     f = sweep.run(tmp_path / "out").frame
     assert len(f) == 2 and (f["status"] == "failed").all() and f["reason"].str.startswith("SolverError").all()
 

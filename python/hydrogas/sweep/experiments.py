@@ -24,7 +24,7 @@ from ..errors import ExcitationError, HydrogasError, ParameterError
 from ..experiment import Sine
 from ..parameters import Unit, load_unit
 from ..quantities import to_si
-from ..simulation import COLUMNS, EXTRA_COLUMNS, GAS_TEMPERATURE, SimulationResult, SolverSettings, simulate_batch
+from ..simulation import COLUMNS, EXTRA_COLUMNS, GAS_TEMPERATURE, SimulationResult, SolverSettings, _batch, check_step_budget
 from ..testplan import PAPER_AMPLITUDES, PAPER_FREQUENCIES, TestPlan, point_columns, summary_row
 
 #: The sweep's own columns of every row: the design's key, the point's index,
@@ -113,6 +113,9 @@ class Experiment:
     def load_base(self, base: str):
         raise NotImplementedError
 
+    def check(self, base, solver: SolverSettings) -> None:
+        """Whatever the experiment can refuse before any work (ParameterError)."""
+
     def run(self, subjects: list, solver: SolverSettings, traces: tuple[str, ...]) -> list[list[dict]]:
         """Rows (one a point) of every subject; a subject may be the exception
         that kept it from being built, which gives failed rows."""
@@ -148,6 +151,15 @@ class PlanExperiment(Experiment):
     def subject(self, base: Unit, overrides: dict) -> Unit:
         return base.with_overrides(overrides)
 
+    def check(self, base: Unit, solver: SolverSettings) -> None:
+        """The solver's step budget against the base at the plan's fastest point (before any work)."""
+        worst = max(self.sines, key=lambda s: s.peak_velocity)
+        try:
+            base._core.check_sine(worst.frequency, worst.amplitude)
+        except HydrogasError:
+            return  # the base cannot take that point: its designs' rows will say so
+        check_step_budget(base, worst, self.plan.cycles, solver)
+
     def run(self, subjects: list, solver: SolverSettings, traces: tuple[str, ...]) -> list[list[dict]]:
         parsed = [trace_measure(t) for t in traces]
         rows: list[list[dict | None]] = []
@@ -165,8 +177,9 @@ class PlanExperiment(Experiment):
                     continue
                 jobs.append((i, j))
         if jobs:
-            results = simulate_batch([subjects[i] for i, _ in jobs], [self.sines[j] for _, j in jobs],
-                                     self.plan.cycles, self.plan.points_per_cycle, solver=solver, errors="return")
+            # The core holds each run to the step budget; a design that runs out is a row with its reason.
+            results = _batch([subjects[i] for i, _ in jobs], [self.sines[j] for _, j in jobs],
+                             self.plan.cycles, self.plan.points_per_cycle, solver, "return", check_budget=False)
             for (i, j), res in zip(jobs, results):
                 sine = self.sines[j]
                 if isinstance(res, BaseException):

@@ -38,16 +38,17 @@ import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import BUILT_IN, spec_of, value_of
+from ..parameters import BUILT_IN, DIAMETERS, STANDARD_ATMOSPHERE, spec_of, values_of
 from ..quantities import to_si
 from ..simulation import SolverSettings
-from .experiments import Experiment, canonical_measure, experiment_from_table, summary_columns, trace_measure
+from .experiments import Experiment, canonical_measure, experiment_from_table, trace_measure
 
 DESIGNS = ("grid", "latin-hypercube", "sobol", "morris", "monte-carlo")
 DISTRIBUTIONS = ("uniform", "normal", "log-uniform")
@@ -57,17 +58,13 @@ CATEGORICAL = ("model", "gas.model")
 NORMAL_CUT = 4.0
 
 
-def _diameter_to_area(d: float, values: dict) -> float:
-    """The area of one round orifice of diameter ``d`` (``orifice.area`` is one orifice's)."""
-    return math.pi * d * d / 4.0
+#: Keys a sweep takes that are not rows of the parameter table: the parameter files'
+#: diameters (`hydrogas.parameters.DIAMETERS`: ``orifice.diameter`` sets ``orifice.area``,
+#: one orifice's, ``pi d^2 / 4``), as ``key -> (the parameter it sets, the key's SI unit)``.
+ALIASES = {key: (area, "m") for key, area in DIAMETERS.items()}
 
 
-#: Keys a sweep takes that the parameter files may not: ``key -> (parameter it sets,
-#: SI unit, value of that parameter from the key's value and the unit's values)``.
-#: An alias steps aside as soon as the parameter files know the key themselves.
-ALIASES = {"orifice.diameter": ("orifice.area", "m", _diameter_to_area)}
-
-
+@lru_cache(maxsize=None)
 def _known_key(key: str, model: str) -> bool:
     try:
         spec_of(key, model)
@@ -447,19 +444,13 @@ def load(path: "str | Path") -> SweepSpec:
 
 
 def resolve(values: dict, base_values: dict, model: str) -> dict:
-    """A design's values as the parameter files take them: SI numbers (or names), a
-    sweep alias (`ALIASES`) replaced by the parameter it sets."""
-    out = {}
-    for key, v in values.items():
-        if key in CATEGORICAL:
-            out[key] = v
-            continue
-        if key in ALIASES and not _known_key(key, model):
-            target, unit, fn = ALIASES[key]
-            merged = {**base_values, **{k: x for k, x in values.items() if not isinstance(x, str)}}
-            out[target] = float(fn(to_si(v, unit, f"'{key}'"), merged))
-            continue
-        out[key] = float(value_of(key, v, "extended"))
+    """A design's values as the unit takes them, through the parameter files' own
+    conversion (`hydrogas.parameters.values_of`: SI numbers, a diameter as its area, a
+    gauge pressure as absolute); the names of ``model`` and ``gas.model`` as they are."""
+    out = {k: v for k, v in values.items() if k in CATEGORICAL}
+    rest = {k: v for k, v in values.items() if k not in CATEGORICAL}
+    atmosphere = float(base_values.get("oil.atmospheric_pressure", STANDARD_ATMOSPHERE))
+    out.update(values_of(rest, "extended", atmosphere=atmosphere))
     return out
 
 
@@ -477,9 +468,13 @@ def check(spec: SweepSpec):
     values = dict(getattr(base, "values", {}))
     try:
         fixed = resolve(spec.fixed, values, model)
-        exp.subject(base, fixed)
+        fixed_base = exp.subject(base, fixed)
     except ParameterError as exc:
         raise ParameterError(f"{where}: [set] {exc}", exc.key) from None
+    try:
+        exp.check(fixed_base, spec.solver)
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: [solver] {exc}", exc.key) from None
     for f in spec.factors:
         for v in f.support():
             try:
