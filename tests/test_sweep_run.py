@@ -68,6 +68,7 @@ kind = "grid"
     assert not raw.duplicated(["key", "point"]).any() and len(raw) == 16
 
 
+@pytest.mark.filterwarnings("ignore::hydrogas.ValidityWarning")  # the direct runs below warn; the sweep does not
 def test_failed_and_invalid_designs_are_rows_with_their_reason(tmp_path):
     # Small gas volumes cannot take the 50 mm stroke (the core refuses the sine); a 1 mm
     # orifice at 3 Hz / 30 mm drives a chamber's pressure below zero (outside the validity).
