@@ -15,7 +15,12 @@ EXIT_INPUT, EXIT_SOLVER, EXIT_INTERNAL = 2, 3, 1
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse, with its errors on one line."""
+    """argparse, with its errors on one line; a value that starts with a minus
+    and a digit (``--amplitude -5mm``) is a value, not an option."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message}\n")
@@ -72,12 +77,15 @@ def check_output_dir(path: str) -> Path:
 def split_list(text: str) -> list[str]:
     """``"10,20,30mm"`` -> ``["10 mm", "20 mm", "30 mm"]``: a unit on the last item
     applies to the bare numbers before it; an item with its own unit keeps it."""
+    from ..quantities import MAX_LENGTH, parse
+
+    if len(text) > 100 * MAX_LENGTH:
+        raise HydrogasError(f"{text[:40]!r}...: a list of {len(text)} characters is too long")
     items = [i.strip() for i in text.split(",")]
     if any(not i for i in items):
         raise HydrogasError(f"{text!r}: an empty item in the list")
-    match = re.match(r"^[-+0-9.eE]+\s*(.*)$", items[-1])
-    unit = match.group(1).strip() if match else ""
-    bare = re.compile(r"^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$")
+    unit = parse(items[-1], "the list's last item").unit_text
+    bare = re.compile(r"^[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?$")
     return [f"{i} {unit}" if unit and bare.match(i) else i for i in items]
 
 
