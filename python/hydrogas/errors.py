@@ -30,3 +30,11 @@ class SolverError(HydrogasError, RuntimeError):
         super().__init__(message)
         self.time = time
         self.state = state
+
+
+class OutputError(HydrogasError):
+    """An output that cannot be written: an unwritable place, a full device."""
+
+
+class ResourceError(HydrogasError):
+    """A run that would need more memory than it may take: refused before it starts."""

@@ -13,7 +13,7 @@ from typing import Callable
 
 from . import __version__
 from .experiment import Sine
-from .files import write_text_atomic
+from .files import plan_folder, write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
 from .simulation import SimulationResult, simulate
@@ -98,7 +98,7 @@ def validity_notes(result: PlanResult) -> list[str]:
 
 def write_test_plan(result: PlanResult, directory: "str | Path", progress: Callable[[str], None] | None = None) -> list[Path]:
     """Writes summary.csv, cycles.csv, the figures and report.html into ``directory``."""
-    out = Path(directory)
+    out = plan_folder(Path(directory))  # made on the first write if missing
     written = []
     write_csv(result.summary, out / "summary.csv")
     write_csv(result.cycles(), out / "cycles.csv")

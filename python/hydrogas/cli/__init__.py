@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import platform
+import signal
 import sys
 
 from .. import __version__
@@ -34,8 +35,33 @@ def build_parser() -> Parser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised where the program is so that temporary files go as on Ctrl-C."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
+    from ..files import remove_empty_planned
+
     args = build_parser().parse_args(argv)
+    try:
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave the handler alone
+        previous = None
+    try:
+        code = _run(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+    if code != 0:
+        remove_empty_planned()  # an output folder made for a run that failed goes again
+    return code
+
+
+def _run(args) -> int:
     try:
         return args.run(args)
     except SolverError as exc:
@@ -50,6 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("hydrogas: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("hydrogas: terminated", file=sys.stderr)
+        return 143
+    except MemoryError as exc:
+        detail = f": {exc}" if str(exc) else ""
+        print(f"hydrogas: error: out of memory{detail}", file=sys.stderr)
+        return EXIT_INTERNAL
     except Exception as exc:  # noqa: BLE001 - the one place that turns a bug into one line
         if os.environ.get("HYDROGAS_DEBUG"):
             raise

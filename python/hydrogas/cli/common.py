@@ -4,7 +4,6 @@ lists with units, the progress bar."""
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
 from pathlib import Path
@@ -48,30 +47,41 @@ def load_from_args(args):
 
 
 def check_output_file(path: str, what: str = "output") -> Path:
-    """Fails before any work when ``path`` cannot be written."""
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise HydrogasError(f"{what} '{path}': is a folder, not a file")
-    if not folder.is_dir():
-        raise HydrogasError(f"{what} '{path}': the folder '{folder}' does not exist")
-    if not os.access(folder, os.W_OK):
-        raise HydrogasError(f"{what} '{path}': the folder '{folder}' is not writable")
+    """Fails before any work when ``path`` cannot be written (hydrogas.files:
+    ``-`` is standard output, FIFOs and devices are written through, a symlink is followed)."""
+    from ..files import check_writable_file
+
+    return check_writable_file(path, what)
+
+
+def check_figure_file(path: str, what: str = "plot") -> Path:
+    """As `check_output_file`, and the suffix must be a figure format matplotlib writes."""
+    from ..files import is_special
+
+    p = check_output_file(path, what)
+    if not is_special(path):
+        formats = figure_formats()
+        suffix = p.suffix.lower().lstrip(".")
+        if suffix not in formats:
+            raise HydrogasError(f"{what} '{path}': unknown figure format {('.' + suffix) if suffix else '(no suffix)'!r}; "
+                                f"known: {', '.join(sorted(formats))}")
     return p
+
+
+def figure_formats() -> set[str]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    return set(FigureCanvasAgg(Figure()).get_supported_filetypes())
 
 
 def check_output_dir(path: str) -> Path:
-    """Creates ``path`` if need be; fails before any work when it cannot be written."""
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise HydrogasError(f"output '{path}': exists and is not a folder")
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise HydrogasError(f"output '{path}': cannot create the folder ({exc.strerror})") from None
-    if not os.access(p, os.W_OK):
-        raise HydrogasError(f"output '{path}': the folder is not writable")
-    return p
+    """Fails before any work when ``path`` cannot be an output folder; the
+    folder is made on the first write into it and removed again if a failure
+    leaves it empty (hydrogas.files.plan_folder)."""
+    from ..files import check_writable_folder
+
+    return check_writable_folder(path)
 
 
 def split_list(text: str) -> list[str]:

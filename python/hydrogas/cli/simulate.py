@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from .common import check_output_file, load_from_args, unit_options
+import sys
+
+from .common import check_figure_file, check_output_file, load_from_args, unit_options
 
 
 def summary(result) -> str:
@@ -24,7 +26,7 @@ def cmd_simulate(args) -> int:
     from ..simulation import SolverSettings, simulate
 
     output = check_output_file(args.output)
-    plot = check_output_file(args.plot, "plot") if args.plot else None
+    plot = check_figure_file(args.plot, "plot") if args.plot else None
     unit = load_from_args(args)
     sine = Sine(args.frequency, args.amplitude)
     unit._core.check_sine(sine.frequency, sine.amplitude)
@@ -35,8 +37,9 @@ def cmd_simulate(args) -> int:
         from ..plotting import plot_loops
 
         plot_loops(result.last_cycle(), plot)
-    print(summary(result))
-    print(f"wrote {output}" + (f" and {plot}" if plot else ""))
+    info = sys.stderr if args.output == "-" else sys.stdout  # "-": the CSV has standard output to itself
+    print(summary(result), file=info)
+    print(f"wrote {output}" + (f" and {plot}" if plot else ""), file=info)
     return 0
 
 
@@ -49,6 +52,6 @@ def register(sub) -> None:
     p.add_argument("--points-per-cycle", type=int, default=720)
     p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver")
     p.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
-    p.add_argument("--output", required=True, help="CSV file to write")
+    p.add_argument("--output", required=True, help="CSV file to write ('-': standard output)")
     p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
     p.set_defaults(run=cmd_simulate)
