@@ -42,8 +42,15 @@ def cycle_metrics(time, displacement, velocity, force, damping_force, frequency:
       ``dynamic_stiffness_n_m`` their modulus, ``loss_angle_deg`` their angle;
     - peaks of force, damping force and velocity in rebound (max) and compression (min).
     """
-    t = np.asarray(time)
-    s, v, f, d = (np.asarray(x) for x in (displacement, velocity, force, damping_force))
+    from .errors import ExcitationError
+
+    t = np.asarray(time, dtype=float)
+    s, v, f, d = (np.asarray(x, dtype=float) for x in (displacement, velocity, force, damping_force))
+    if t.ndim != 1 or len(t) < 3 or any(x.shape != t.shape for x in (s, v, f, d)):
+        raise ExcitationError(f"cycle_metrics: needs one closed cycle of at least 3 samples, every trace as long as time (got {len(t) if t.ndim == 1 else t.shape})")
+    for name, x in (("frequency", frequency), ("amplitude", amplitude)):
+        if isinstance(x, bool) or not isinstance(x, (int, float, np.floating, np.integer)) or not math.isfinite(x) or x < 0 or (name == "frequency" and x == 0):
+            raise ExcitationError(f"cycle_metrics: {name} must be a finite {'positive' if name == 'frequency' else 'non-negative'} number, got {x!r}")
     omega = 2 * math.pi * frequency
     period = 1.0 / frequency
     energy = _periodic_mean(f * v) * period

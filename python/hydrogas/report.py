@@ -12,6 +12,7 @@ from typing import Callable
 
 
 from . import __version__
+from .errors import HydrogasError
 from .experiment import Sine
 from .files import plan_folder, write_text_atomic
 from .parameters import parameter_table
@@ -41,15 +42,18 @@ def write_csv(frame, path: Path) -> None:
     write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
 
 
-def _point(result: PlanResult, frequency: float, amplitude: float) -> SimulationResult:
+def _point(result: PlanResult, frequency: float, amplitude: float) -> "SimulationResult | None":
     """The plan's run at (frequency, amplitude) if it has one, else a run of it
-    (clipped into the plan's ranges) on the same unit."""
+    (clipped into the plan's ranges) on the same unit; None if that run fails."""
     for r in result.results:
         if math.isclose(r.experiment.frequency, frequency) and math.isclose(r.experiment.amplitude, amplitude):
             return r
     f = min(max(frequency, min(result.plan.frequencies)), max(result.plan.frequencies))
     a = min(max(amplitude, min(result.plan.amplitudes)), max(result.plan.amplitudes))
-    return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle)
+    try:
+        return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle)
+    except HydrogasError:
+        return None
 
 
 def _figures(result: PlanResult):
@@ -59,26 +63,27 @@ def _figures(result: PlanResult):
     headline = _point(result, 2.0, 0.025)
     character = _point(result, 2.0, 0.030)
     lin_force, lin_energy = linear_spring(result.static)
-    out = [
+    out = [] if headline is None else [
         ("loops", f"Force against time, displacement and velocity, {headline.experiment.label()}",
          "The last cycle (the paper's Figs. 5-7).", lambda: plot_loops(headline.last_cycle())),
     ]
     for f in freqs:
         runs = [r for r in result.results if math.isclose(r.experiment.frequency, f)]
+        if not runs:
+            continue
         out.append((f"damping_{f:g}hz".replace(".", "p"), f"Damping force at {f:g} Hz",
                     "Damping force against displacement and velocity, the amplitudes as a family (the paper's Figs. 10-15).",
                     lambda runs=runs, f=f: plot_damping_family(runs, f)))
-    out += [
-        ("peak_damping", "Peak damping force against peak velocity",
-         "Rebound and compression, one curve a frequency (the paper's Figs. 16-18).",
-         lambda: plot_peak_damping(summary, freqs)),
-        ("characteristic", f"Characteristic at {character.experiment.label()}",
-         "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
-         lambda: plot_characteristic(character, result.static.displacement, result.static.force)),
-        ("static", "Static force-deflection curve and stored energy",
-         "The gas spring beside a linear spring (a torsion bar) with the same static load and mid-stroke rate (the paper's Figs. 1-2).",
-         lambda: plot_static(result.static, lin_force, lin_energy)),
-    ]
+    out.append(("peak_damping", "Peak damping force against peak velocity",
+                "Rebound and compression, one curve a frequency (the paper's Figs. 16-18).",
+                lambda: plot_peak_damping(summary, freqs)))
+    if character is not None:
+        out.append(("characteristic", f"Characteristic at {character.experiment.label()}",
+                    "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
+                    lambda: plot_characteristic(character, result.static.displacement, result.static.force)))
+    out.append(("static", "Static force-deflection curve and stored energy",
+                "The gas spring beside a linear spring (a torsion bar) with the same static load and mid-stroke rate (the paper's Figs. 1-2).",
+                lambda: plot_static(result.static, lin_force, lin_energy)))
     return out
 
 
@@ -88,7 +93,9 @@ def validity_notes(result: PlanResult) -> list[str]:
     for _, row in result.invalid.iterrows():
         what = {"p1": "rebound-chamber pressure", "p2": "compression-chamber pressure"}.get(row["invalid_quantity"], row["invalid_quantity"])
         point = f"{row['frequency_hz']:g} Hz / {row['amplitude_m'] * 1e3:g} mm"
-        if row["invalid_quantity"] in ("p1", "p2"):
+        if row.get("invalid_reason") and row["invalid_quantity"] not in ("p1", "p2"):
+            notes.append(f"{point}: {row['invalid_reason']}")
+        elif row["invalid_quantity"] in ("p1", "p2"):
             lowest = row[f"min_{row['invalid_quantity']}_pa"] / 1e6
             notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time_s']:.4f} s, down to {lowest:.2f} MPa")
         else:
@@ -130,7 +137,7 @@ def _html(result: PlanResult, figures) -> str:
     for _, row in result.summary.iterrows():
         cells = (f"<td class=n>{row['speed_m_s'] * 3.6:.3g}</td><td class=n>{row['wavelength_m']:.3g}</td>" if has_roads else "")
         cells += "".join(f"<td class=n>{fmt.format(row[key] * scale)}</td>" for key, _, scale, fmt in _SHOWN)
-        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time_s']:.4f} s</td>"
+        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row.get('invalid_reason') or row['invalid_quantity'])}</td>"
         rows.append(f"<tr class={'ok' if row['valid'] else 'bad'}>{cells}</tr>")
     notes = validity_notes(result)
     validity = (

@@ -95,7 +95,10 @@ class PlanResult:
 
     ``summary`` is a DataFrame, one row a point (the columns of `cycle_metrics`,
     frequency, amplitude, road speed and wavelength where given, and validity);
-    ``results`` the runs; ``static`` the unit's static curve over the plan's travel.
+    ``results`` the runs that completed; ``static`` the unit's static curve over
+    the plan's travel; ``failures`` the points whose solve failed, with the error
+    (their rows in ``summary`` are invalid, ``invalid_quantity`` "solver", and
+    ``invalid_reason`` says why).
     """
 
     unit: Unit
@@ -103,6 +106,7 @@ class PlanResult:
     results: list[SimulationResult]
     summary: "object"
     static: StaticCurve
+    failures: list = field(default_factory=list)
 
     @property
     def invalid(self):
@@ -120,7 +124,14 @@ class PlanResult:
             df.insert(0, "frequency", r.experiment.frequency)
             df.insert(0, "point", i)
             frames.append(df)
+        if not frames:  # every point failed
+            return pd.DataFrame(columns=["point", "frequency", "amplitude", *self.unit_columns()])
         return pd.concat(frames, ignore_index=True)
+
+    def unit_columns(self) -> tuple[str, ...]:
+        from .simulation import COLUMNS, GAS_TEMPERATURE
+
+        return COLUMNS + ((GAS_TEMPERATURE,) if self.unit.gas != "polytropic" else ())
 
 
 def run_test_plan(
@@ -144,19 +155,30 @@ def run_test_plan(
     for _, sine in points:
         unit._core.check_sine(sine.frequency, sine.amplitude)
     chunk = max(2 * (os.cpu_count() or 1), 1)
-    results: list[SimulationResult] = []
+    runs: list = []
     for start in range(0, len(points), chunk):
         sines = [s for _, s in points[start : start + chunk]]
-        results += simulate_batch(unit, sines, plan.cycles, plan.points_per_cycle, solver=solver)
+        # A point whose solve fails is a row marked invalid with its reason; the rest complete.
+        runs += simulate_batch(unit, sines, plan.cycles, plan.points_per_cycle, solver=solver, errors="return")
         if progress:
-            progress(len(results), len(points))
+            progress(len(runs), len(points))
     rows = []
-    for (fi, sine), res in zip(points, results):
-        c = res.last_cycle()
+    results: list[SimulationResult] = []
+    failures: list[tuple[Sine, Exception]] = []
+    for (fi, sine), res in zip(points, runs):
         row = {"frequency_hz": sine.frequency, "amplitude_m": sine.amplitude}
         if plan.roads:
             row["speed_m_s"] = plan.roads[fi].speed
             row["wavelength_m"] = plan.roads[fi].wavelength
+        if isinstance(res, BaseException):
+            failures.append((sine, res))
+            row.update({k: math.nan for k in METRIC_COLUMNS})
+            row.update(min_p1_pa=math.nan, min_p2_pa=math.nan, valid=False, invalid_time_s=getattr(res, "time", None) or math.nan,
+                       invalid_quantity="solver", invalid_value=math.nan, invalid_reason=f"the solve failed: {res}")
+            rows.append(row)
+            continue
+        results.append(res)
+        c = res.last_cycle()
         row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
         row["min_p1_pa"] = float(res.p1.min())
         row["min_p2_pa"] = float(res.p2.min())
@@ -165,10 +187,25 @@ def run_test_plan(
         row["invalid_time_s"] = bad["time"] if bad else math.nan
         row["invalid_quantity"] = bad["quantity"] if bad else ""
         row["invalid_value"] = bad["value"] if bad else math.nan
+        row["invalid_reason"] = invalid_reason(bad) if bad else ""
         rows.append(row)
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
-    return PlanResult(unit, plan, results, pd.DataFrame(rows), curve)
+    return PlanResult(unit, plan, results, pd.DataFrame(rows), curve, failures)
+
+
+#: The columns `cycle_metrics` gives, NaN in the row of a point whose solve failed.
+METRIC_COLUMNS = tuple(cycle_metrics(*(np.array([0.0, 0.25, 0.5, 0.75, 1.0]),) * 5, 1.0, 1.0))
+
+
+def invalid_reason(bad: dict) -> str:
+    """A sentence for a run's first departure from the model's validity."""
+    if bad.get("reason"):
+        return bad["reason"]
+    what = {"p1": "the rebound-chamber pressure", "p2": "the compression-chamber pressure"}.get(bad["quantity"])
+    if what:
+        return f"{what} fell below zero absolute at t = {bad['time']:.4g} s"
+    return f"the {bad['quantity'].replace('_', ' ')} reached zero at t = {bad['time']:.4g} s"
 
 
 def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:

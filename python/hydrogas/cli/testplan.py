@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import HydrogasError
+from ..errors import HydrogasError, SolverError
 from .common import check_output_dir, load_from_args, progress_bar, split_list, unit_options
 
 
@@ -54,6 +54,9 @@ def run_plan(args) -> int:
             print("  " + n)
     else:
         print("every point is inside the model's validity")
+    if result.failures and not result.results:
+        sine, error = result.failures[0]
+        raise SolverError(f"the solve failed at every point of the plan (the first, {sine.label()}: {error})")
     return 0
 
 
