@@ -68,4 +68,4 @@ def test_case(case, tmp_path, monkeypatch, capsys):
 def test_the_corpus_is_large_and_every_id_is_unique():
     ids = [c.values[0]["id"] for c in _cases()]
     assert len(ids) == len(set(ids))
-    assert len(ids) >= 45  # raised as the corpus grows
+    assert len(ids) >= 100  # raised as the corpus grows

@@ -116,4 +116,4 @@ def test_default_bounds_stay_inside_what_a_parameter_may_take(bmr):
     assert lo[0] == pytest.approx(0.2) and hi[0] == 1.0
     assert hi[1] == pytest.approx(3 * bmr["gas.pressure"])
     assert hg.parameters.spec_of("orifice.discharge_coefficient").upper == 1.0
-    assert hg.parameters.spec_of("gas.pressure").upper == float("inf")
+    assert hg.parameters.spec_of("gas.pressure").upper == 1e9  # the plausibility bound of a pressure

@@ -25,6 +25,7 @@ def simulate_sine(
     atol: float | None = None,
     step_budget: int = 2_000_000,
     method: str = "rodas4p",
+    keep_cycles: int | None = None,
 ) -> dict[str, Any]: ...
 def simulate_sine_batch(
     unit: CoreUnit,
@@ -35,6 +36,7 @@ def simulate_sine_batch(
     atol: float | None = None,
     step_budget: int = 2_000_000,
     method: str = "rodas4p",
+    keep_cycles: int | None = None,
 ) -> list[dict[str, Any] | BaseException]: ...
 def simulate_table(
     unit: CoreUnit,

@@ -181,10 +181,24 @@ class Unit:
         return self._core.stroke()
 
     def static_force(self, displacement):
-        """Force (N, tension positive) of the unit held still at ``displacement`` (m)."""
+        """Force (N, tension positive) of the unit held still at ``displacement`` (m),
+        which must be finite and inside the stroke (`ExcitationError` otherwise)."""
         import numpy as np
 
-        s = np.atleast_1d(np.asarray(displacement, dtype=float))
+        from .errors import ExcitationError
+
+        try:
+            s = np.atleast_1d(np.asarray(displacement, dtype=float))
+        except (TypeError, ValueError):
+            raise ExcitationError(f"static_force: expected displacements in m, got {displacement!r:.60}") from None
+        if s.ndim != 1:
+            raise ExcitationError(f"static_force: expected a number or a 1-d array of displacements, got shape {s.shape}")
+        lo, hi = self.stroke()
+        bad = ~(np.isfinite(s) & (s > lo) & (s < hi))
+        if bad.any():
+            x = float(s[bad][0])
+            raise ExcitationError(f"static_force: displacement {x:.6g} m is {'not finite' if not math.isfinite(x) else 'outside'} "
+                                  f"the stroke ({lo * 1e3:.1f} mm to {hi * 1e3:.1f} mm)")
         force = self._core.static_force(np.ascontiguousarray(s))
         return float(force[0]) if np.ndim(displacement) == 0 else force
 

@@ -16,6 +16,7 @@ from . import _core
 from .errors import ExcitationError, HydrogasError, ParameterError
 from .experiment import Sine, Tabulated
 from .files import write_atomic
+from .memory import check_memory
 from .metrics import peaks
 from .parameters import Unit
 
@@ -81,8 +82,10 @@ class SimulationResult:
     points_per_cycle: int
     unit_name: str = ""
     stats: dict = field(default_factory=dict)
-    #: Where the run first left the model's validity: ``{"time", "quantity", "value"}``, or None.
+    #: Where the run first left the model's validity: ``{"time", "quantity", "value", "reason"}``, or None.
     invalid: dict | None = None
+    #: The index of the first cycle ``data`` holds (a run that kept only its last cycles).
+    first_cycle: int = 0
 
     @property
     def valid(self) -> bool:
@@ -103,7 +106,7 @@ class SimulationResult:
         k = k % self.cycles
         m = self.points_per_cycle
         part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
-        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid)
+        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid, self.first_cycle + k)
 
     def last_cycle(self) -> "SimulationResult":
         """The steady cycle the paper reads off a test: the last one."""
@@ -140,7 +143,16 @@ def _check_counts(cycles: int, points_per_cycle: int) -> None:
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
             raise ExcitationError(f"{name}: must be a whole number of at least {least}, got {v!r}")
     if cycles * points_per_cycle > 50_000_000:
-        raise ExcitationError(f"cycles x points_per_cycle = {cycles * points_per_cycle} samples is more than 5e7")
+        raise ExcitationError(f"cycles x points_per_cycle = {cycles * points_per_cycle:.3g} samples is more than 5e7")
+
+
+def _check_keep(keep_cycles, cycles: int) -> int:
+    """The number of last cycles a run records (all of them for None)."""
+    if keep_cycles is None:
+        return cycles
+    if isinstance(keep_cycles, bool) or not isinstance(keep_cycles, (int, np.integer)) or keep_cycles < 1:
+        raise ExcitationError(f"keep_cycles: must be a whole number of at least 1, or None for all, got {keep_cycles!r}")
+    return min(int(keep_cycles), cycles)
 
 
 def _settings(solver: SolverSettings | None, rtol: float | None) -> SolverSettings:
@@ -158,6 +170,7 @@ def simulate(
     rtol: float | None = None,
     solver: SolverSettings | None = None,
     times=None,
+    keep_cycles: int | None = None,
 ) -> SimulationResult:
     """Runs ``unit`` under ``experiment`` from its static equilibrium at the
     motion's first position (mid-stroke for a sine).
@@ -165,6 +178,9 @@ def simulate(
     A `Sine` runs ``cycles`` periods sampled ``points_per_cycle`` times each; a
     `Tabulated` motion runs over its own span, sampled at ``times`` (default:
     the table's own times); ``cycles`` and ``points_per_cycle`` do not apply.
+    ``keep_cycles`` records only the last so many cycles of a sine (the run
+    watches every sample still); the memory the run needs is estimated first
+    and a run past the limit refused (`hydrogas.memory`).
 
     Examples
     --------
@@ -177,12 +193,24 @@ def simulate(
     if isinstance(experiment, Tabulated):
         return _simulate_table(unit, experiment, _settings(solver, rtol), times)
     _check_counts(cycles, points_per_cycle)
+    kept = _check_keep(keep_cycles, cycles)
     settings = _settings(solver, rtol)
+    check_memory(run_bytes(cycles, points_per_cycle, kept), "the run")
     data = _core.simulate_sine(
         unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method,
+        settings.rtol, settings.atol, settings.step_budget, settings.method, None if kept == cycles else kept,
     )
-    return _result(data, experiment, cycles, points_per_cycle, unit)
+    return _result(data, experiment, kept, points_per_cycle, unit, cycles - kept)
+
+
+def run_bytes(cycles: int, points_per_cycle: int, kept: int | None = None, points: int = 1, at_once: int = 1) -> int:
+    """Bytes a sine run (or ``points`` of them, ``at_once`` in flight) holds at
+    its peak: the sample times of every sample, the traces and the rig's motion
+    of each kept one in the core, and the copy a CSV or DataFrame makes."""
+    kept = cycles if kept is None else kept
+    samples, recorded = cycles * points_per_cycle + 1, kept * points_per_cycle + 1
+    core = 8 * samples + (13 * 8 + 24) * recorded
+    return at_once * core + points * recorded * 14 * 8 + recorded * 10 * 8
 
 
 def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, times) -> SimulationResult:
@@ -198,11 +226,25 @@ def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, time
     return _result(data, table, 1, len(sample) - 1, unit)
 
 
-def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
+def _reason(invalid: dict) -> str:
+    """The sentence a report and a message give for an invalid run."""
+    if invalid["quantity"] == "oil_mass":
+        return (f"the paper model's oil mass drifted: by t = {invalid['time']:.4g} s the oil it gained or lost had moved "
+                "the loop by more than 1 % of its peak-to-peak force, and more with every cycle (its equations do not "
+                "conserve oil mass, docs/physics.md section 6); the extended model conserves it (--unit bmr-extended)")
+    what = {"p1": "the rebound-chamber pressure", "p2": "the compression-chamber pressure"}.get(invalid["quantity"])
+    if what:
+        return f"{what} fell below zero absolute at t = {invalid['time']:.4g} s"
+    return f"the {invalid['quantity'].replace('_', ' ')} reached zero at t = {invalid['time']:.4g} s"
+
+
+def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_cycle: int, unit: Unit, first_cycle: int = 0) -> SimulationResult:
     stats = data.pop("stats")
     bad = data.pop("invalid")
     invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}
-    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid)
+    if invalid:
+        invalid["reason"] = _reason(invalid)
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid, first_cycle)
 
 
 def simulate_batch(
@@ -214,22 +256,31 @@ def simulate_batch(
     rtol: float | None = None,
     solver: SolverSettings | None = None,
     errors: str = "raise",
+    keep_cycles: int | None = None,
 ) -> list:
     """Runs every experiment on ``unit`` in parallel over the cores, in the core.
 
-    ``errors="raise"`` raises the first failure (naming its experiment);
-    ``errors="return"`` puts the exception in that experiment's place.
+    An experiment is a `Sine` or a ``(frequency, amplitude)`` pair (values may
+    carry units). ``errors="raise"`` raises the first failure (naming its
+    experiment); ``errors="return"`` puts the exception in that experiment's
+    place. ``keep_cycles`` records only each run's last so many cycles.
     """
+    import os
+
     if errors not in ("raise", "return"):
         raise HydrogasError(f"errors: must be 'raise' or 'return', got {errors!r}")
     _check_counts(cycles, points_per_cycle)
+    kept = _check_keep(keep_cycles, cycles)
     settings = _settings(solver, rtol)
-    experiments = list(experiments)
+    if isinstance(experiments, (str, bytes, Sine)) or not hasattr(experiments, "__iter__"):
+        raise ExcitationError(f"experiments: expected a list of Sine or (frequency, amplitude) pairs, got {type(experiments).__name__}")
+    experiments = [_as_sine(e, i) for i, e in enumerate(experiments)]
     if not experiments:
         raise ExcitationError("experiments: the list is empty")
+    check_memory(run_bytes(cycles, points_per_cycle, kept, len(experiments), min(len(experiments), os.cpu_count() or 1)), "the batch")
     raw = _core.simulate_sine_batch(
         unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method,
+        settings.rtol, settings.atol, settings.step_budget, settings.method, None if kept == cycles else kept,
     )
     results = []
     for experiment, item in zip(experiments, raw):
@@ -239,5 +290,13 @@ def simulate_batch(
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, cycles, points_per_cycle, unit))
+        results.append(_result(item, experiment, kept, points_per_cycle, unit, cycles - kept))
     return results
+
+
+def _as_sine(e, i: int) -> Sine:
+    if isinstance(e, Sine):
+        return e
+    if isinstance(e, (tuple, list)) and len(e) == 2:
+        return Sine(*e)
+    raise ExcitationError(f"experiments[{i}]: expected a Sine or a (frequency, amplitude) pair, got {e!r:.60}")

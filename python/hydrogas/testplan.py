@@ -21,7 +21,8 @@ from .experiment import Sine
 from .metrics import cycle_metrics
 from .parameters import Unit
 from .quantities import to_si
-from .simulation import SimulationResult, SolverSettings, simulate_batch
+from .memory import check_memory
+from .simulation import SimulationResult, SolverSettings, run_bytes, simulate_batch
 from .static import StaticCurve, static_curve
 
 #: The paper's plan (docs/physics.md section 5): 1-5 Hz x 10-50 mm.
@@ -71,6 +72,9 @@ class TestPlan:
     cycles: int = 5
     points_per_cycle: int = 720
     roads: tuple[RoadPoint, ...] | None = field(default=None)
+    #: How many last cycles of each point the result keeps (None: every cycle).
+    #: The outputs need the last one; a long plan holds only that.
+    keep_cycles: int | None = 1
 
     def __post_init__(self):
         object.__setattr__(self, "frequencies", _values(self.frequencies, "Hz", "frequencies", True))
@@ -155,11 +159,13 @@ def run_test_plan(
     for _, sine in points:
         unit._core.check_sine(sine.frequency, sine.amplitude)
     chunk = max(2 * (os.cpu_count() or 1), 1)
+    kept = plan.cycles if plan.keep_cycles is None else min(plan.keep_cycles, plan.cycles)
+    check_memory(run_bytes(plan.cycles, plan.points_per_cycle, kept, len(points), min(chunk, len(points))), "the test plan")
     runs: list = []
     for start in range(0, len(points), chunk):
         sines = [s for _, s in points[start : start + chunk]]
         # A point whose solve fails is a row marked invalid with its reason; the rest complete.
-        runs += simulate_batch(unit, sines, plan.cycles, plan.points_per_cycle, solver=solver, errors="return")
+        runs += simulate_batch(unit, sines, plan.cycles, plan.points_per_cycle, solver=solver, errors="return", keep_cycles=plan.keep_cycles)
         if progress:
             progress(len(runs), len(points))
     rows = []
@@ -187,7 +193,7 @@ def run_test_plan(
         row["invalid_time_s"] = bad["time"] if bad else math.nan
         row["invalid_quantity"] = bad["quantity"] if bad else ""
         row["invalid_value"] = bad["value"] if bad else math.nan
-        row["invalid_reason"] = invalid_reason(bad) if bad else ""
+        row["invalid_reason"] = bad["reason"] if bad else ""
         rows.append(row)
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
@@ -196,16 +202,6 @@ def run_test_plan(
 
 #: The columns `cycle_metrics` gives, NaN in the row of a point whose solve failed.
 METRIC_COLUMNS = tuple(cycle_metrics(*(np.array([0.0, 0.25, 0.5, 0.75, 1.0]),) * 5, 1.0, 1.0))
-
-
-def invalid_reason(bad: dict) -> str:
-    """A sentence for a run's first departure from the model's validity."""
-    if bad.get("reason"):
-        return bad["reason"]
-    what = {"p1": "the rebound-chamber pressure", "p2": "the compression-chamber pressure"}.get(bad["quantity"])
-    if what:
-        return f"{what} fell below zero absolute at t = {bad['time']:.4g} s"
-    return f"the {bad['quantity'].replace('_', ' ')} reached zero at t = {bad['time']:.4g} s"
 
 
 def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:

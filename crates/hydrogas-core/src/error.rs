@@ -11,6 +11,8 @@ pub enum Error {
     Excitation { reason: String },
     /// The integrator could not go on.
     Solver(SolverFailure),
+    /// The run needs more memory than could be had.
+    Resource { reason: String },
 }
 
 impl Error {
@@ -28,11 +30,66 @@ impl std::fmt::Display for Error {
             Error::Parameter { key, reason } => write!(f, "parameter '{key}': {reason}"),
             Error::Excitation { reason } => write!(f, "excitation: {reason}"),
             Error::Solver(failure) => write!(f, "{failure}"),
+            Error::Resource { reason } => write!(f, "{reason}"),
         }
     }
 }
 
 impl std::error::Error for Error {}
+
+/// A number as a person writes it: at most 10 significant digits, trailing
+/// zeros dropped, positional from 1e-4 to 1e6 and in e-notation outside
+/// (`1e13`, not 14 digits; `173.15`, not `173.14999999999998`).
+pub fn human(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let sci = format!("{v:.9e}");
+    let (mantissa, exponent) = sci.split_once('e').expect("e-notation");
+    let exponent: i32 = exponent.parse().expect("an exponent");
+    let rounded: f64 = sci.parse().expect("a number");
+    if (-4..6).contains(&exponent) {
+        format!("{rounded}")
+    } else {
+        let m = mantissa.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{exponent}")
+    }
+}
+
+/// Allocates an empty vector with room for `n` values, or says how much it could not have.
+pub fn try_vec<T>(n: usize, what: &str) -> Result<Vec<T>, Error> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| Error::Resource {
+        reason: format!("out of memory: {what} needs {} bytes for {n} values", human((n * std::mem::size_of::<T>()) as f64)),
+    })?;
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_read_as_a_person_writes_them() {
+        assert_eq!(human(1e13), "1e13");
+        assert_eq!(human(1e300), "1e300");
+        assert_eq!(human(173.14999999999998), "173.15");
+        assert_eq!(human(-2.5e-7), "-2.5e-7");
+        assert_eq!(human(0.025), "0.025");
+        assert_eq!(human(10e6), "1e7");
+        assert_eq!(human(123456.0), "123456");
+        assert_eq!(human(f64::NAN), "NaN");
+    }
+
+    #[test]
+    fn an_impossible_allocation_is_an_error_not_an_abort() {
+        let err = try_vec::<f64>(usize::MAX / 16, "the trace").unwrap_err();
+        assert!(matches!(err, Error::Resource { .. }) && err.to_string().contains("out of memory"), "{err}");
+    }
+}
 
 impl From<SolverFailure> for Error {
     fn from(failure: SolverFailure) -> Self {

@@ -2,9 +2,9 @@
 //! times out. Batches run in parallel over the machine's cores (rayon).
 
 use crate::chebyshev::Chebyshev;
-use crate::error::Error;
+use crate::error::{human, try_vec, Error};
 use crate::excitation::{Excitation, Kinematics};
-use crate::solver::{SolverOptions, SolverStats, Tableau};
+use crate::solver::{SolverFailure, SolverOptions, SolverStats, Tableau};
 use crate::unit::{Model, Observe};
 use rayon::prelude::*;
 
@@ -90,27 +90,38 @@ pub struct Invalidity {
 }
 
 impl Trace {
-    fn with_capacity(n: usize) -> Self {
-        let v = || Vec::with_capacity(n);
-        Trace {
-            time: v(),
-            displacement: v(),
-            velocity: v(),
-            force: v(),
-            damping_force: v(),
-            p1: v(),
-            p2: v(),
-            p_gas: v(),
-            x_float: v(),
-            v_float: v(),
-            gas_temperature: Vec::new(),
-            flow: v(),
-            power_loss: v(),
+    /// Room for `n` samples of every trace (and the gas temperature's when
+    /// `thermal`), or an out-of-memory error: never an abort.
+    fn with_capacity(n: usize, thermal: bool) -> Result<Self, Error> {
+        let v = || try_vec(n, "the run's traces");
+        Ok(Trace {
+            time: v()?,
+            displacement: v()?,
+            velocity: v()?,
+            force: v()?,
+            damping_force: v()?,
+            p1: v()?,
+            p2: v()?,
+            p_gas: v()?,
+            x_float: v()?,
+            v_float: v()?,
+            gas_temperature: if thermal { v()? } else { Vec::new() },
+            flow: v()?,
+            power_loss: v()?,
             stats: SolverStats::default(),
             invalid: None,
-        }
+        })
     }
 }
+
+/// How far a model that does not conserve its oil (the paper's) may let the
+/// oil drift: the loop's shift, as a fraction of its peak-to-peak force.
+pub const DRIFT_LIMIT: f64 = 0.01;
+
+/// Bytes a run holds per recorded sample (the traces, the rig's motion) and
+/// per sample it only passes (its time), for estimates before the run.
+pub const BYTES_PER_RECORDED_SAMPLE: usize = 8 * 13 + std::mem::size_of::<Kinematics>();
+pub const BYTES_PER_SAMPLE: usize = 8;
 
 /// The unit's static force over the excitation's travel: a Chebyshev
 /// interpolant accurate to 1e-10 of the force (5 uN for the BMR unit), or the exact equilibrium
@@ -129,6 +140,13 @@ fn static_force_over<'a>(unit: &'a dyn Model, excitation: &dyn Excitation) -> Bo
 /// Runs `unit` under `excitation` from the static equilibrium at mid-stroke
 /// and samples it at `times` (increasing, from 0).
 pub fn simulate(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], opts: &RunOptions) -> Result<Trace, Error> {
+    simulate_recording(unit, excitation, times, opts, 0)
+}
+
+/// As [`simulate`], recording the samples from index `record_from` on (the
+/// last cycle of a long run, say): the ones before are watched (validity,
+/// the oil's drift, finiteness) but not kept.
+pub fn simulate_recording(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], opts: &RunOptions, record_from: usize) -> Result<Trace, Error> {
     excitation.validate()?;
     opts.validate()?;
     unit.check_travel(excitation)?;
@@ -137,18 +155,49 @@ pub fn simulate(unit: &dyn Model, excitation: &dyn Excitation, times: &[f64], op
     }
     let atol = unit.absolute_tolerances(excitation, opts.atol, opts.rtol);
     let solver_opts = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, ..SolverOptions::default() };
-    let recorder = Recorder {
+    let record_from = record_from.min(times.len());
+    let kept = times.len() - record_from;
+    let mut motion = try_vec(kept, "the rig's motion")?;
+    motion.extend(times[record_from..].iter().map(|t| excitation.kinematics(*t)));
+    let thermal = unit.outputs(&vec![1.0; atol.len()], excitation.kinematics(0.0)).gas_temperature.is_some();
+    let mut recorder = Recorder {
         unit,
         excitation,
         static_force: static_force_over(unit, excitation),
-        motion: times.iter().map(|t| excitation.kinematics(*t)).collect(),
-        trace: Trace::with_capacity(times.len()),
+        motion,
+        record_from,
+        trace: Trace::with_capacity(kept, thermal)?,
+        non_finite: None,
+        drift: unit.oil_drift().map(|force_per_volume| Drift {
+            force_per_volume,
+            reference: f64::NAN,
+            force_range: (f64::INFINITY, f64::NEG_INFINITY),
+            settle: 2.0 * std::f64::consts::PI / excitation.rate_scale().max(1e-300),
+        }),
     };
-    let mut recorder = recorder;
     let stats = unit.solve(excitation, &atol, times, &solver_opts, &mut recorder)?;
+    if let Some((t, quantity)) = recorder.non_finite {
+        return Err(Error::Solver(SolverFailure {
+            time: t,
+            state: Vec::new(),
+            reason: format!("the solution became non-finite ({quantity} is NaN or infinite at t = {} s)", human(t)),
+        }));
+    }
     let mut trace = recorder.trace;
     trace.stats = stats;
     Ok(trace)
+}
+
+/// The paper model's oil drift, watched at every sample.
+struct Drift {
+    /// Force (N) an extra oil volume of 1 m^3 moves the unit's static force by.
+    force_per_volume: f64,
+    /// The oil's volume at the static pressure at the first sample (m^3).
+    reference: f64,
+    /// Lowest and highest force of the samples so far (N).
+    force_range: (f64, f64),
+    /// No verdict before a period of the motion (the peak-to-peak is not yet the loop's).
+    settle: f64,
 }
 
 /// Writes the traces at the samples and watches validity at every step and sample.
@@ -159,7 +208,12 @@ struct Recorder<'a> {
     /// The rig's motion at each sample time, worked out before the solve in
     /// one tight loop (where one sine's work overlaps the next's).
     motion: Vec<Kinematics>,
+    /// The first sample index kept.
+    record_from: usize,
     trace: Trace,
+    /// The first sample with a non-finite output: when, and which.
+    non_finite: Option<(f64, &'static str)>,
+    drift: Option<Drift>,
 }
 
 impl Recorder<'_> {
@@ -168,12 +222,45 @@ impl Recorder<'_> {
             self.trace.invalid = Some(Invalidity { time: t, quantity, value });
         }
     }
+
+    /// Checks the outputs are finite and the oil's drift within [`DRIFT_LIMIT`].
+    fn watch(&mut self, t: f64, k: Kinematics, y: &[f64], out: &crate::unit::Outputs) {
+        if self.non_finite.is_none() {
+            let values = [("force", out.force), ("p1", out.p1), ("p2", out.p2), ("p_gas", out.p_gas), ("x_float", out.x_float), ("v_float", out.v_float), ("flow", out.flow)];
+            if let Some((name, _)) = values.iter().find(|(_, v)| !v.is_finite()) {
+                self.non_finite = Some((t, name));
+            } else if out.gas_temperature.is_some_and(|v| !v.is_finite()) {
+                self.non_finite = Some((t, "gas_temperature"));
+            }
+        }
+        let Some(drift) = self.drift.as_mut() else { return };
+        let Some(volume) = self.unit.oil_volume(-k.s, y) else { return };
+        if drift.reference.is_nan() {
+            drift.reference = volume;
+        }
+        drift.force_range = (drift.force_range.0.min(out.force), drift.force_range.1.max(out.force));
+        if t >= drift.settle && self.trace.invalid.is_none() {
+            let shift = -drift.force_per_volume * (volume - drift.reference); // force = -P A_r
+            let span = drift.force_range.1 - drift.force_range.0;
+            if span > 0.0 && shift.abs() > DRIFT_LIMIT * span {
+                self.trace.invalid = Some(Invalidity { time: t, quantity: "oil_mass", value: shift / span });
+            }
+        }
+    }
 }
 
 impl Observe for Recorder<'_> {
     fn sample(&mut self, index: usize, t: f64, y: &[f64]) {
-        let k = self.motion[index];
+        if index < self.record_from {
+            let k = self.excitation.kinematics(t);
+            let out = self.unit.outputs(y, k);
+            self.watch(t, k, y, &out);
+            self.note(t, out.invalid);
+            return;
+        }
+        let k = self.motion[index - self.record_from];
         let out = self.unit.outputs(y, k);
+        self.watch(t, k, y, &out);
         let damping = out.force - (self.static_force)(k.s);
         let tr = &mut self.trace;
         tr.time.push(t);
@@ -209,7 +296,12 @@ pub struct Job<'a> {
 
 /// Runs the jobs in parallel over the machine's cores; each keeps its own result.
 pub fn simulate_batch(unit: &dyn Model, jobs: &[Job<'_>], opts: &RunOptions) -> Vec<Result<Trace, Error>> {
-    jobs.par_iter().map(|job| simulate(unit, job.excitation, &job.times, opts)).collect()
+    simulate_batch_recording(unit, jobs, opts, 0)
+}
+
+/// As [`simulate_batch`], each job recording from sample `record_from` on (see [`simulate_recording`]).
+pub fn simulate_batch_recording(unit: &dyn Model, jobs: &[Job<'_>], opts: &RunOptions, record_from: usize) -> Vec<Result<Trace, Error>> {
+    jobs.par_iter().map(|job| simulate_recording(unit, job.excitation, &job.times, opts, record_from)).collect()
 }
 
 #[cfg(test)]
@@ -302,6 +394,48 @@ mod tests {
                 assert!((f / expected - 1.0).abs() < 1e-9, "{f} vs {expected}");
             }
         }
+    }
+
+    #[test]
+    fn the_paper_models_oil_drift_marks_a_long_run_invalid_and_a_short_one_not() {
+        // docs/physics.md section 6: at 3 Hz / 20 mm the paper's equations lose oil
+        // cycle by cycle; 5 cycles move the loop by well under 1 % of its
+        // peak-to-peak force, 500 by a third of it.
+        let sine = Sine { frequency: 3.0, amplitude: 0.02 };
+        let run = |cycles: usize, unit: &dyn Model| {
+            let times = sine.sample_times(cycles, 200);
+            simulate_recording(unit, &sine, &times, &RunOptions::default(), (cycles - 1) * 200).unwrap()
+        };
+        let paper = bmr();
+        assert_eq!(run(5, &paper).invalid, None);
+        let long = run(500, &paper);
+        let bad = long.invalid.clone().expect("the drift is caught");
+        assert_eq!(bad.quantity, "oil_mass");
+        assert!(bad.value > DRIFT_LIMIT * 0.999 && bad.time > 1.0 && bad.time < 100.0, "{bad:?}");
+        assert_eq!(long.time.len(), 201); // only the last cycle kept
+        assert!((long.time[0] - 499.0 / 3.0).abs() < 1e-9);
+        // The extended model conserves its oil: no drift to flag.
+        use crate::params::ExtendedParameters;
+        use crate::unit::ExtendedUnit;
+        let extended = ExtendedUnit::new(ExtendedParameters::neutral(PaperParameters::bmr()));
+        assert_eq!(run(500, &extended).invalid, None);
+    }
+
+    #[test]
+    fn a_chamber_emptying_reads_as_one_reason_whatever_the_method_and_tolerance() {
+        let (_, hi) = bmr().stroke();
+        let sine = Sine { frequency: 5.0, amplitude: 0.97 * hi };
+        let mut reasons = std::collections::BTreeSet::new();
+        for method in crate::solver::METHODS {
+            for rtol in [1e-3, 1e-5, 1e-7] {
+                let opts = RunOptions { rtol, method, ..RunOptions::default() };
+                match simulate(&bmr(), &sine, &sine.sample_times(2, 100), &opts) {
+                    Err(Error::Solver(f)) => reasons.insert(f.reason),
+                    other => panic!("expected a solver failure, got {:?}", other.map(|t| t.invalid)),
+                };
+            }
+        }
+        assert_eq!(reasons.into_iter().collect::<Vec<_>>(), ["step size fell below 1e-14 s (the compression chamber volume went to zero)"]);
     }
 
     #[test]

@@ -36,7 +36,22 @@ fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
             let state = PyList::new(py, f.state).unwrap().into_any().unbind();
             raise(py, "SolverError", message, vec![time, state])
         }
+        Error::Resource { .. } => pyo3::exceptions::PyMemoryError::new_err(message),
     }
+}
+
+/// A sine's sample times, allocated without aborting when memory runs out.
+fn sine_times(sine: &Sine, cycles: usize, points_per_cycle: usize) -> Result<Vec<f64>, Error> {
+    let n = cycles.checked_mul(points_per_cycle).and_then(|n| n.checked_add(1)).ok_or_else(|| Error::excitation("too many samples"))?;
+    let dt = sine.period() / points_per_cycle as f64;
+    let mut times = hydrogas_core::error::try_vec(n, "the sample times")?;
+    times.extend((0..n).map(|k| k as f64 * dt));
+    Ok(times)
+}
+
+/// The first sample index kept when only the last `keep_cycles` cycles are recorded.
+fn record_from(cycles: usize, points_per_cycle: usize, keep_cycles: Option<usize>) -> usize {
+    keep_cycles.map_or(0, |k| cycles.saturating_sub(k) * points_per_cycle)
 }
 
 /// Runs `work` without the GIL and turns a panic into a `HydrogasError`.
@@ -167,7 +182,7 @@ fn solver_methods() -> Vec<String> {
 /// Runs one sine of `cycles` periods sampled `points_per_cycle` times a period;
 /// returns the traces as a dict of arrays (plus `stats`).
 #[pyfunction]
-#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
+#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p", keep_cycles=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_sine<'py>(
     py: Python<'py>,
@@ -180,12 +195,14 @@ fn simulate_sine<'py>(
     atol: Option<f64>,
     step_budget: usize,
     method: &str,
+    keep_cycles: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sine = Sine { frequency, amplitude };
     let opts = run_options(rtol, atol, step_budget, method)?;
+    let from = record_from(cycles, points_per_cycle, keep_cycles);
     let result = run_released(py, || {
         sine.validate()?;
-        simulate::simulate(unit.model(), &sine, &sine.sample_times(cycles, points_per_cycle), &opts)
+        simulate::simulate_recording(unit.model(), &sine, &sine_times(&sine, cycles, points_per_cycle)?, &opts, from)
     })?;
     trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
 }
@@ -294,7 +311,8 @@ fn gas_loop<'py>(
 /// Runs many sines in parallel over the cores; a list of dicts, or of the
 /// exception each failed point raised.
 #[pyfunction]
-#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
+#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p", keep_cycles=None))]
+#[allow(clippy::too_many_arguments)]
 fn simulate_sine_batch<'py>(
     py: Python<'py>,
     unit: &CoreUnit,
@@ -305,16 +323,25 @@ fn simulate_sine_batch<'py>(
     atol: Option<f64>,
     step_budget: usize,
     method: &str,
+    keep_cycles: Option<usize>,
 ) -> PyResult<Vec<PyObject>> {
     let opts = run_options(rtol, atol, step_budget, method)?;
     let sines: Vec<Sine> = sines.into_iter().map(|(frequency, amplitude)| Sine { frequency, amplitude }).collect();
     let results = run_released(py, || {
-        let checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
-        let jobs: Vec<Job> = sines
-            .iter()
-            .map(|s| Job { excitation: s as &dyn Excitation, times: if s.frequency > 0.0 { s.sample_times(cycles, points_per_cycle) } else { vec![] } })
-            .collect();
-        let runs = simulate::simulate_batch(unit.model(), &jobs, &opts);
+        let mut checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
+        let mut jobs: Vec<Job> = Vec::with_capacity(sines.len());
+        for (s, c) in sines.iter().zip(checked.iter_mut()) {
+            let times = match c {
+                Ok(()) => sine_times(s, cycles, points_per_cycle).unwrap_or_else(|e| {
+                    *c = Err(e);
+                    vec![]
+                }),
+                Err(_) => vec![],
+            };
+            jobs.push(Job { excitation: s as &dyn Excitation, times });
+        }
+        let from = record_from(cycles, points_per_cycle, keep_cycles);
+        let runs = simulate::simulate_batch_recording(unit.model(), &jobs, &opts, from);
         checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
     })?;
     results

@@ -28,6 +28,9 @@ class Parser(argparse.ArgumentParser):
 def unit_options(p):
     p.add_argument("--unit", default="bmr", help="built-in unit name or parameter file (TOML); default bmr")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help='override a parameter, e.g. "gas.pressure=12 MPa"')
+    p.add_argument("--memory-limit", metavar="SIZE",
+                   help="largest memory a run may need, e.g. 8GB or none (default 80 %% of what the process may take; "
+                        "also HYDROGAS_MEMORY_LIMIT)")
 
 
 def overrides(pairs: list[str]) -> dict[str, str]:
@@ -41,8 +44,10 @@ def overrides(pairs: list[str]) -> dict[str, str]:
 
 
 def load_from_args(args):
+    from ..memory import set_limit
     from ..parameters import load_unit
 
+    set_limit(getattr(args, "memory_limit", None))
     return load_unit(args.unit, overrides=overrides(args.set))
 
 

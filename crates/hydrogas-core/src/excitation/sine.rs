@@ -1,7 +1,11 @@
 //! The MTS rig's sine.
 
 use super::{Excitation, Kinematics};
-use crate::error::Error;
+use crate::error::{human, Error};
+
+/// The frequencies a sine may have (Hz): from a period of under three hours
+/// to 1 kHz, far past what a suspension rig drives (a sine outside is a slip of units).
+pub const FREQUENCY_RANGE: (f64, f64) = (1e-4, 1e3);
 use std::f64::consts::PI;
 
 /// The MTS rig's sine, docs/physics.md section 5: `s(t) = A sin(2 pi f t)`.
@@ -95,15 +99,24 @@ impl Excitation for Sine {
     }
 
     fn describe(&self) -> String {
-        format!("amplitude {} m at {} Hz", self.amplitude, self.frequency)
+        format!("amplitude {} m at {} Hz", human(self.amplitude), human(self.frequency))
     }
 
     fn validate(&self) -> Result<(), Error> {
         if !(self.frequency.is_finite() && self.frequency > 0.0) {
-            return Err(Error::excitation(format!("frequency must be positive and finite, got {} Hz", self.frequency)));
+            return Err(Error::excitation(format!("frequency must be positive and finite, got {} Hz", human(self.frequency))));
+        }
+        let (lo, hi) = FREQUENCY_RANGE;
+        if !(lo..=hi).contains(&self.frequency) {
+            return Err(Error::excitation(format!(
+                "frequency must lie in [{}, {}] Hz (the plausibility bounds of a rig's sine), got {} Hz",
+                human(lo),
+                human(hi),
+                human(self.frequency)
+            )));
         }
         if !(self.amplitude.is_finite() && self.amplitude >= 0.0) {
-            return Err(Error::excitation(format!("amplitude must be zero or positive and finite, got {} m", self.amplitude)));
+            return Err(Error::excitation(format!("amplitude must be zero or positive and finite, got {} m", human(self.amplitude))));
         }
         Ok(())
     }
@@ -144,6 +157,8 @@ mod tests {
     #[test]
     fn rejects_a_frequency_that_is_not_positive() {
         assert!(Sine { frequency: 0.0, amplitude: 0.01 }.validate().is_err());
+        let err = Sine { frequency: 1e9, amplitude: 0.01 }.validate().unwrap_err().to_string();
+        assert!(err.contains("[0.0001, 1000] Hz") && err.contains("got 1e9 Hz"), "{err}");
         assert!(Sine { frequency: 1.0, amplitude: f64::NAN }.validate().is_err());
     }
 }

@@ -1,7 +1,7 @@
 //! The unit's parameters under their public dotted names (docs/physics.md section 4),
 //! in SI, with the checks that make them describe a physical unit.
 
-use crate::error::Error;
+use crate::error::{human, Error};
 use std::collections::BTreeMap;
 
 mod extended;
@@ -36,10 +36,11 @@ pub struct ParameterSpec {
 impl ParameterSpec {
     /// The largest value the parameter may take (`inf` where there is none).
     pub fn upper_limit(&self) -> f64 {
-        match self.kind {
+        let kind = match self.kind {
             Kind::Within { hi, .. } => hi,
             _ => f64::INFINITY,
-        }
+        };
+        kind.min(plausible_range(self.key, self.unit).map_or(f64::INFINITY, |r| r.1))
     }
 }
 
@@ -92,21 +93,79 @@ pub struct PaperParameters {
     pub gravity: f64,
 }
 
+/// Plausibility bounds, by the SI unit a parameter is measured in (a key of
+/// its own first): `(key or unit, lowest positive, highest, what it is)`. A
+/// value outside is taken for a slip (a unit or a few zeros off) and refused
+/// with the bound named, before any work: past them the equations lose their
+/// digits (a 1e13 Pa charge gave NaN forces) or describe nothing a
+/// suspension unit can be. The lowest bound applies to positive values (zero,
+/// where a key allows it, stays allowed).
+pub const PLAUSIBLE: &[(&str, f64, f64, &str)] = &[
+    ("oil.bulk_modulus", 1e5, 1e16, "a bulk modulus"), // stiff-oil limits are asked for on purpose
+    ("orifice.count", 1.0, 1e6, "a number of orifices"),
+    ("orifice.critical_reynolds", 0.0, 1e7, "a Reynolds number"),
+    ("gas.pressure", 1e3, 1e9, "a pressure"),
+    ("Pa", 0.0, 1e9, "a pressure"),
+    ("K", 1.0, 5000.0, "a temperature"),
+    ("m^3", 1e-12, 1.0, "a volume"),
+    ("m^2", 1e-12, 1.0, "an area"),
+    ("m", 1e-9, 10.0, "a travel"),
+    ("kg", 1e-6, 1e4, "a mass"),
+    ("kg/m^3", 1.0, 2e4, "a density"),
+    ("N*s/m", 1e-12, 1e9, "a viscous friction"),
+    ("N/m", 1e-12, 1e13, "a stiffness"),
+    ("N*s/m^2", 1e-12, 1e15, "a contact damping"),
+    ("m/s^2", 1e-12, 1e4, "an acceleration"),
+    ("m^2/s", 1e-12, 1.0, "a kinematic viscosity"),
+    ("s", 1e-9, 1e9, "a time"),
+];
+
+/// The plausible `(lowest positive, highest, what)` of a parameter `key` measured in `unit`.
+pub fn plausible_range(key: &str, unit: &str) -> Option<(f64, f64, &'static str)> {
+    let leaf = key.rsplit('.').next().unwrap_or(key);
+    let by_key = PLAUSIBLE.iter().find(|(k, ..)| *k == key || (key.starts_with("valve.") && *k == leaf));
+    by_key.or_else(|| PLAUSIBLE.iter().find(|(u, ..)| *u == unit)).map(|(_, lo, hi, what)| (*lo, *hi, *what))
+}
+
+/// The SI unit of a parameter, from the tables.
+fn unit_of(key: &str) -> &'static str {
+    let leaf = key.rsplit('.').next().unwrap_or(key);
+    PAPER_PARAMETERS
+        .iter()
+        .chain(EXTENDED_PARAMETERS.iter().map(|(s, _)| s))
+        .chain(GAS_PARAMETERS.iter().map(|(s, _)| s))
+        .find(|s| s.key == key)
+        .or_else(|| key.starts_with("valve.").then(|| VALVE_PARAMETERS.iter().map(|(s, _)| s).find(|s| s.key == leaf)).flatten())
+        .map_or("", |s| s.unit)
+}
+
 pub(crate) fn check(key: &str, kind: Kind, value: f64) -> Result<(), Error> {
     let fail = |reason: String| Err(Error::parameter(key, reason));
     if !value.is_finite() {
-        return fail(format!("must be a finite number, got {value}"));
+        return fail(format!("must be a finite number, got {}", human(value)));
     }
+    let v = human(value);
     match kind {
-        Kind::Positive if value <= 0.0 => fail(format!("must be positive, got {value}")),
-        Kind::NonNegative if value < 0.0 => fail(format!("must not be negative, got {value}")),
-        Kind::Count if value < 1.0 || value.fract() != 0.0 => fail(format!("must be a whole number of at least 1, got {value}")),
+        Kind::Positive if value <= 0.0 => return fail(format!("must be positive, got {v}")),
+        Kind::NonNegative if value < 0.0 => return fail(format!("must not be negative, got {v}")),
+        Kind::Count if value < 1.0 || value.fract() != 0.0 => return fail(format!("must be a whole number of at least 1, got {v}")),
         Kind::Within { lo, hi, lo_closed } if value < lo || (value == lo && !lo_closed) || value > hi => {
             let open = if lo_closed { "[" } else { "(" };
-            fail(format!("must lie in {open}{lo}, {hi}], got {value}"))
+            return fail(format!("must lie in {open}{}, {}], got {v}", human(lo), human(hi)));
         }
-        _ => Ok(()),
+        _ => {}
     }
+    let unit = unit_of(key);
+    if let Some((lo, hi, what)) = plausible_range(key, unit) {
+        let u = if unit == "1" { String::new() } else { format!(" {unit}") };
+        if value > hi {
+            return fail(format!("must be at most {}{u} (the plausibility bound of {what}), got {v}{u}", human(hi)));
+        }
+        if value > 0.0 && value < lo {
+            return fail(format!("must be at least {}{u} (the plausibility bound of {what}), got {v}{u}", human(lo)));
+        }
+    }
+    Ok(())
 }
 
 impl PaperParameters {
@@ -153,7 +212,7 @@ impl PaperParameters {
         if p.rod_area >= p.piston_area {
             return Err(Error::parameter(
                 "piston.rod_area",
-                format!("must be below piston.area ({} m^2), got {} m^2", p.piston_area, p.rod_area),
+                format!("must be below piston.area ({} m^2), got {} m^2", human(p.piston_area), human(p.rod_area)),
             ));
         }
         Ok(p)
@@ -242,5 +301,29 @@ mod tests {
         assert!(with("orifice.discharge_coefficient", 0.0).contains("(0, 1]"));
         assert!(with("gas.polytropic_index", 0.9).contains("[1, 1.67]"));
         assert!(with("oil.densty", 1.0).contains("unknown"));
+    }
+
+    #[test]
+    fn every_parameter_has_a_plausibility_bound_that_is_named() {
+        let with = |key: &str, v: f64| {
+            let mut m = PaperParameters::bmr().to_map();
+            m.insert(key.into(), v);
+            PaperParameters::from_map(&m).map(|_| ()).map_err(|e| e.to_string())
+        };
+        for spec in PAPER_PARAMETERS {
+            let (_, hi, what) = plausible_range(spec.key, spec.unit).unwrap_or((0.0, spec.upper_limit(), ""));
+            assert!(hi.is_finite(), "{} has no upper bound", spec.key);
+            if !what.is_empty() {
+                let err = with(spec.key, hi * 10.0).unwrap_err();
+                assert!(err.contains(&format!("at most {}", human(hi))) && err.contains(what), "{err}");
+            }
+        }
+        assert_eq!(
+            with("gas.pressure", 1e13).unwrap_err(),
+            "parameter 'gas.pressure': must be at most 1e9 Pa (the plausibility bound of a pressure), got 1e13 Pa"
+        );
+        assert!(with("gas.pressure", 1e300).unwrap_err().contains("got 1e300 Pa"));
+        assert!(with("gas.volume", 1e-20).unwrap_err().contains("at least 1e-12 m^3"));
+        assert!(with("piston.mass", 0.0).is_ok()); // zero stays allowed where the kind allows it
     }
 }

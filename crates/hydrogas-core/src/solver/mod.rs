@@ -42,6 +42,24 @@ pub trait OdeSystem<const N: usize> {
     fn domain_error(&self, _t: f64, _y: &[f64; N]) -> Option<String> {
         None
     }
+    /// Why the steps shrank to nothing at `(t, y)`, in the model's words (a
+    /// volume going to zero), if the model can tell: one event then reads
+    /// the same whichever way the last steps failed (past the domain, or
+    /// the error test short of it), whatever the method and tolerance.
+    fn collapse_reason(&self, _t: f64, _y: &[f64; N]) -> Option<String> {
+        None
+    }
+}
+
+/// The reason a model gives when one of its `volumes` (with their names and
+/// sizes at mid-stroke) has gone to zero: below a millionth of its size.
+pub fn vanishing_volume(volumes: &[f64], names: &[&str], sizes: &[f64]) -> Option<String> {
+    volumes
+        .iter()
+        .zip(names)
+        .zip(sizes)
+        .find(|((v, _), size)| !(**v > 1e-6 * **size))
+        .map(|((_, name), _)| format!("the {name} volume went to zero"))
 }
 
 /// What a solve reports as it goes: the state at every sample time, and

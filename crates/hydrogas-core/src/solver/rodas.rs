@@ -131,8 +131,8 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
         }
         if h < h_min {
-            let why = last_domain_error.take().unwrap_or_else(|| "error test failed repeatedly".into());
-            return Err(fail(t, &y, format!("step size fell below {h_min:.1e} s ({why})")));
+            let why = sys.collapse_reason(t, &y).or(last_domain_error.take()).unwrap_or_else(|| "error test failed repeatedly".into());
+            return Err(fail(t, &y, format!("step size fell below {} s ({why})", crate::error::human(h_min))));
         }
         let last = t + h >= t_end - 1e-12 * span;
         if last {

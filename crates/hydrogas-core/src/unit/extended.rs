@@ -374,6 +374,12 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for ExtendedSystem<'_,
         y[ZETA] = -self.kinematics(t).s;
     }
 
+    fn collapse_reason(&self, _t: f64, y: &[f64; N]) -> Option<String> {
+        let b = &self.unit.params.base;
+        let volumes = self.unit.volumes(y);
+        solver::vanishing_volume(&volumes, &["rebound chamber", "compression chamber", "gas"], &[b.rebound_volume, b.compression_volume, b.gas_volume])
+    }
+
     fn domain_error(&self, _t: f64, y: &[f64; N]) -> Option<String> {
         let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
         let volumes = self.unit.volumes(y);

@@ -72,6 +72,17 @@ pub trait Model: Sync {
     fn outputs(&self, y: &[f64], k: Kinematics) -> Outputs;
     /// The first quantity outside the model's validity at travel `z`, with its value.
     fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)>;
+    /// For a model that does not conserve its oil mass (the paper's): the
+    /// force (N) by which an extra 1 m^3 of oil moves the unit's static force.
+    /// None for a model that conserves it by construction.
+    fn oil_drift(&self) -> Option<f64> {
+        None
+    }
+    /// The chambers' oil at travel `z` and state `y`, as the volume it would
+    /// fill at the static pressure (m^3): its mass over the density there.
+    fn oil_volume(&self, _z: f64, _y: &[f64]) -> Option<f64> {
+        None
+    }
     /// Integrates the unit under `excitation` from its initial state.
     fn solve(
         &self,
@@ -178,14 +189,16 @@ pub(crate) fn check_travel(p: &PaperParameters, excitation: &dyn Excitation) -> 
         let a1 = p.piston_area - p.rod_area;
         let what = if p.gas_volume / p.rod_area <= p.compression_volume / a1 { "gas volume" } else { "compression chamber" };
         return Err(Error::excitation(format!(
-            "{}: compression to {lo} m would empty the {what} (the stroke ends at {s_lo:.4} m)",
-            excitation.describe()
+            "{}: compression to {} m would empty the {what} (the stroke ends at {s_lo:.4} m)",
+            excitation.describe(),
+            crate::error::human(lo)
         )));
     }
     if hi >= s_hi {
         return Err(Error::excitation(format!(
-            "{}: extension to {hi} m would empty the rebound chamber (the stroke ends at {s_hi:.4} m)",
-            excitation.describe()
+            "{}: extension to {} m would empty the rebound chamber (the stroke ends at {s_hi:.4} m)",
+            excitation.describe(),
+            crate::error::human(hi)
         )));
     }
     Ok(())

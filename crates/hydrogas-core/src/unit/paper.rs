@@ -283,6 +283,12 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for PaperSystem<'_, E>
         }
     }
 
+    fn collapse_reason(&self, t: f64, y: &[f64; N]) -> Option<String> {
+        let p = &self.unit.params;
+        let volumes = self.unit.volumes(self.travel(t).0.z, y[X]);
+        solver::vanishing_volume(&volumes, &["rebound chamber", "compression chamber", "gas"], &[p.rebound_volume, p.compression_volume, p.gas_volume])
+    }
+
     fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
         let names = ["rebound chamber", "compression chamber", "gas"];
         let volumes = self.unit.volumes(self.travel(t).0.z, y[X]);
@@ -338,6 +344,29 @@ impl Model for PaperUnit {
 
     fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
         PaperUnit::invalid_quantity(self, z, y)
+    }
+
+    /// The paper's continuity equations (docs/physics.md section 3, eqs. 1-2)
+    /// keep `V_i dP_i / beta = (Q_in - dV_i/dt) dt` in each chamber: with the
+    /// density `rho(P) = rho_o exp((P - P_o) / beta)` that is `d m_i / dt =
+    /// rho(P_i) Q_in`, so the orifice flow `Q` leaves the compression chamber at
+    /// `rho(P_2)` and arrives at `rho(P_1)`, and the oil's mass changes by
+    /// `(rho(P_1) - rho(P_2)) Q` (section 6). An extra oil volume `dV` (at the
+    /// static pressure) held still raises the common pressure by `dV / C`, `C =
+    /// -dV_N/dP_N + V_oil / beta` the charge's and the oil's compliance, and moves
+    /// the static force `-P A_r` by `A_r dV / C`.
+    fn oil_drift(&self) -> Option<f64> {
+        let p = &self.params;
+        let (_, slope) = self.gas.held(self.gas.volume_after(0.0));
+        let compliance = -1.0 / slope + (p.rebound_volume + p.compression_volume) / p.bulk_modulus;
+        Some(p.rod_area / compliance)
+    }
+
+    /// `sum V_i exp((P_i - P_o) / beta)`, the oil's mass over its density at the static pressure `P_o`.
+    fn oil_volume(&self, z: f64, y: &[f64]) -> Option<f64> {
+        let [v1, v2, _] = self.volumes(z, y[X]);
+        let (p0, beta) = (self.static_pressure(), self.params.bulk_modulus);
+        Some(v1 + v2 + v1 * ((y[P1] - p0) / beta).exp_m1() + v2 * ((y[P2] - p0) / beta).exp_m1())
     }
 
     fn solve(

@@ -1,0 +1,53 @@
+"""Written TOML reads back: names with quotes, backslashes, spaces, newlines
+and a crafted name that tries to inject a key survive a round trip unchanged."""
+
+import tomllib
+
+import pytest
+
+import hydrogas as hg
+
+HOSTILE = ['say "hi"', "back\\slash", "two\nlines", 'x"\n[gas]\npressure = "1 Pa', "tab\tand ' quote", "=cmd|' /C calc'!A0", "ünïcode"]
+
+
+@pytest.mark.parametrize("name", HOSTILE)
+def test_a_hostile_unit_name_and_description_round_trip(name, tmp_path):
+    unit = hg.load_unit("bmr")
+    unit = hg.Unit(unit.values, name=name, model=unit.model, description=name + " described")
+    text = unit.to_toml()
+    data = tomllib.loads(text)
+    assert data["name"] == name and data["description"] == name + " described"
+    path = tmp_path / "u.toml"
+    path.write_text(text, encoding="utf-8")
+    back = hg.load_unit(path)
+    assert back.name == name and dict(back.values) == dict(unit.values)
+    assert back["gas.pressure"] == unit["gas.pressure"]  # the injection set nothing
+
+
+@pytest.mark.parametrize("valve", ["my valve", 'q"uote', "back\\slash", "ünï"])
+def test_a_valve_with_a_hostile_name_round_trips(valve, tmp_path):
+    base = hg.load_unit("bmr-extended")
+    unit = base.with_overrides({f"valve.{valve}.direction": "rebound", f"valve.{valve}.area": "5 mm^2",
+                                f"valve.{valve}.full_open_pressure": "2 MPa"})
+    path = tmp_path / "v.toml"
+    path.write_text(unit.to_toml(), encoding="utf-8")
+    back = hg.load_unit(path)
+    assert dict(back.values) == dict(unit.values)
+    assert back[f"valve.{valve}.direction"] == -1.0
+
+
+def test_every_value_reads_back_bit_for_bit(tmp_path):
+    for name in ("bmr", "bmr-extended"):
+        unit = hg.load_unit(name, overrides={"gas.pressure": 10.000000000000002e6})
+        path = tmp_path / f"{name}.toml"
+        path.write_text(unit.to_toml(), encoding="utf-8")
+        back = hg.load_unit(path)
+        assert dict(back.values) == dict(unit.values) and back.model == unit.model and back.gas == unit.gas
+
+
+def test_a_thermal_unit_with_no_heat_transfer_round_trips(tmp_path):
+    unit = hg.load_unit("bmr", overrides={"gas.model": "real", "gas.time_constant": "inf"})
+    path = tmp_path / "t.toml"
+    path.write_text(unit.to_toml(), encoding="utf-8")
+    back = hg.load_unit(path)
+    assert back.gas == "real" and back["gas.time_constant"] == float("inf")
