@@ -11,7 +11,6 @@ and optionally ``files`` (name -> text written before the run), ``hex_files``
 
 from __future__ import annotations
 
-import os
 import signal
 import tomllib
 from pathlib import Path

@@ -24,6 +24,28 @@ impl Error {
     }
 }
 
+/// A number as a person writes it in a message: six significant digits, no
+/// float noise (`173.14999999999998` is `173.15`), positional from 1e-5 to
+/// 1e8 and in e-notation outside (`1e13`, not fourteen digits; `1e300`, not 301).
+pub fn human(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let sci = format!("{x:.5e}");
+    let (mantissa, exponent) = sci.split_once('e').expect("e-notation");
+    let exponent: i32 = exponent.parse().expect("an exponent");
+    if (-5..8).contains(&exponent) {
+        let rounded: f64 = sci.parse().unwrap_or(x);
+        format!("{rounded}")
+    } else {
+        let m = mantissa.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{exponent}")
+    }
+}
+
 impl std::fmt::Display for Error {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -36,28 +58,6 @@ impl std::fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
-
-/// A number as a person writes it: at most 10 significant digits, trailing
-/// zeros dropped, positional from 1e-4 to 1e6 and in e-notation outside
-/// (`1e13`, not 14 digits; `173.15`, not `173.14999999999998`).
-pub fn human(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    if v == 0.0 {
-        return "0".into();
-    }
-    let sci = format!("{v:.9e}");
-    let (mantissa, exponent) = sci.split_once('e').expect("e-notation");
-    let exponent: i32 = exponent.parse().expect("an exponent");
-    let rounded: f64 = sci.parse().expect("a number");
-    if (-4..6).contains(&exponent) {
-        format!("{rounded}")
-    } else {
-        let m = mantissa.trim_end_matches('0').trim_end_matches('.');
-        format!("{m}e{exponent}")
-    }
-}
 
 /// Allocates an empty vector with room for `n` values, or says how much it could not have.
 pub fn try_vec<T>(n: usize, what: &str) -> Result<Vec<T>, Error> {
@@ -79,9 +79,12 @@ mod tests {
         assert_eq!(human(173.14999999999998), "173.15");
         assert_eq!(human(-2.5e-7), "-2.5e-7");
         assert_eq!(human(0.025), "0.025");
-        assert_eq!(human(10e6), "1e7");
+        assert_eq!(human(10e6), "10000000");
+        assert_eq!(human(1e9), "1e9");
         assert_eq!(human(123456.0), "123456");
         assert_eq!(human(f64::NAN), "NaN");
+        assert_eq!(human(-100.0 + 273.15), "173.15");
+        assert_eq!(human(2.37583e-5), "0.0000237583");
     }
 
     #[test]
