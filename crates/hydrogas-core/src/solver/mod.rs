@@ -6,7 +6,7 @@ mod linalg;
 mod rodas;
 
 pub use linalg::Lu;
-pub use rodas::{solve, Tableau, RODAS4, RODAS4P};
+pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS4, RODAS4P};
 
 /// The integrators a run may name, the default first.
 pub const METHODS: [&Tableau; 2] = [&RODAS4P, &RODAS4];

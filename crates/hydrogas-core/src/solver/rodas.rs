@@ -86,9 +86,8 @@ const SAFETY: f64 = 0.9;
 const MAX_SHRINK: f64 = 5.0;
 const MAX_GROW: f64 = 6.0;
 
-/// Integrates `sys` from `(t0, y0)` through the increasing `sample_times`
-/// (all `>= t0`) and hands `observer` the state at each one, in order, and
-/// after each accepted step. Samples inside a step come from the method's dense output.
+/// Integrates `sys`, a system of `N` states with a dense Jacobian (its stage
+/// matrix factorised by [`Lu`]), as [`integrate`] does any [`Rosenbrock`] system.
 pub fn solve<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
@@ -96,16 +95,144 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     atol: &[f64; N],
     sample_times: &[f64],
     opts: &SolverOptions,
-    mut observer: impl Observer<N>,
+    observer: impl Observer<N>,
+) -> Result<SolverStats, SolverFailure> {
+    integrate(&Fixed::<S, N>(sys), t0, y0, atol, sample_times, opts, FixedWatch(observer))
+}
+
+/// What the integrator needs of a system: its states' storage, its
+/// right-hand side and Jacobian, and the solution of the stage equations
+/// `(I/(h gamma) - J) x = b`. A small system of `N` states is an
+/// [`OdeSystem`] (dense Jacobian, [`Lu`]); a larger one supplies its own
+/// storage (a `Vec`) and a linear solve that uses its structure (a
+/// vehicle's stations couple only through the hull: block elimination).
+pub trait Rosenbrock {
+    /// A state vector (`[f64; N]`, `Vec<f64>`).
+    type State: Clone + AsRef<[f64]> + AsMut<[f64]>;
+    /// The Jacobian as the system stores it.
+    type Jacobian;
+    /// A factorised stage matrix.
+    type Factor;
+    /// A state vector of zeros.
+    fn zeros(&self) -> Self::State;
+    /// Storage for a Jacobian.
+    fn new_jacobian(&self) -> Self::Jacobian;
+    fn rhs(&self, t: f64, y: &Self::State, dy: &mut Self::State);
+    fn jacobian(&self, t: f64, y: &Self::State, jac: &mut Self::Jacobian);
+    /// `d f / d t` at fixed `y`, `f = f(t, y)` already known.
+    fn time_derivative(&self, t: f64, y: &Self::State, f: &Self::State, dfdt: &mut Self::State);
+    /// Factorises `diag I - J`; `None` when it is singular (the step is retried smaller).
+    fn factor(&self, jac: &Self::Jacobian, diag: f64) -> Option<Self::Factor>;
+    /// Solves the factorised system in place.
+    fn solve_factored(&self, lu: &Self::Factor, b: &mut Self::State);
+    /// As [`OdeSystem::relative_weights`].
+    fn relative_weights(&self) -> Self::State;
+    /// As [`OdeSystem::project`].
+    fn project(&self, _t: f64, _y: &mut Self::State) {}
+    /// As [`OdeSystem::domain_error`].
+    fn domain_error(&self, _t: f64, _y: &Self::State) -> Option<String> {
+        None
+    }
+}
+
+/// An observer of a [`Rosenbrock`] system's states: [`Observer`] for any storage.
+pub trait Watch<V> {
+    fn sample(&mut self, k: usize, t: f64, y: &V);
+    fn step(&mut self, _t: f64, _y: &V) {}
+}
+
+/// An [`OdeSystem`] of `N` states as a [`Rosenbrock`] system: arrays, dense LU.
+struct Fixed<'a, S, const N: usize>(&'a S);
+
+impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
+    type State = [f64; N];
+    type Jacobian = [[f64; N]; N];
+    type Factor = Lu<N>;
+    #[inline(always)]
+    fn zeros(&self) -> [f64; N] {
+        [0.0; N]
+    }
+    fn new_jacobian(&self) -> [[f64; N]; N] {
+        [[0.0; N]; N]
+    }
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        self.0.rhs(t, y, dy)
+    }
+    #[inline(always)]
+    fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
+        self.0.jacobian(t, y, jac)
+    }
+    #[inline(always)]
+    fn time_derivative(&self, t: f64, y: &[f64; N], f: &[f64; N], dfdt: &mut [f64; N]) {
+        self.0.time_derivative(t, y, f, dfdt)
+    }
+    #[inline(always)]
+    fn factor(&self, jac: &[[f64; N]; N], diag: f64) -> Option<Lu<N>> {
+        let mut m = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                m[i][j] = -jac[i][j];
+            }
+            m[i][i] += diag;
+        }
+        Lu::factor(m)
+    }
+    #[inline(always)]
+    fn solve_factored(&self, lu: &Lu<N>, b: &mut [f64; N]) {
+        lu.solve(b)
+    }
+    fn relative_weights(&self) -> [f64; N] {
+        self.0.relative_weights()
+    }
+    #[inline(always)]
+    fn project(&self, t: f64, y: &mut [f64; N]) {
+        self.0.project(t, y)
+    }
+    #[inline(always)]
+    fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
+        self.0.domain_error(t, y)
+    }
+}
+
+/// An [`Observer`] of `N` states as a [`Watch`].
+struct FixedWatch<O>(O);
+
+impl<const N: usize, O: Observer<N>> Watch<[f64; N]> for FixedWatch<O> {
+    #[inline(always)]
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N]) {
+        self.0.sample(k, t, y)
+    }
+    #[inline(always)]
+    fn step(&mut self, t: f64, y: &[f64; N]) {
+        self.0.step(t, y)
+    }
+}
+
+/// Integrates any [`Rosenbrock`] system from `(t0, y0)` through the
+/// increasing `sample_times` (all `>= t0`) and hands `observer` the state at
+/// each one, in order, and after each accepted step. Samples inside a step
+/// come from the method's dense output. `atol` holds one tolerance a state.
+pub fn integrate<S: Rosenbrock>(
+    sys: &S,
+    t0: f64,
+    y0: S::State,
+    atol: &[f64],
+    sample_times: &[f64],
+    opts: &SolverOptions,
+    mut observer: impl Watch<S::State>,
 ) -> Result<SolverStats, SolverFailure> {
     let mut stats = SolverStats::default();
     let Some(&t_end) = sample_times.last() else { return Ok(stats) };
-    let fail = |t: f64, y: &[f64; N], reason: String| SolverFailure { time: t, state: y.to_vec(), reason };
+    let fail = |t: f64, y: &S::State, reason: String| SolverFailure { time: t, state: y.as_ref().to_vec(), reason };
     if let Some(reason) = sys.domain_error(t0, &y0) {
         return Err(fail(t0, &y0, reason));
     }
-    let weights = sys.relative_weights();
-    let rtol: [f64; N] = std::array::from_fn(|i| opts.rtol * weights[i]);
+    let mut rtol = sys.relative_weights();
+    for r in rtol.as_mut() {
+        *r *= opts.rtol;
+    }
+    let rtol = rtol;
     let mut t = t0;
     let mut y = y0;
     let mut next = 0;
@@ -115,17 +242,17 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     }
     let span = t_end - t0;
     let h_min = 1e-14 * t_end.abs().max(1.0);
-    let mut f0 = [0.0; N];
+    let mut f0 = sys.zeros();
     sys.rhs(t, &y, &mut f0);
     stats.rhs_evals += 1;
-    let mut h = initial_step(&y, &f0, atol, &rtol).min(opts.h_max).min(span);
+    let mut h = initial_step(y.as_ref(), f0.as_ref(), atol, rtol.as_ref()).min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
     let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step
     let mut rejected_before: Option<(f64, f64)> = None; // (h, err) of the last rejection from this (t, y)
 
-    let mut jac = [[0.0; N]; N];
-    let mut dfdt = [0.0; N];
+    let mut jac = sys.new_jacobian();
+    let mut dfdt = sys.zeros();
     while t < t_end {
         if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
             return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
@@ -150,15 +277,15 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             Ok((y_new, k)) => {
                 if let Some(reason) = sys.domain_error(t + h, &y_new) {
                     last_domain_error = Some(reason);
-                    (y_new, k, f64::INFINITY)
+                    (Some(y_new), Some(k), f64::INFINITY)
                 } else {
-                    let err = error_norm(&y, &y_new, &k[5], atol, &rtol);
-                    (y_new, k, err)
+                    let err = error_norm(y.as_ref(), y_new.as_ref(), k[5].as_ref(), atol, rtol.as_ref());
+                    (Some(y_new), Some(k), err)
                 }
             }
             Err(reason) => {
                 last_domain_error = Some(reason);
-                ([f64::NAN; N], [[0.0; N]; 6], f64::INFINITY)
+                (None, None, f64::INFINITY)
             }
         };
 
@@ -168,6 +295,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             h *= 0.25;
             continue;
         }
+        let (Some(mut y_new), Some(k)) = (y_new, k) else { unreachable!("a finite error has a step") };
         let mut fac = (err.sqrt().sqrt() / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
         if err <= 1.0 {
             // Gustafsson's predictive controller damps step-size oscillation.
@@ -177,10 +305,9 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             }
             accepted_before = Some((h, err.max(1e-2)));
             let t_new = if last { t_end } else { t + h };
-            let mut y_new = y_new;
             sys.project(t_new, &mut y_new);
             if next < sample_times.len() && sample_times[next] <= t_new {
-                let dense = Dense::new(opts.method, &k);
+                let dense = Dense::new(sys, opts.method, &k);
                 while next < sample_times.len() && sample_times[next] <= t_new {
                     let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
                     let mut ys = dense.at(&y, &y_new, theta);
@@ -224,34 +351,28 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
 
 /// One step of size `h` of the method `tab`; the new state and the six stage vectors.
 #[allow(clippy::too_many_arguments)]
-fn rodas_step<const N: usize, S: OdeSystem<N>>(
+#[allow(clippy::type_complexity)]
+#[inline(always)]
+fn rodas_step<S: Rosenbrock>(
     sys: &S,
     t: f64,
-    y: &[f64; N],
-    f0: &[f64; N],
-    jac: &[[f64; N]; N],
-    dfdt: &[f64; N],
+    y: &S::State,
+    f0: &S::State,
+    jac: &S::Jacobian,
+    dfdt: &S::State,
     h: f64,
     tab: &Tableau,
     stats: &mut SolverStats,
-) -> Result<([f64; N], [[f64; N]; 6]), String> {
-    let mut m = [[0.0; N]; N];
-    let diag = 1.0 / (h * tab.gamma);
-    for i in 0..N {
-        for j in 0..N {
-            m[i][j] = -jac[i][j];
-        }
-        m[i][i] += diag;
-    }
-    let lu = Lu::factor(m).ok_or_else(|| "singular stage matrix".to_string())?;
+) -> Result<(S::State, [S::State; 6]), String> {
+    let lu = sys.factor(jac, 1.0 / (h * tab.gamma)).ok_or_else(|| "singular stage matrix".to_string())?;
     stats.decompositions += 1;
     let inv_h = 1.0 / h;
-    let mut k = [[0.0; N]; 6];
-    let mut first = *f0;
-    for n in 0..N {
-        first[n] += h * tab.d[0] * dfdt[n];
+    let mut k: [S::State; 6] = std::array::from_fn(|_| sys.zeros());
+    let mut first = f0.clone();
+    for (v, d) in first.as_mut().iter_mut().zip(dfdt.as_ref()) {
+        *v += h * tab.d[0] * d;
     }
-    lu.solve(&mut first);
+    sys.solve_factored(&lu, &mut first);
     k[0] = first;
     let (a, c) = (&tab.a, &tab.cc);
     let mut st = Stage { sys, lu: &lu, t, h, inv_h, y, dfdt, stats };
@@ -264,10 +385,10 @@ fn rodas_step<const N: usize, S: OdeSystem<N>>(
     st.run(&mut k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
     st.stats.linear_solves += 6;
     let mut y_new = combine(y, a6, &k);
-    for n in 0..N {
-        y_new[n] += k[5][n];
+    for (v, e) in y_new.as_mut().iter_mut().zip(k[5].as_ref()) {
+        *v += e;
     }
-    if y_new.iter().any(|v| !v.is_finite()) {
+    if y_new.as_ref().iter().any(|v| !v.is_finite()) {
         return Err("non-finite state in a stage".into());
     }
     Ok((y_new, k))
@@ -275,62 +396,77 @@ fn rodas_step<const N: usize, S: OdeSystem<N>>(
 
 /// `base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
 #[inline(always)]
-fn combine<const N: usize, const M: usize>(base: &[f64; N], coefs: [f64; M], k: &[[f64; N]; 6]) -> [f64; N] {
-    let mut out = *base;
+fn combine<V: Clone + AsRef<[f64]> + AsMut<[f64]>, const M: usize>(base: &V, coefs: [f64; M], k: &[V; 6]) -> V {
+    let mut out = base.clone();
+    let o = out.as_mut();
     for (j, c) in coefs.iter().enumerate() {
-        for n in 0..N {
-            out[n] += c * k[j][n];
+        for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
+            *v += c * kj;
         }
     }
     out
 }
 
 /// What every stage after the first shares.
-struct Stage<'a, const N: usize, S: OdeSystem<N>> {
+struct Stage<'a, S: Rosenbrock> {
     sys: &'a S,
-    lu: &'a Lu<N>,
+    lu: &'a S::Factor,
     t: f64,
     h: f64,
     inv_h: f64,
-    y: &'a [f64; N],
-    dfdt: &'a [f64; N],
+    y: &'a S::State,
+    dfdt: &'a S::State,
     stats: &'a mut SolverStats,
 }
 
-impl<const N: usize, S: OdeSystem<N>> Stage<'_, N, S> {
+impl<S: Rosenbrock> Stage<'_, S> {
     /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
     #[inline(always)]
-    fn run<const M: usize>(&mut self, k: &mut [[f64; N]; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
+    fn run<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
         let yi = combine(self.y, a, k);
-        let mut fi = [0.0; N];
+        let mut fi = self.sys.zeros();
         self.sys.rhs(self.t + ci * self.h, &yi, &mut fi);
         self.stats.rhs_evals += 1;
         let mut r = combine(&fi, c.map(|c| c * self.inv_h), k);
-        for n in 0..N {
-            r[n] += self.h * d * self.dfdt[n];
+        let hd = self.h * d;
+        for (v, ft) in r.as_mut().iter_mut().zip(self.dfdt.as_ref()) {
+            *v += hd * ft;
         }
-        self.lu.solve(&mut r);
+        self.sys.solve_factored(self.lu, &mut r);
         k[i] = r;
     }
 }
 
 /// The order-3 dense output of the method on a step `[t, t + h]`: its two
 /// stage sums, formed once a step however many samples fall inside it.
-struct Dense<const N: usize> {
-    c2: [f64; N],
-    c3: [f64; N],
+struct Dense<V> {
+    c2: V,
+    c3: V,
 }
 
-impl<const N: usize> Dense<N> {
-    fn new(tab: &Tableau, k: &[[f64; N]; 6]) -> Self {
-        let sum = |h: &[f64; 5]| std::array::from_fn(|n| (0..5).map(|j| h[j] * k[j][n]).sum());
+impl<V: Clone + AsRef<[f64]> + AsMut<[f64]>> Dense<V> {
+    fn new<S: Rosenbrock<State = V>>(sys: &S, tab: &Tableau, k: &[V; 6]) -> Self {
+        let sum = |h: &[f64; 5]| {
+            let mut out = sys.zeros();
+            for (j, hj) in h.iter().enumerate() {
+                for (o, kj) in out.as_mut().iter_mut().zip(k[j].as_ref()) {
+                    *o += hj * kj;
+                }
+            }
+            out
+        };
         Dense { c2: sum(&tab.h2), c3: sum(&tab.h3) }
     }
 
     /// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
-    fn at(&self, y0: &[f64; N], y1: &[f64; N], theta: f64) -> [f64; N] {
+    fn at(&self, y0: &V, y1: &V, theta: f64) -> V {
         let s1 = 1.0 - theta;
-        std::array::from_fn(|n| y0[n] * s1 + theta * (y1[n] + s1 * (self.c2[n] + theta * self.c3[n])))
+        let mut out = y0.clone();
+        let (c2, c3, y1) = (self.c2.as_ref(), self.c3.as_ref(), y1.as_ref());
+        for (n, o) in out.as_mut().iter_mut().enumerate() {
+            *o = *o * s1 + theta * (y1[n] + s1 * (c2[n] + theta * c3[n]));
+        }
+        out
     }
 }
 
@@ -349,25 +485,28 @@ fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f
 }
 
 /// Root-mean-square of the error estimate weighted by `atol + rtol |y|`.
-fn error_norm<const N: usize>(y: &[f64; N], y_new: &[f64; N], err: &[f64; N], atol: &[f64; N], rtol: &[f64; N]) -> f64 {
-    let sum: f64 = (0..N)
+#[inline(always)]
+fn error_norm(y: &[f64], y_new: &[f64], err: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
+    let n = y.len();
+    let sum: f64 = (0..n)
         .map(|i| {
             let scale = atol[i] + rtol[i] * y[i].abs().max(y_new[i].abs());
             (err[i] / scale).powi(2)
         })
         .sum();
-    (sum / N as f64).sqrt()
+    (sum / n as f64).sqrt()
 }
 
 /// A first step from the weighted sizes of `y` and `f` (Hairer's heuristic).
-fn initial_step<const N: usize>(y: &[f64; N], f: &[f64; N], atol: &[f64; N], rtol: &[f64; N]) -> f64 {
+fn initial_step(y: &[f64], f: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
     let (mut dy, mut df) = (0.0, 0.0);
-    for i in 0..N {
+    let n = y.len();
+    for i in 0..n {
         let scale = atol[i] + rtol[i] * y[i].abs();
         dy += (y[i] / scale).powi(2);
         df += (f[i] / scale).powi(2);
     }
-    let (dy, df) = ((dy / N as f64).sqrt(), (df / N as f64).sqrt());
+    let (dy, df) = ((dy / n as f64).sqrt(), (df / n as f64).sqrt());
     if dy < 1e-5 || df < 1e-5 { 1e-6 } else { (0.01 * dy / df).min(1e-3) }
 }
 
