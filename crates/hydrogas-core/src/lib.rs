@@ -14,6 +14,7 @@ pub mod components;
 pub mod error;
 pub mod excitation;
 pub mod params;
+pub mod road;
 pub mod simulate;
 pub mod solver;
 pub mod unit;

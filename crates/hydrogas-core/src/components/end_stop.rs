@@ -34,6 +34,29 @@ impl EndStops {
             (0.0, 0.0)
         }
     }
+
+    /// `(dF/dz, dF/d(dz/dt))` of [`Self::force`]'s force: of the law
+    /// `k d + c d dd/dt` in contact, zero outside it and where it lets go.
+    pub fn force_partials(&self, z: f64, zd: f64) -> (f64, f64) {
+        if z > self.compression {
+            let d = z - self.compression;
+            if self.stiffness * d + self.damping * d * zd > 0.0 {
+                return (self.stiffness + self.damping * zd, self.damping * d);
+            }
+        } else if -z > self.rebound {
+            let d = -z - self.rebound;
+            if self.stiffness * d - self.damping * d * zd > 0.0 {
+                return (self.stiffness - self.damping * zd, self.damping * d);
+            }
+        }
+        (0.0, 0.0)
+    }
+
+    /// Elastic energy (J) held in the contact at `z`: `k d^2 / 2`.
+    pub fn stored_energy(&self, z: f64) -> f64 {
+        let d = (z - self.compression).max(-z - self.rebound).max(0.0);
+        0.5 * self.stiffness * d * d
+    }
 }
 
 #[cfg(test)]
@@ -49,5 +72,18 @@ mod tests {
         // Leaving fast, it lets go rather than pulls.
         assert_eq!(s.force(0.1001, -50.0).0, 0.0);
         assert_eq!(EndStops::NONE.force(1.0, 1.0), (0.0, 0.0));
+    }
+
+    #[test]
+    fn partials_match_finite_differences() {
+        let s = EndStops { compression: 0.1, rebound: 0.08, stiffness: 1e7, damping: 1e6 };
+        for (z, zd) in [(0.102, 0.3), (0.103, -0.2), (-0.083, 0.1), (-0.085, -0.4), (0.0, 1.0)] {
+            let (bz, bzd) = s.force_partials(z, zd);
+            let h = 1e-7;
+            let fz = (s.force(z + h, zd).0 - s.force(z - h, zd).0) / (2.0 * h);
+            let fzd = (s.force(z, zd + h).0 - s.force(z, zd - h).0) / (2.0 * h);
+            assert!((fz - bz).abs() <= 1e-6 * bz.abs().max(1.0), "{z} {zd}: {bz} vs {fz}");
+            assert!((fzd - bzd).abs() <= 1e-6 * bzd.abs().max(1.0), "{z} {zd}: {bzd} vs {fzd}");
+        }
     }
 }

@@ -21,6 +21,7 @@
 //! With no air, no valves, no stops and `Re_cr = 0` it is the paper's model
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
+use super::statics::{self, Held};
 use super::{check_travel, fixed, float_tolerances, stroke, Model, Observe, Observing, Outputs};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
@@ -33,12 +34,12 @@ use crate::params::ExtendedParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 use std::cell::{Cell, RefCell};
 
-const Q: usize = 0;
-const X: usize = 1;
-const XDOT: usize = 2;
-const ZETA: usize = 3;
+pub(crate) const Q: usize = 0;
+pub(crate) const X: usize = 1;
+pub(crate) const XDOT: usize = 2;
+pub(crate) const ZETA: usize = 3;
 /// The gas temperature, for a thermal charge.
-const TG: usize = 4;
+pub(crate) const TG: usize = 4;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtendedUnit {
@@ -59,24 +60,24 @@ pub struct ExtendedUnit {
 
 /// What the right-hand side and the Jacobian share at one state.
 #[derive(Clone, Copy, Debug)]
-struct Eval {
-    c1: Chamber,
-    c2: Chamber,
+pub(crate) struct Eval {
+    pub(crate) c1: Chamber,
+    pub(crate) c2: Chamber,
     /// Gas volume, pressure and heating number.
-    vn: f64,
-    pn: f64,
-    heating: f64,
-    flow: Flow,
+    pub(crate) vn: f64,
+    pub(crate) pn: f64,
+    pub(crate) heating: f64,
+    pub(crate) flow: Flow,
 }
 
 /// One chamber's state as the equations need it.
 #[derive(Clone, Copy, Debug)]
-struct Chamber {
-    volume: f64,
-    mass: f64,
-    pressure: f64,
+pub(crate) struct Chamber {
+    pub(crate) volume: f64,
+    pub(crate) mass: f64,
+    pub(crate) pressure: f64,
     /// `dv/dP` of the oil at `pressure`.
-    dv_dp: f64,
+    pub(crate) dv_dp: f64,
 }
 
 impl Chamber {
@@ -84,7 +85,7 @@ impl Chamber {
         self.mass / self.volume
     }
     /// `dP/dm` at fixed volume and `dP/dV` at fixed mass.
-    fn partials(&self) -> (f64, f64) {
+    pub(crate) fn partials(&self) -> (f64, f64) {
         let v = self.volume / self.mass;
         (-v / (self.mass * self.dv_dp), 1.0 / (self.mass * self.dv_dp))
     }
@@ -147,7 +148,7 @@ impl ExtendedUnit {
     }
 
     /// Rebound chamber `V_1 + A_1 zeta`, compression chamber `V_2 - A_2 zeta + A_f X`, gas `V_o - A_f X`.
-    fn volumes(&self, y: &[f64]) -> [f64; 3] {
+    pub(crate) fn volumes(&self, y: &[f64]) -> [f64; 3] {
         let b = &self.params.base;
         let (z, x) = (y[ZETA], y[X]);
         [b.rebound_volume + self.a1 * z, b.compression_volume - self.a2 * z + self.float.area * x, self.gas.volume_after(self.float.area * x)]
@@ -183,13 +184,13 @@ impl ExtendedUnit {
         })
     }
 
-    fn evaluate(&self, y: &[f64], near: Option<(Chamber, Chamber)>) -> Eval {
+    pub(crate) fn evaluate(&self, y: &[f64], near: Option<(Chamber, Chamber)>) -> Eval {
         let (c1, c2, vn) = self.chambers(y, near);
         let (pn, heating) = self.gas.pressure_and_heating(vn, y.get(TG).copied());
         Eval { c1, c2, vn, pn, heating, flow: self.flow(&c1, &c2) }
     }
 
-    fn rhs_with<const N: usize>(&self, e: &Eval, zd: f64, y: &[f64; N], dy: &mut [f64; N]) {
+    pub(crate) fn rhs_with<const N: usize>(&self, e: &Eval, zd: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let m_dot = e.flow.mass;
         dy[Q] = m_dot;
         dy[X] = y[XDOT];
@@ -200,7 +201,7 @@ impl ExtendedUnit {
         }
     }
 
-    fn jacobian_with<const N: usize>(&self, e: &Eval, y: &[f64; N], j: &mut [[f64; N]; N]) {
+    pub(crate) fn jacobian_with<const N: usize>(&self, e: &Eval, y: &[f64; N], j: &mut [[f64; N]; N]) {
         let (c1, c2, f) = (&e.c1, &e.c2, e.flow);
         let af = self.float.area;
         let (dp1_dm1, dp1_dv1) = c1.partials();
@@ -234,38 +235,26 @@ impl ExtendedUnit {
         }
     }
 
-    /// Static equilibrium at `s`: one pressure in both chambers, all the oil
-    /// (`M`) compressed by it: `M v(P) = V_1 + V_2 - A_r Z + A_f X`,
-    /// `P = P_N(X) + m_f g / A_f`; Newton's method in `X`. Returns `(F_c, P)`.
-    fn static_state(&self, s: f64) -> (f64, f64, f64) {
-        let b = &self.params.base;
-        let z = -s;
-        let af = self.float.area;
+    /// The unit held still at `s` (`unit::statics`): all the oil (`M`)
+    /// compressed by one pressure fills `M v(P)`.
+    pub fn held(&self, s: f64) -> Result<Held, Error> {
         let total = self.mass0[0] + self.mass0[1];
-        let mut x = b.rod_area * z / af;
-        let mut pressure = self.static_pressure;
-        for _ in 0..60 {
-            let vn = self.gas.volume_after(af * x);
-            let (pn, slope) = self.gas.held(vn);
-            pressure = self.float.balancing_pressure(pn, b.gravity);
+        let oil = |pressure: f64| {
             let (v, dv) = self.oil.specific_volume(pressure);
-            let dp_dx = -af * slope;
-            let residual = total * v - (b.rebound_volume + b.compression_volume - b.rod_area * z + af * x);
-            let step = residual / (total * dv * dp_dx - af);
-            x -= step;
-            pressure -= dp_dx * step;
-            if step.abs() <= 1e-7 * x.abs().max(1e-9) {
-                break;
-            }
-        }
-        let stop = self.stops.force(z, 0.0).0;
-        (pressure * b.rod_area + stop, pressure, x)
+            (total * v, total * dv)
+        };
+        statics::held(&self.params.base, &self.float, &self.gas, oil, s)
+    }
+
+    /// The compressive load `F_c` (N) of the unit held still at `s`, with its end stops.
+    pub(crate) fn static_load(&self, h: &Held, s: f64) -> f64 {
+        h.pressure * self.params.base.rod_area + self.stops.force(-s, 0.0).0
     }
 
     /// At rest and in equilibrium at travel `z`: both chambers at the static
     /// pressure there, holding the oil that fills them at it; a thermal
     /// charge at its own temperature at mid-stroke, at the wall's elsewhere.
-    fn initial_state_at<const N: usize>(&self, z: f64) -> [f64; N] {
+    pub(crate) fn initial_state_at<const N: usize>(&self, z: f64) -> [f64; N] {
         let mut y = [0.0; N];
         if let Some(t) = self.gas.initial_temperature() {
             y[TG] = t;
@@ -274,7 +263,8 @@ impl ExtendedUnit {
             if let Some(gas) = self.gas.thermal() {
                 y[TG] = gas.wall_temperature;
             }
-            let (_, pressure, x) = self.static_state(-z);
+            let h = self.held(-z).unwrap_or(Held { pressure: f64::NAN, x: f64::NAN, pressure_by_s: f64::NAN });
+            let (pressure, x) = (h.pressure, h.x);
             let v1 = self.params.base.rebound_volume + self.a1 * z;
             y[Q] = v1 / self.oil.specific_volume(pressure).0 - self.mass0[0];
             y[X] = x;
@@ -285,6 +275,25 @@ impl ExtendedUnit {
 }
 
 impl ExtendedUnit {
+    /// The moved mass and the travels count from an arbitrary origin: their
+    /// absolute tolerances (a pressure's worth) alone apply.
+    pub(crate) fn relative_weights_of<const N: usize>() -> [f64; N] {
+        let mut w = [1.0; N];
+        (w[Q], w[X], w[ZETA]) = (0.0, 0.0, 0.0);
+        w
+    }
+
+    /// Which volume or chamber's oil mass, if any, has emptied at `y`.
+    pub(crate) fn domain_error_of(&self, y: &[f64]) -> Option<String> {
+        let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
+        let volumes = self.volumes(y);
+        if let Some((v, name)) = volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)) {
+            return Some(format!("{name} reached {v:.3e} m^3"));
+        }
+        let masses = [self.mass0[0] + y[Q], self.mass0[1] - y[Q]];
+        masses.iter().find(|m| !(**m > 0.0)).map(|m| format!("a chamber's oil mass reached {m:.3e} kg"))
+    }
+
     fn invalid_in(&self, c1: &Chamber, c2: &Chamber, vn: f64) -> Option<(&'static str, f64)> {
         let floor = self.oil.vapour_pressure;
         // Asked at every sample: the common answer without naming anything.
@@ -347,9 +356,7 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for ExtendedSystem<'_,
     /// The moved mass and the travels count from an arbitrary origin: their
     /// absolute tolerances (a pressure's worth) alone apply.
     fn relative_weights(&self) -> [f64; N] {
-        let mut w = [1.0; N];
-        (w[Q], w[X], w[ZETA]) = (0.0, 0.0, 0.0);
-        w
+        ExtendedUnit::relative_weights_of()
     }
 
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
@@ -375,13 +382,7 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for ExtendedSystem<'_,
     }
 
     fn domain_error(&self, _t: f64, y: &[f64; N]) -> Option<String> {
-        let names = ["rebound chamber volume", "compression chamber volume", "gas volume"];
-        let volumes = self.unit.volumes(y);
-        if let Some((v, name)) = volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)) {
-            return Some(format!("{name} reached {v:.3e} m^3"));
-        }
-        let masses = [self.unit.mass0[0] + y[Q], self.unit.mass0[1] - y[Q]];
-        masses.iter().find(|m| !(**m > 0.0)).map(|m| format!("a chamber's oil mass reached {m:.3e} kg"))
+        self.unit.domain_error_of(y)
     }
 }
 
@@ -412,7 +413,7 @@ impl Model for ExtendedUnit {
     }
 
     fn static_force(&self, s: f64) -> f64 {
-        -self.static_state(s).0
+        self.held(s).map_or(f64::NAN, |h| -self.static_load(&h, s))
     }
 
     fn static_pressure(&self) -> f64 {

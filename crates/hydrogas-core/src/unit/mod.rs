@@ -4,13 +4,17 @@
 //! [`Model`] interface (states as slices, each model its own number), so any
 //! unit runs any excitation.
 
+pub mod driven;
 pub mod extended;
 #[cfg(test)]
 mod gas_tests;
 pub mod paper;
+pub mod statics;
 
 pub use extended::{ExtendedSystem, ExtendedUnit};
 pub use paper::{PaperSystem, PaperUnit};
+pub use driven::{Driven, Load, Travel};
+pub use statics::Held;
 
 use crate::error::Error;
 use crate::excitation::{Excitation, Kinematics};

@@ -12,6 +12,7 @@ use crate::excitation::{Excitation, Kinematics};
 use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
+use super::statics::{self, Held};
 use super::{fixed, float_tolerances, Model, Observe, Observing, Outputs};
 
 pub const P1: usize = 0;
@@ -37,9 +38,9 @@ pub struct PaperUnit {
 
 /// The motion of the main piston in the equations' sign, `Z = -s`.
 #[derive(Clone, Copy, Debug)]
-struct Travel {
-    z: f64,
-    zd: f64,
+pub(crate) struct Travel {
+    pub(crate) z: f64,
+    pub(crate) zd: f64,
 }
 
 impl PaperUnit {
@@ -101,7 +102,7 @@ impl PaperUnit {
         -(y[P2] * self.a2 - y[P1] * self.a1 + p.piston_friction * zd + p.piston_mass * zdd)
     }
 
-    fn rhs_at<const N: usize>(&self, tr: Travel, y: &[f64; N], dy: &mut [f64; N]) {
+    pub(crate) fn rhs_at<const N: usize>(&self, tr: Travel, y: &[f64; N], dy: &mut [f64; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let q = self.flow(y);
         let af = self.float.area;
@@ -115,7 +116,7 @@ impl PaperUnit {
         }
     }
 
-    fn jacobian_at<const N: usize>(&self, tr: Travel, y: &[f64; N], j: &mut [[f64; N]; N]) {
+    pub(crate) fn jacobian_at<const N: usize>(&self, tr: Travel, y: &[f64; N], j: &mut [[f64; N]; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let beta = self.oil.bulk_modulus;
         let af = self.float.area;
@@ -149,7 +150,7 @@ impl PaperUnit {
 
     /// `df/dZ` and `df/d(dZ/dt)` of the two pressures, given `dy = f(y)`: the
     /// imposed motion enters only the chambers.
-    fn travel_partials(&self, tr: Travel, y: &[f64], dy: &[f64]) -> ([f64; 2], [f64; 2]) {
+    pub(crate) fn travel_partials(&self, tr: Travel, y: &[f64], dy: &[f64]) -> ([f64; 2], [f64; 2]) {
         let [v1, v2, _] = self.volumes(tr.z, y[X]);
         let beta = self.oil.bulk_modulus;
         let by_z = [-dy[P1] * self.a1 / v1, dy[P2] * self.a2 / v2];
@@ -170,6 +171,13 @@ impl PaperUnit {
         checks.into_iter().find(|(_, v)| !(*v > 0.0))
     }
 
+    /// Which volume, if any, has emptied at travel `z`.
+    pub fn domain_error_at(&self, z: f64, y: &[f64]) -> Option<String> {
+        let names = ["rebound chamber", "compression chamber", "gas"];
+        let volumes = self.volumes(z, y[X]);
+        volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)).map(|(v, name)| format!("{name} volume reached {v:.3e} m^3"))
+    }
+
     /// The stroke this unit allows, as `(s_min, s_max)` (m, extension positive).
     pub fn stroke(&self) -> (f64, f64) {
         super::stroke(&self.params)
@@ -181,44 +189,24 @@ impl PaperUnit {
     }
 
     /// Force (N) of the unit held still at displacement `s` (m, extension
-    /// positive): the gas spring with the oil compressed by the same pressure.
-    ///
-    /// Held still, `P_1 = P_2 = P` and the two continuity equations add to
-    /// `V_oil dP / beta = -dV_oil`, so `V_oil = V_oil,0 exp(-(P - P_0) / beta)`
-    /// with `V_oil = V_1 + V_2 - A_r Z + A_f X` and `P = P_N(X) + m_f g / A_f`;
-    /// Newton's method finds `X`, and the force is `-P A_r`.
+    /// positive): the gas spring with the oil compressed by the same pressure;
+    /// NaN where there is no equilibrium ([`Self::held`] says why).
     pub fn static_force(&self, s: f64) -> f64 {
-        -self.static_state(-s).0 * self.params.rod_area
+        self.held(s).map_or(f64::NAN, |h| -h.pressure * self.params.rod_area)
     }
 
-    /// The static equilibrium at main-piston travel `z`: the common oil
-    /// pressure and the floating piston's travel `(P, X)`.
-    fn static_state(&self, z: f64) -> (f64, f64) {
-        let p = &self.params;
-        let af = self.float.area;
+    /// The unit held still at displacement `s` (`unit::statics`): held still,
+    /// `P_1 = P_2 = P` and the two continuity equations add to
+    /// `V_oil dP / beta = -dV_oil`, so the oil fills `V_oil,0 exp(-(P - P_0) / beta)`.
+    pub fn held(&self, s: f64) -> Result<Held, Error> {
         let p0 = self.static_pressure();
-        let v_oil0 = p.rebound_volume + p.compression_volume;
+        let v_oil0 = self.params.rebound_volume + self.params.compression_volume;
         let beta = self.oil.bulk_modulus;
-        let mut x = p.rod_area * z / af; // incompressible-oil guess
-        let mut pressure = p0;
-        for _ in 0..50 {
-            let vn = self.gas.volume_after(af * x);
-            let (pn, slope) = self.gas.held(vn);
-            pressure = self.float.balancing_pressure(pn, p.gravity);
-            let compressed = v_oil0 * (-(pressure - p0) / beta).exp();
-            let residual = compressed - (v_oil0 - p.rod_area * z + af * x);
-            let dp_dx = -af * slope;
-            let slope = -compressed * dp_dx / beta - af;
-            let step = residual / slope;
-            x -= step;
-            // The pressure follows the last (tiny) step to first order; its error is O(step^2).
-            pressure -= dp_dx * step;
-            // Quadratic convergence: after a step this small the error left is ~1e-14 of X.
-            if step.abs() <= 1e-7 * x.abs().max(1e-9) {
-                break;
-            }
-        }
-        (pressure, x)
+        let oil = |pressure: f64| {
+            let v = v_oil0 * (-(pressure - p0) / beta).exp();
+            (v, -v / beta)
+        };
+        statics::held(&self.params, &self.float, &self.gas, oil, s)
     }
 
     /// At rest and in equilibrium at travel `z` (at mid-stroke, MODEL.md
@@ -226,8 +214,8 @@ impl PaperUnit {
     pub fn initial_state_at<const N: usize>(&self, z: f64) -> [f64; N] {
         let mut y = self.initial_state();
         if z != 0.0 {
-            let (p, x) = self.static_state(z);
-            (y[P1], y[P2], y[X]) = (p, p, x);
+            let h = self.held(-z).unwrap_or(Held { pressure: f64::NAN, x: f64::NAN, pressure_by_s: f64::NAN });
+            (y[P1], y[P2], y[X]) = (h.pressure, h.pressure, h.x);
             if let Some(gas) = self.gas.thermal() {
                 y[TG] = gas.wall_temperature;
             }
@@ -284,9 +272,7 @@ impl<E: Excitation + ?Sized, const N: usize> OdeSystem<N> for PaperSystem<'_, E>
     }
 
     fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
-        let names = ["rebound chamber", "compression chamber", "gas"];
-        let volumes = self.unit.volumes(self.travel(t).0.z, y[X]);
-        volumes.iter().zip(names).find(|(v, _)| !(**v > 0.0)).map(|(v, name)| format!("{name} volume reached {v:.3e} m^3"))
+        self.unit.domain_error_at(self.travel(t).0.z, y)
     }
 }
 

@@ -1,0 +1,59 @@
+//! What a vehicle drives over: the road's elevation `h(d)` against the
+//! distance `d` along it (docs/vehicle.md, roads; z up, `h` up). A road is
+//! flat (`h = 0`) before `d = 0`, where the vehicle stands at its static
+//! equilibrium, so a run starts from rest on level ground. Every road is at
+//! least continuous with a bounded slope, and smooth (C2) wherever its
+//! definition allows, since the tyre's damper sees the slope as a velocity.
+//!
+//! - [`Sine`]: amplitude and wavelength (the paper's `f = v / a`).
+//! - [`Iso8608`]: a random road of a class A-H (or a `G_d(n_0)`), from a seed.
+//! - [`Obstacle`]: half-sine bump or pothole, smoothed step, ramp.
+//! - [`Measured`]: a measured profile (distance, elevation) as a natural cubic spline.
+
+mod iso8608;
+mod measured;
+mod obstacle;
+mod sine;
+
+pub use iso8608::{class_gd0, Iso8608, ISO8608_CLASSES};
+pub use measured::Measured;
+pub use obstacle::Obstacle;
+pub use sine::Sine;
+
+/// Elevation (m), slope `dh/dd` and curvature `d2h/dd2` (1/m) at one distance.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Profile {
+    pub h: f64,
+    pub slope: f64,
+    pub curvature: f64,
+}
+
+impl Profile {
+    pub const FLAT: Profile = Profile { h: 0.0, slope: 0.0, curvature: 0.0 };
+}
+
+/// A road profile. Cheap to evaluate: a vehicle asks it for every wheel at every stage.
+pub trait Road: Sync + Send {
+    /// The profile at distance `d` (m); flat before `d = 0`.
+    fn at(&self, d: f64) -> Profile;
+    /// How a message names this road.
+    fn describe(&self) -> String;
+}
+
+/// Checks that `value` of `key` is finite and positive.
+pub(crate) fn positive(key: &str, value: f64) -> Result<f64, crate::Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(crate::Error::parameter(key, format!("must be positive and finite, got {value}")))
+    }
+}
+
+/// Checks that `value` of `key` is finite.
+pub(crate) fn finite(key: &str, value: f64) -> Result<f64, crate::Error> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(crate::Error::parameter(key, format!("must be a finite number, got {value}")))
+    }
+}
