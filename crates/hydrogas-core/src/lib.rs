@@ -18,5 +18,6 @@ pub mod road;
 pub mod simulate;
 pub mod solver;
 pub mod unit;
+pub mod vehicle;
 
 pub use error::Error;

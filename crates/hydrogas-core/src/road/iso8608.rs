@@ -157,6 +157,10 @@ impl Road for Iso8608 {
         Profile { h: w * p.h, slope: w1 * p.h + w * p.slope, curvature: w2 * p.h + 2.0 * w1 * p.slope + w * p.curvature }
     }
 
+    fn shortest_feature(&self) -> f64 {
+        1.0 / self.n_max
+    }
+
     fn describe(&self) -> String {
         let class = ISO8608_CLASSES.iter().find(|(_, g)| (*g / self.gd0 - 1.0).abs() < 1e-12).map(|(c, _)| format!("class {c}, "));
         format!("ISO 8608 road ({}G_d(n0) = {:e} m^3, seed {})", class.unwrap_or_default(), self.gd0, self.seed)

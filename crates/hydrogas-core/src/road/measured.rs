@@ -15,6 +15,8 @@ pub struct Measured {
     end: f64,
     /// The first sample's elevation, taken off every sample.
     offset: f64,
+    /// Twice the closest spacing of the samples (m).
+    shortest: f64,
 }
 
 impl Measured {
@@ -29,10 +31,11 @@ impl Measured {
             return Err(Error::parameter("road.distance", format!("must start at zero or more, got {} m", distance[0])));
         }
         let offset = elevation.first().copied().unwrap_or(0.0);
+        let shortest = 2.0 * distance.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
         let shifted: Vec<f64> = elevation.iter().map(|e| e - offset).collect();
         let spline = Tabulated::new(distance, shifted).map_err(relabel)?;
         let (start, end) = spline.span();
-        Ok(Measured { spline, start, end, offset })
+        Ok(Measured { spline, start, end, offset, shortest })
     }
 }
 
@@ -46,6 +49,10 @@ impl Road for Measured {
         }
         let k = self.spline.kinematics(d);
         Profile { h: k.s, slope: k.v, curvature: k.a }
+    }
+
+    fn shortest_feature(&self) -> f64 {
+        self.shortest
     }
 
     fn describe(&self) -> String {

@@ -38,6 +38,10 @@ pub trait Road: Sync + Send {
     fn at(&self, d: f64) -> Profile;
     /// How a message names this road.
     fn describe(&self) -> String;
+    /// The shortest length (m) over which the road changes: a run's steps
+    /// are held to a fraction of the time a wheel takes to cross it, so
+    /// that no step can leap over an obstacle on level road.
+    fn shortest_feature(&self) -> f64;
 }
 
 /// Checks that `value` of `key` is finite and positive.

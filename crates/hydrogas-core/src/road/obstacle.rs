@@ -98,6 +98,10 @@ impl Road for Obstacle {
         }
     }
 
+    fn shortest_feature(&self) -> f64 {
+        self.length
+    }
+
     fn describe(&self) -> String {
         let what = match self.shape {
             Shape::Bump => "bump",

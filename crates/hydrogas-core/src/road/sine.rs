@@ -34,6 +34,10 @@ impl Road for Sine {
         Profile { h: self.amplitude * s, slope: self.amplitude * k * c, curvature: -self.amplitude * k * k * s }
     }
 
+    fn shortest_feature(&self) -> f64 {
+        self.wavelength
+    }
+
     fn describe(&self) -> String {
         format!("sine road of amplitude {} m and wavelength {} m", self.amplitude, self.wavelength)
     }

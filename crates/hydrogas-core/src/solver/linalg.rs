@@ -70,6 +70,75 @@ impl<const N: usize> Lu<N> {
     }
 }
 
+/// An LU factorisation with partial pivoting of a square matrix whose size
+/// is known at run time (row-major), for the blocks of a structured stage
+/// matrix and the static solve of a vehicle; as [`Lu`], with `U`'s diagonal inverted.
+#[derive(Clone, Debug, Default)]
+pub struct DenseLu {
+    n: usize,
+    lu: Vec<f64>,
+    perm: Vec<usize>,
+    inv_diag: Vec<f64>,
+}
+
+impl DenseLu {
+    /// Factorises the `n x n` matrix `a` (row-major); `None` when a pivot is zero or not finite.
+    pub fn factor(mut a: Vec<f64>, n: usize) -> Option<Self> {
+        assert_eq!(a.len(), n * n);
+        let mut perm: Vec<usize> = (0..n).collect();
+        let mut inv_diag = vec![0.0; n];
+        for k in 0..n {
+            let mut p = k;
+            let mut best = a[k * n + k].abs();
+            for i in k + 1..n {
+                let v = a[i * n + k].abs();
+                if v > best {
+                    best = v;
+                    p = i;
+                }
+            }
+            if !(best > 0.0 && best.is_finite()) {
+                return None;
+            }
+            if p != k {
+                for j in 0..n {
+                    a.swap(k * n + j, p * n + j);
+                }
+                perm.swap(k, p);
+            }
+            let inv = 1.0 / a[k * n + k];
+            inv_diag[k] = inv;
+            for i in k + 1..n {
+                let l = a[i * n + k] * inv;
+                a[i * n + k] = l;
+                if l != 0.0 {
+                    for j in k + 1..n {
+                        a[i * n + j] -= l * a[k * n + j];
+                    }
+                }
+            }
+        }
+        Some(DenseLu { n, lu: a, perm, inv_diag })
+    }
+
+    /// Solves `A x = b` in place.
+    pub fn solve(&self, b: &mut [f64]) {
+        let n = self.n;
+        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        for i in 0..n {
+            let row = &self.lu[i * n..i * n + i];
+            let s: f64 = row.iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
+            x[i] -= s;
+        }
+        for i in (0..n).rev() {
+            let row = &self.lu[i * n + i + 1..(i + 1) * n];
+            let s: f64 = row.iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
+            x[i] = (x[i] - s) * self.inv_diag[i];
+        }
+        b.copy_from_slice(&x);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -86,6 +155,20 @@ mod tests {
         for i in 0..3 {
             assert!((b[i] - x_true[i]).abs() < 1e-14, "{b:?}");
         }
+    }
+
+    #[test]
+    fn the_run_time_sized_lu_solves_as_the_fixed_one() {
+        let a = [[0.0, 2.0, 1.0], [1.0, 1.0, 0.0], [3.0, 0.0, 4.0]];
+        let flat: Vec<f64> = a.iter().flatten().copied().collect();
+        let mut b = [1.0, -2.0, 0.5];
+        let mut c = b;
+        Lu::factor(a).unwrap().solve(&mut b);
+        DenseLu::factor(flat, 3).unwrap().solve(&mut c);
+        for i in 0..3 {
+            assert!((b[i] - c[i]).abs() < 1e-15);
+        }
+        assert!(DenseLu::factor(vec![1.0, 2.0, 2.0, 4.0], 2).is_none());
     }
 
     #[test]

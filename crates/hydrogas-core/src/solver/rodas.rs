@@ -141,6 +141,15 @@ pub trait Watch<V> {
     fn step(&mut self, _t: f64, _y: &V) {}
 }
 
+impl<V, W: Watch<V>> Watch<V> for &mut W {
+    fn sample(&mut self, k: usize, t: f64, y: &V) {
+        (**self).sample(k, t, y)
+    }
+    fn step(&mut self, t: f64, y: &V) {
+        (**self).step(t, y)
+    }
+}
+
 /// An [`OdeSystem`] of `N` states as a [`Rosenbrock`] system: arrays, dense LU.
 struct Fixed<'a, S, const N: usize>(&'a S);
 

@@ -1,0 +1,70 @@
+//! Measures vehicle rides on an ISO 8608 road: the quarter vehicle on the
+//! BMR unit, and pitch-plane vehicles of several stations, each its time,
+//! steps and cost of a step. Prints one JSON line a run.
+//!
+//! cargo run --release --example vehicle_cost -- [stations,...] [rtol] [atol] [seconds] [class] [linear]
+
+use hydrogas_core::params::PaperParameters;
+use hydrogas_core::road::{class_gd0, Iso8608};
+use hydrogas_core::unit::{AnyUnit, PaperUnit};
+use hydrogas_core::vehicle::{ride, Hull, Mounting, RideOptions, Station, Stop, Suspension, Vehicle};
+use std::time::Instant;
+
+const G: f64 = 9.81;
+
+fn suspension(linear: bool) -> Suspension {
+    if linear {
+        Suspension::Linear { stiffness: 2.5e5, damping: 4e3, static_force: -50_280.0 }
+    } else {
+        Suspension::Unit(AnyUnit::Paper(PaperUnit::new(PaperParameters::bmr())))
+    }
+}
+
+fn station(i: usize, x: f64, linear: bool, mounting: Mounting) -> Station {
+    let stop = |travel| Some(Stop { travel, stiffness: 5e6, damping: 2e6 });
+    Station::new(&format!("stations[{i}]"), format!("s{i}"), x, suspension(linear), mounting, 120.0, 1.2e6, 800.0, stop(0.15), stop(0.15)).unwrap()
+}
+
+/// One station (a quarter vehicle) or `n` along a hull of 5 t a station.
+fn vehicle(n: usize, linear: bool) -> Vehicle {
+    if n == 1 {
+        let hull = Hull { mass: 50_280.0 / G, pitch_inertia: 0.0, seat_x: 0.0 };
+        return Vehicle::new("quarter".into(), G, hull, vec![station(0, 0.0, linear, Mounting::Direct)]).unwrap();
+    }
+    let length = 4.0;
+    let stations = (0..n).map(|i| station(i, length / 2.0 - length * i as f64 / (n - 1) as f64, linear, Mounting::Direct)).collect();
+    let m = 50_000.0 / G * n as f64;
+    let hull = Hull { mass: m, pitch_inertia: m * 1.6, seat_x: 1.2 };
+    Vehicle::new(format!("pitch-{n}"), G, hull, stations).unwrap()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let counts: Vec<usize> = args.first().map_or(vec![1], |a| a.split(',').map(|n| n.parse().unwrap()).collect());
+    let num = |i: usize, d: f64| args.get(i).map_or(d, |a| a.parse().unwrap());
+    let defaults = RideOptions::default();
+    let opts = RideOptions { rtol: num(1, defaults.rtol), atol: num(2, defaults.atol), ..defaults };
+    let seconds = num(3, 120.0);
+    let class = args.get(4).cloned().unwrap_or_else(|| "D".into());
+    let linear = args.get(5).is_some_and(|a| a == "linear");
+    let speed = 30.0 / 3.6;
+    let road = Iso8608::new(class_gd0(&class).unwrap(), 0.011, 2.83, 1, speed * seconds + 10.0).unwrap();
+    let times: Vec<f64> = (0..=(seconds * 200.0) as usize).map(|k| k as f64 / 200.0).collect();
+    for n in counts {
+        let v = vehicle(n, linear);
+        let mut best = f64::INFINITY;
+        let mut stats = None;
+        for _ in 0..3 {
+            let t = Instant::now();
+            let r = ride(&v, &road, speed, &times, &opts).unwrap();
+            best = best.min(t.elapsed().as_secs_f64());
+            stats = Some(r.stats);
+        }
+        let s = stats.unwrap();
+        let steps = s.accepted_steps + s.rejected_steps;
+        println!(
+            "{{\"stations\": {n}, \"rtol\": {}, \"atol\": {}, \"seconds_ride\": {seconds}, \"seconds\": {best:.4}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"us_per_step\": {:.3}, \"us_per_step_station\": {:.3}}}",
+            opts.rtol, opts.atol, s.accepted_steps, s.rejected_steps, best / steps as f64 * 1e6, best / steps as f64 * 1e6 / n as f64
+        );
+    }
+}

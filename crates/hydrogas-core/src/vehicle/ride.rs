@@ -1,0 +1,243 @@
+//! A vehicle driven over a road at a constant speed from static
+//! equilibrium, sampled into named columns (SI units), with the powers of an
+//! energy balance and the units' validity watched at every step.
+//!
+//! Powers per station (W): `road_power = F_t dh/dt` (what the road does on
+//! the tyre), `tyre_power` (the tyre's dissipation: `F_t d' - d/dt(k_t d^2/2)`,
+//! `d` its deflection, `c_t d'^2` in contact), `stop_power` (likewise the
+//! stops'), `unit_power` (the element's: a unit's `power_loss`, a linear
+//! damper's `c (ds/dt)^2`). `energy_stored` (J, from static): kinetic, gravity,
+//! tyre and stop elastic energy, a linear spring's, and a unit's gas spring
+//! (polytropic charge: `int P dV`) with its floating piston's kinetic and
+//! potential energy. With linear elements the road's work equals the
+//! dissipation plus the change of stored energy to the integrator's accuracy;
+//! a unit's oil compression energy is not counted (the paper model's volume
+//! balance conserves no energy to count it against).
+
+use super::system::{StationEval, VehicleSystem};
+use super::{Suspension, Vehicle};
+use crate::components::gas::Charge;
+use crate::error::Error;
+use crate::excitation::Kinematics;
+use crate::road::Road;
+use crate::simulate::{DEFAULT_ATOL, DEFAULT_RTOL};
+use crate::solver::{integrate, SolverOptions, SolverStats, Tableau, Watch, RODAS4P};
+use crate::unit::AnyUnit;
+use rayon::prelude::*;
+
+/// Solver settings of a ride.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RideOptions {
+    pub rtol: f64,
+    /// Absolute tolerance relative to each state's scale: 1 m for the bodies'
+    /// travels, 1 m/s for their speeds (`atol` 1e-7: 0.1 um, 0.1 um/s), the
+    /// unit's own scales for its states.
+    pub atol: f64,
+    pub step_budget: usize,
+    pub method: &'static Tableau,
+}
+
+impl Default for RideOptions {
+    fn default() -> Self {
+        RideOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, step_budget: 5_000_000, method: &RODAS4P }
+    }
+}
+
+/// The columns of one ride, one value per sample.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RideResult {
+    pub columns: Vec<(String, Vec<f64>)>,
+    pub stats: SolverStats,
+    /// The first instant a unit left its model's validity: `(time, "stations[i].p1", value)`.
+    pub invalid: Option<(f64, String, f64)>,
+}
+
+impl RideResult {
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice())
+    }
+}
+
+/// Per-station column names, `{name}_{i}`.
+pub const STATION_COLUMNS: [&str; 18] = [
+    "road", "wheel", "wheel_travel", "unit_s", "unit_force", "p1", "p2", "p_gas", "tyre_force", "motion_ratio", "stop_force",
+    "unit_power", "tyre_power", "stop_power", "road_power", "wheel_force", "unit_velocity", "contact",
+];
+/// Vehicle columns.
+pub const VEHICLE_COLUMNS: [&str; 9] =
+    ["time", "distance", "hull_heave", "hull_pitch", "hull_heave_acc", "hull_pitch_acc", "seat_acc", "energy_stored", "hull_heave_rate"];
+
+struct Recorder<'a> {
+    sys: &'a VehicleSystem<'a>,
+    cols: Vec<Vec<f64>>,
+    invalid: Option<(f64, String, f64)>,
+    dy: Vec<f64>,
+    evals: Vec<StationEval>,
+}
+
+impl Recorder<'_> {
+    fn watch_validity(&mut self, t: f64, y: &[f64]) {
+        if self.invalid.is_some() {
+            return;
+        }
+        for (i, st) in self.sys.vehicle.stations.iter().enumerate() {
+            if let Suspension::Unit(u) = &st.suspension {
+                let e = self.sys.station(i, t, y, None);
+                let o = self.sys.offsets[i] + 2;
+                let n = u.driven().states();
+                if let Some((q, v)) = u.driven().model().invalid_quantity(-e.s, &y[o..o + n]) {
+                    self.invalid = Some((t, format!("stations[{i}].{q}"), v));
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// Elastic energy (J) of the stops at `w`.
+fn stop_energy(st: &super::Station, w: f64) -> f64 {
+    st.bump.stored_energy(w) + st.rebound.stored_energy(w)
+}
+
+/// `d/dt` of the stops' elastic energy at `(w, w')`.
+fn stop_energy_rate(st: &super::Station, w: f64, wd: f64) -> f64 {
+    let b = (w - st.bump.compression).max(0.0);
+    let r = (-w - st.rebound.rebound).max(0.0);
+    st.bump.stiffness * b * wd - st.rebound.stiffness * r * wd
+}
+
+/// Stored energy (J, from static) of a unit at `y` and `s`: gas spring and floating piston.
+fn unit_energy(u: &AnyUnit, y: &[f64], y0: &[f64]) -> f64 {
+    let (charge, float, g, x, xd, x0) = match u {
+        AnyUnit::Paper(p) => (&p.gas, p.float, p.params.gravity, y[2], y[3], y0[2]),
+        AnyUnit::Extended(e) => (&e.gas, e.float, e.params.base.gravity, y[1], y[2], y0[1]),
+    };
+    let gas = match charge {
+        Charge::Polytropic(gas) => gas.stored_energy(gas.volume_after(float.area * x)) - gas.stored_energy(gas.volume_after(float.area * x0)),
+        Charge::Thermal { .. } => 0.0,
+    };
+    gas + 0.5 * float.mass * xd * xd + float.mass * g * (x - x0)
+}
+
+impl Watch<Vec<f64>> for Recorder<'_> {
+    fn sample(&mut self, _k: usize, t: f64, y: &Vec<f64>) {
+        let sys = self.sys;
+        let v = sys.vehicle;
+        let evals = &mut self.evals;
+        evals.clear();
+        sys.evaluate(t, y, &mut self.dy, |_, e| evals.push(*e));
+        let (zb, th, vb, om) = sys.hull(y);
+        let (acc, pitch_acc) = if sys.nh == 4 { (self.dy[2], self.dy[3]) } else { (self.dy[1], 0.0) };
+        let g = v.gravity;
+        let mut energy = 0.5 * v.hull.mass * vb * vb + 0.5 * v.hull.pitch_inertia * om * om + v.hull.mass * g * zb;
+        let nv = VEHICLE_COLUMNS.len();
+        let nsc = STATION_COLUMNS.len();
+        for (i, (st, e)) in v.stations.iter().zip(self.evals.iter()).enumerate() {
+            let stat = &v.statics.stations[i];
+            let o = sys.offsets[i];
+            let (zw, vw) = (y[o], y[o + 1]);
+            let mu = stat.unsprung_mass;
+            energy += 0.5 * mu * vw * vw + mu * g * zw;
+            let d0 = stat.tyre_deflection;
+            energy += 0.5 * st.tyre_stiffness * (e.deflection.max(0.0).powi(2) - d0 * d0);
+            energy += stop_energy(st, e.w);
+            let (p1, p2, p_gas, unit_power) = match &st.suspension {
+                Suspension::Unit(u) => {
+                    let n = u.driven().states();
+                    let yu = &y[o + 2..o + 2 + n];
+                    energy += unit_energy(u, yu, &stat.unit_state);
+                    let out = u.driven().model().outputs(yu, Kinematics { s: e.s, v: e.sd, a: 0.0 });
+                    (out.p1, out.p2, out.p_gas, out.power_loss)
+                }
+                Suspension::Linear { stiffness, damping, static_force } => {
+                    energy += static_force * (e.s - stat.s) + 0.5 * stiffness * (e.s * e.s - stat.s * stat.s);
+                    (f64::NAN, f64::NAN, f64::NAN, damping * e.sd * e.sd)
+                }
+            };
+            let tyre_power = e.tyre * e.deflection_rate - st.tyre_stiffness * e.deflection.max(0.0) * e.deflection_rate;
+            let stop_power = e.stop * e.wd - stop_energy_rate(st, e.w, e.wd);
+            let values = [
+                e.road.h,
+                zw,
+                e.w,
+                e.s,
+                e.tension,
+                p1,
+                p2,
+                p_gas,
+                e.tyre,
+                e.ratio,
+                e.stop,
+                unit_power,
+                tyre_power,
+                stop_power,
+                e.tyre * e.road_rate,
+                e.wheel_force,
+                e.sd,
+                if e.contact { 1.0 } else { 0.0 },
+            ];
+            for (k, val) in values.into_iter().enumerate() {
+                self.cols[nv + i * nsc + k].push(val);
+            }
+        }
+        let values = [t, sys.speed * t, zb, th, acc, pitch_acc, acc + v.hull.seat_x * pitch_acc, energy, vb];
+        for (k, val) in values.into_iter().enumerate() {
+            self.cols[k].push(val);
+        }
+        self.watch_validity(t, y);
+    }
+
+    fn step(&mut self, t: f64, y: &Vec<f64>) {
+        self.watch_validity(t, y);
+    }
+}
+
+/// Drives `vehicle` over `road` at `speed` (m/s) from static equilibrium,
+/// sampled at `times` (s, increasing from 0).
+pub fn ride(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts: &RideOptions) -> Result<RideResult, Error> {
+    if !(speed.is_finite() && speed > 0.0) {
+        return Err(Error::parameter("speed", format!("must be positive, got {speed} m/s")));
+    }
+    if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] < w[0]) || times.first().is_some_and(|t| *t < 0.0) {
+        return Err(Error::parameter("times", "sample times must be finite, increasing and from 0"));
+    }
+    for (name, v) in [("rtol", opts.rtol), ("atol", opts.atol)] {
+        if !(v.is_finite() && v > 0.0 && v < 1.0) {
+            return Err(Error::parameter(name, format!("must lie in (0, 1), got {v}")));
+        }
+    }
+    let sys = VehicleSystem::new(vehicle, road, speed);
+    let mut atol = vec![opts.atol; sys.dim];
+    for (i, st) in vehicle.stations.iter().enumerate() {
+        if let Suspension::Unit(u) = &st.suspension {
+            let o = sys.offsets[i] + 2;
+            let tol = u.driven().tolerances(opts.atol, opts.rtol);
+            atol[o..o + tol.len()].copy_from_slice(&tol);
+        }
+    }
+    let n = vehicle.stations.len();
+    let ncols = VEHICLE_COLUMNS.len() + n * STATION_COLUMNS.len();
+    let mut rec = Recorder { sys: &sys, cols: vec![Vec::with_capacity(times.len()); ncols], invalid: None, dy: vec![0.0; sys.dim], evals: Vec::with_capacity(n) };
+    // A step at most an eighth of the time a wheel takes to cross the road's shortest feature.
+    let h_max = road.shortest_feature() / (8.0 * speed);
+    let solver = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, h_max };
+    let stats = integrate(&sys, 0.0, sys.initial_state(), &atol, times, &solver, &mut rec)?;
+    let mut names: Vec<String> = VEHICLE_COLUMNS.iter().map(|s| s.to_string()).collect();
+    for i in 0..n {
+        names.extend(STATION_COLUMNS.iter().map(|c| format!("{c}_{i}")));
+    }
+    let invalid = rec.invalid.take();
+    Ok(RideResult { columns: names.into_iter().zip(rec.cols).collect(), stats, invalid })
+}
+
+/// One ride of a batch.
+pub struct RideJob<'a> {
+    pub road: &'a dyn Road,
+    pub speed: f64,
+    pub times: Vec<f64>,
+}
+
+/// Runs the rides in parallel over the machine's cores; each keeps its own result.
+pub fn ride_batch(vehicle: &Vehicle, jobs: &[RideJob<'_>], opts: &RideOptions) -> Vec<Result<RideResult, Error>> {
+    jobs.par_iter().map(|j| ride(vehicle, j.road, j.speed, &j.times, opts)).collect()
+}

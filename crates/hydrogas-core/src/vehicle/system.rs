@@ -1,0 +1,445 @@
+//! The vehicle as one stiff system for the integrator, and its stage solve.
+//!
+//! States, all from static equilibrium: the hull's `[z_b, v_b]` (quarter
+//! vehicle) or `[z_b, theta, v_b, omega]` (pitch plane), then for each
+//! station `[z_w, v_w, y_unit...]` (a linear element has no states of its own).
+//!
+//! Station `i` at `x_i`: travel `w = z_w - z_b - x_i theta`,
+//! `w' = v_w - v_b - x_i omega`; the element's `s = s(omega_i* + w)` and
+//! `ds/dt = r w'` (`geometry`); a unit runs on `Z = -s`, `dZ/dt = -ds/dt`
+//! (`unit::Driven`, the rig's equations) and gives its load `F_c`, tension
+//! `F = -F_c`; a linear element `F = F_0 + k s + c ds/dt`. Wheel force
+//! `F_w = r F + F_stop` (`F_stop` the bump and rebound stops' push in `w`),
+//! tyre `F_t = max(0, k_t (h - z_w + d_t0) + c_t (dh/dt - v_w))` with the
+//! road `h` at `d_i = v t - (x_front - x_i)`, `dh/dt = v dh/dd`:
+//!
+//!     m_u v_w' = F_t - F_w - m_u g
+//!     M v_b'   = sum F_w - M g
+//!     I omega' = sum x_i F_w
+//!
+//! The Jacobian is exact and arrow-shaped: each station's block couples to
+//! the hull's and to nothing else. The stage matrix `D - J` (`D = I/(h gamma)`)
+//! is solved by block elimination: each station's block `A_i` is factorised,
+//! the hull's Schur complement `S = H - sum B_i A_i^-1 C_i` (at most 4 x 4)
+//! too, so a step costs in proportion to the number of stations.
+
+use super::{Suspension, Vehicle};
+use crate::road::{Profile, Road};
+use crate::solver::{DenseLu, Rosenbrock};
+use crate::unit::driven::Partials;
+use crate::unit::Travel;
+
+/// What one station is doing at one state and instant.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StationEval {
+    /// Wheel travel from static and its rate.
+    pub w: f64,
+    pub wd: f64,
+    /// The element's displacement, rate, motion ratio and its slope.
+    pub s: f64,
+    pub sd: f64,
+    pub ratio: f64,
+    pub ratio_slope: f64,
+    /// The element's tension (N).
+    pub tension: f64,
+    /// The stops' push (N, along `F_w`).
+    pub stop: f64,
+    /// Force up on the hull, down on the wheel (N).
+    pub wheel_force: f64,
+    /// Tyre force (N, pushing only) and whether it touches.
+    pub tyre: f64,
+    pub contact: bool,
+    /// Tyre deflection and its rate.
+    pub deflection: f64,
+    pub deflection_rate: f64,
+    /// The road under the wheel and its vertical speed.
+    pub road: Profile,
+    pub road_rate: f64,
+}
+
+/// The vehicle driven over a road at a constant speed.
+pub struct VehicleSystem<'a> {
+    pub vehicle: &'a Vehicle,
+    pub road: &'a dyn Road,
+    pub speed: f64,
+    /// Hull states (2 or 4).
+    pub nh: usize,
+    /// First state of each station.
+    pub offsets: Vec<usize>,
+    pub dim: usize,
+    front: f64,
+}
+
+/// The arrow-shaped Jacobian: hull block, and per station its own block and its two couplings.
+#[derive(Clone, Debug)]
+pub struct Blocks {
+    /// `nh x nh`.
+    pub hh: Vec<f64>,
+    /// Per station: `m x m`, `m x nh` (station rows, hull columns), `nh x m`.
+    pub ss: Vec<Vec<f64>>,
+    pub sh: Vec<Vec<f64>>,
+    pub hs: Vec<Vec<f64>>,
+}
+
+/// The factorised stage matrix.
+pub struct Factor {
+    blocks: Vec<DenseLu>,
+    /// `A_i^-1 C_i` (`m x nh`, column-major: one column a hull state).
+    w: Vec<Vec<f64>>,
+    /// `B_i` (`nh x m`).
+    b: Vec<Vec<f64>>,
+    schur: DenseLu,
+}
+
+impl<'a> VehicleSystem<'a> {
+    pub fn new(vehicle: &'a Vehicle, road: &'a dyn Road, speed: f64) -> Self {
+        let nh = if vehicle.pitches() { 4 } else { 2 };
+        let mut offsets = Vec::with_capacity(vehicle.stations.len());
+        let mut dim = nh;
+        for st in &vehicle.stations {
+            offsets.push(dim);
+            dim += 2 + st.suspension.states();
+        }
+        VehicleSystem { vehicle, road, speed, nh, offsets, dim, front: vehicle.front() }
+    }
+
+    /// Size of station `i`'s block.
+    pub fn block(&self, i: usize) -> usize {
+        2 + self.vehicle.stations[i].suspension.states()
+    }
+
+    /// The state at static equilibrium.
+    pub fn initial_state(&self) -> Vec<f64> {
+        let mut y = vec![0.0; self.dim];
+        for (i, st) in self.vehicle.statics.stations.iter().enumerate() {
+            let o = self.offsets[i] + 2;
+            y[o..o + st.unit_state.len()].copy_from_slice(&st.unit_state);
+        }
+        y
+    }
+
+    /// Hull `(z_b, theta, v_b, omega)`.
+    pub fn hull(&self, y: &[f64]) -> (f64, f64, f64, f64) {
+        if self.nh == 4 { (y[0], y[1], y[2], y[3]) } else { (y[0], 0.0, y[1], 0.0) }
+    }
+
+    /// Distance along the road of station `i` at `t`.
+    pub fn distance(&self, i: usize, t: f64) -> f64 {
+        self.speed * t - (self.front - self.vehicle.stations[i].x)
+    }
+
+    /// The element's travel `Z` and rate as a unit sees them.
+    fn travel(e: &StationEval) -> Travel {
+        Travel { z: -e.s, zd: -e.sd, zdd: 0.0 }
+    }
+
+    /// Station `i` at `(t, y)`; the unit's rates into `dy_unit` and its load when asked.
+    pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
+        let v = self.vehicle;
+        let st = &v.stations[i];
+        let stat = &v.statics.stations[i];
+        let o = self.offsets[i];
+        let (zb, th, vb, om) = self.hull(y);
+        let (zw, vw) = (y[o], y[o + 1]);
+        let x = if self.nh == 4 { st.x } else { 0.0 };
+        let w = zw - zb - x * th;
+        let wd = vw - vb - x * om;
+        let link = st.mounting.at(stat.travel + w).unwrap_or(super::Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
+        let mut e = StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() };
+        e.tension = match &st.suspension {
+            Suspension::Unit(u) => {
+                let n = u.driven().states();
+                let yu = &y[o + 2..o + 2 + n];
+                let load = match dy_unit {
+                    Some(dy) => u.driven().rhs(yu, Self::travel(&e), dy),
+                    None => {
+                        let mut scratch = [0.0; 8];
+                        u.driven().rhs(yu, Self::travel(&e), &mut scratch[..n])
+                    }
+                };
+                -load
+            }
+            Suspension::Linear { stiffness, damping, static_force } => static_force + stiffness * e.s + damping * e.sd,
+        };
+        e.stop = st.bump.force(w, wd).0 + st.rebound.force(w, wd).0;
+        e.wheel_force = e.ratio * e.tension + e.stop;
+        e.road = self.road.at(self.distance(i, t));
+        e.road_rate = self.speed * e.road.slope;
+        e.deflection = e.road.h - zw + stat.tyre_deflection;
+        e.deflection_rate = e.road_rate - vw;
+        let raw = st.tyre_stiffness * e.deflection + st.tyre_damping * e.deflection_rate;
+        e.contact = raw > 0.0;
+        e.tyre = raw.max(0.0);
+        e
+    }
+
+    /// `dy = f(t, y)`, calling `seen(i, eval)` for every station.
+    pub fn evaluate(&self, t: f64, y: &[f64], dy: &mut [f64], mut seen: impl FnMut(usize, &StationEval)) {
+        let v = self.vehicle;
+        let g = v.gravity;
+        let (mut force, mut moment) = (0.0, 0.0);
+        for (i, st) in v.stations.iter().enumerate() {
+            let o = self.offsets[i];
+            let m = self.block(i);
+            let e = self.station(i, t, y, Some(&mut dy[o + 2..o + m]));
+            let mu = v.statics.stations[i].unsprung_mass;
+            dy[o] = y[o + 1];
+            dy[o + 1] = (e.tyre - e.wheel_force) / mu - g;
+            force += e.wheel_force;
+            moment += st.x * e.wheel_force;
+            seen(i, &e);
+        }
+        let (_, _, vb, om) = self.hull(y);
+        if self.nh == 4 {
+            dy[0] = vb;
+            dy[1] = om;
+            dy[2] = force / v.hull.mass - g;
+            dy[3] = moment / v.hull.pitch_inertia;
+        } else {
+            dy[0] = vb;
+            dy[1] = force / v.hull.mass - g;
+        }
+    }
+
+    /// Hull rows of the velocity states: `(heave, pitch)` indices of `(v_b, omega)` rows.
+    fn hull_rate_rows(&self) -> (usize, Option<usize>) {
+        if self.nh == 4 { (2, Some(3)) } else { (1, None) }
+    }
+
+    /// `dw/d(hull states)` and `dw'/d(hull states)` of station `i`.
+    fn hull_gradients(&self, i: usize) -> ([f64; 4], [f64; 4]) {
+        let x = self.vehicle.stations[i].x;
+        if self.nh == 4 { ([-1.0, -x, 0.0, 0.0], [0.0, 0.0, -1.0, -x]) } else { ([-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]) }
+    }
+}
+
+impl Rosenbrock for VehicleSystem<'_> {
+    type State = Vec<f64>;
+    type Jacobian = Blocks;
+    type Factor = Factor;
+
+    fn zeros(&self) -> Vec<f64> {
+        vec![0.0; self.dim]
+    }
+
+    fn new_jacobian(&self) -> Blocks {
+        let nh = self.nh;
+        let sizes: Vec<usize> = (0..self.vehicle.stations.len()).map(|i| self.block(i)).collect();
+        Blocks {
+            hh: vec![0.0; nh * nh],
+            ss: sizes.iter().map(|m| vec![0.0; m * m]).collect(),
+            sh: sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
+            hs: sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
+        }
+    }
+
+    fn rhs(&self, t: f64, y: &Vec<f64>, dy: &mut Vec<f64>) {
+        self.evaluate(t, y, dy, |_, _| {});
+    }
+
+    fn jacobian(&self, t: f64, y: &Vec<f64>, jac: &mut Blocks) {
+        let v = self.vehicle;
+        let nh = self.nh;
+        let (hv, hw) = self.hull_rate_rows();
+        jac.hh.fill(0.0);
+        jac.hh[hv] = 1.0; // d z_b' / d v_b
+        if let Some(hw) = hw {
+            jac.hh[nh + hw] = 1.0; // d theta' / d omega
+        }
+        let inv_m = 1.0 / v.hull.mass;
+        let inv_i = if nh == 4 { 1.0 / v.hull.pitch_inertia } else { 0.0 };
+        for (i, st) in v.stations.iter().enumerate() {
+            let m = self.block(i);
+            let nu = m - 2;
+            let o = self.offsets[i];
+            let e = self.station(i, t, y, None);
+            let mu = v.statics.stations[i].unsprung_mass;
+            // Element: F and its partials in (w, w', y_unit); the unit's rates' partials in (w, w').
+            let (mut ju, mut bz, mut bzd, mut lby) = ([0.0; 64], [0.0; 8], [0.0; 8], [0.0; 8]);
+            let (df_dw, df_dwd) = match &st.suspension {
+                Suspension::Unit(u) => {
+                    let yu = &y[o + 2..o + m];
+                    let load = u.driven().jacobian(
+                        yu,
+                        Self::travel(&e),
+                        Partials { jac: &mut ju[..nu * nu], by_z: &mut bz[..nu], by_zd: &mut bzd[..nu], load_by_y: &mut lby[..nu] },
+                    );
+                    // Z = -s, dZ/dt = -r w': dZ/dw = -r, d(dZ/dt)/dw = -r' w', d(dZ/dt)/dw' = -r.
+                    for k in 0..nu {
+                        lby[k] = -lby[k];
+                    }
+                    (load.by_z * e.ratio + load.by_zd * e.ratio_slope * e.wd, load.by_zd * e.ratio)
+                }
+                Suspension::Linear { stiffness, damping, .. } => (stiffness * e.ratio + damping * e.ratio_slope * e.wd, damping * e.ratio),
+            };
+            let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
+            let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
+            let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
+            let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
+            let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
+            let ss = &mut jac.ss[i];
+            ss.fill(0.0);
+            ss[1] = 1.0;
+            ss[m] = (dft_dz - dfw_dw) / mu;
+            ss[m + 1] = (dft_dv - dfw_dwd) / mu;
+            for k in 0..nu {
+                ss[m + 2 + k] = -e.ratio * lby[k] / mu;
+            }
+            let mut dfu_dw = [0.0; 8];
+            let mut dfu_dwd = [0.0; 8];
+            for j in 0..nu {
+                dfu_dw[j] = -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd;
+                dfu_dwd[j] = -bzd[j] * e.ratio;
+                let row = (2 + j) * m;
+                ss[row] = dfu_dw[j];
+                ss[row + 1] = dfu_dwd[j];
+                ss[row + 2..row + 2 + nu].copy_from_slice(&ju[j * nu..(j + 1) * nu]);
+            }
+            let (gw, gwd) = self.hull_gradients(i);
+            let sh = &mut jac.sh[i];
+            sh.fill(0.0);
+            for c in 0..nh {
+                sh[nh + c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
+                for j in 0..nu {
+                    sh[(2 + j) * nh + c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
+                }
+            }
+            let hs = &mut jac.hs[i];
+            hs.fill(0.0);
+            let x = st.x;
+            let mut row = |r: usize, scale: f64| {
+                hs[r * m] = dfw_dw * scale;
+                hs[r * m + 1] = dfw_dwd * scale;
+                for k in 0..nu {
+                    hs[r * m + 2 + k] = e.ratio * lby[k] * scale;
+                }
+                for c in 0..nh {
+                    jac.hh[r * nh + c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
+                }
+            };
+            row(hv, inv_m);
+            if let Some(hw) = hw {
+                row(hw, x * inv_i);
+            }
+        }
+    }
+
+    fn time_derivative(&self, t: f64, y: &Vec<f64>, _f: &Vec<f64>, dfdt: &mut Vec<f64>) {
+        dfdt.fill(0.0);
+        let v = self.vehicle;
+        for (i, st) in v.stations.iter().enumerate() {
+            let e = self.station(i, t, y, None);
+            if e.contact {
+                let dft_dt = st.tyre_stiffness * e.road_rate + st.tyre_damping * self.speed * self.speed * e.road.curvature;
+                dfdt[self.offsets[i] + 1] = dft_dt / v.statics.stations[i].unsprung_mass;
+            }
+        }
+    }
+
+    fn factor(&self, jac: &Blocks, diag: f64) -> Option<Factor> {
+        let nh = self.nh;
+        let mut schur: Vec<f64> = jac.hh.iter().map(|v| -v).collect();
+        for c in 0..nh {
+            schur[c * nh + c] += diag;
+        }
+        let n = self.vehicle.stations.len();
+        let mut blocks = Vec::with_capacity(n);
+        let mut ws = Vec::with_capacity(n);
+        let mut bs = Vec::with_capacity(n);
+        for i in 0..n {
+            let m = self.block(i);
+            let mut a: Vec<f64> = jac.ss[i].iter().map(|v| -v).collect();
+            for k in 0..m {
+                a[k * m + k] += diag;
+            }
+            let lu = DenseLu::factor(a, m)?;
+            // W = A^-1 C with C = -J_sh, one hull column at a time.
+            let mut w = vec![0.0; m * nh];
+            let mut col = vec![0.0; m];
+            for c in 0..nh {
+                for r in 0..m {
+                    col[r] = -jac.sh[i][r * nh + c];
+                }
+                lu.solve(&mut col);
+                w[c * m..(c + 1) * m].copy_from_slice(&col);
+            }
+            // S -= B W with B = -J_hs.
+            let b: Vec<f64> = jac.hs[i].iter().map(|v| -v).collect();
+            for r in 0..nh {
+                for c in 0..nh {
+                    let s: f64 = (0..m).map(|k| b[r * m + k] * w[c * m + k]).sum();
+                    schur[r * nh + c] -= s;
+                }
+            }
+            blocks.push(lu);
+            ws.push(w);
+            bs.push(b);
+        }
+        let schur = DenseLu::factor(schur, nh)?;
+        Some(Factor { blocks, w: ws, b: bs, schur })
+    }
+
+    fn solve_factored(&self, f: &Factor, x: &mut Vec<f64>) {
+        let nh = self.nh;
+        let mut bh = [0.0; 4];
+        bh[..nh].copy_from_slice(&x[..nh]);
+        for (i, lu) in f.blocks.iter().enumerate() {
+            let o = self.offsets[i];
+            let m = self.block(i);
+            let t = &mut x[o..o + m];
+            lu.solve(t);
+            for r in 0..nh {
+                bh[r] -= (0..m).map(|k| f.b[i][r * m + k] * t[k]).sum::<f64>();
+            }
+        }
+        f.schur.solve(&mut bh[..nh]);
+        x[..nh].copy_from_slice(&bh[..nh]);
+        for (i, w) in f.w.iter().enumerate() {
+            let o = self.offsets[i];
+            let m = self.block(i);
+            for k in 0..m {
+                x[o + k] -= (0..nh).map(|c| w[c * m + k] * bh[c]).sum::<f64>();
+            }
+        }
+    }
+
+    fn relative_weights(&self) -> Vec<f64> {
+        let mut w = vec![1.0; self.dim];
+        for (i, st) in self.vehicle.stations.iter().enumerate() {
+            if let Suspension::Unit(u) = &st.suspension {
+                let o = self.offsets[i] + 2;
+                let uw = u.driven().relative_weights();
+                w[o..o + uw.len()].copy_from_slice(&uw);
+            }
+        }
+        w
+    }
+
+    fn project(&self, t: f64, y: &mut Vec<f64>) {
+        for (i, st) in self.vehicle.stations.iter().enumerate() {
+            if let Suspension::Unit(u) = &st.suspension {
+                let e = self.station(i, t, y, None);
+                let o = self.offsets[i] + 2;
+                let n = u.driven().states();
+                u.driven().project(&mut y[o..o + n], Self::travel(&e));
+            }
+        }
+    }
+
+    fn domain_error(&self, t: f64, y: &Vec<f64>) -> Option<String> {
+        for (i, st) in self.vehicle.stations.iter().enumerate() {
+            let e = self.station(i, t, y, None);
+            if !e.s.is_finite() {
+                return Some(format!("station {i}: the arm cannot reach a wheel travel of {:.4} m", e.w));
+            }
+            if let Suspension::Unit(u) = &st.suspension {
+                let o = self.offsets[i] + 2;
+                let n = u.driven().states();
+                if let Some(why) = u.driven().domain_error(&y[o..o + n], -e.s) {
+                    return Some(format!("station {i}: {why}"));
+                }
+            }
+        }
+        None
+    }
+}
