@@ -13,9 +13,11 @@
 //! tyre `F_t = max(0, k_t (h - z_w + d_t0) + c_t (dh/dt - v_w))` with the
 //! road `h` at `d_i = v t - (x_front - x_i)`, `dh/dt = v dh/dd`:
 //!
-//!     m_u v_w' = F_t - F_w - m_u g
-//!     M v_b'   = sum F_w - M g
-//!     I omega' = sum x_i F_w
+//! ```text
+//! m_u v_w' = F_t - F_w - m_u g
+//! M v_b'   = sum F_w - M g
+//! I omega' = sum x_i F_w
+//! ```
 //!
 //! The Jacobian is exact and arrow-shaped: each station's block couples to
 //! the hull's and to nothing else. The stage matrix `D - J` (`D = I/(h gamma)`)
