@@ -14,6 +14,8 @@ use pyo3::types::{PyDict, PyList};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod vehicle;
+
 /// Raises `hydrogas.errors.<name>(message, *extra)`.
 fn raise(py: Python<'_>, name: &str, message: String, extra: Vec<PyObject>) -> PyErr {
     let build = || -> PyResult<PyErr> {
@@ -26,7 +28,7 @@ fn raise(py: Python<'_>, name: &str, message: String, extra: Vec<PyObject>) -> P
     build().unwrap_or_else(|e| e)
 }
 
-fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
+pub(crate) fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
     let message = err.to_string();
     match err {
         Error::Parameter { key, .. } => raise(py, "ParameterError", message, vec![key.into_pyobject(py).unwrap().into_any().unbind()]),
@@ -40,7 +42,7 @@ fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
 }
 
 /// Runs `work` without the GIL and turns a panic into a `HydrogasError`.
-fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+pub(crate) fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
     py.allow_threads(|| catch_unwind(AssertUnwindSafe(work))).map_err(|panic| {
         let what = panic
             .downcast_ref::<String>()
@@ -371,6 +373,10 @@ fn default_tolerances() -> (f64, f64) {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CoreUnit>()?;
+    m.add_class::<vehicle::CoreVehicle>()?;
+    m.add_function(wrap_pyfunction!(vehicle::ride, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicle::ride_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicle::road_profile, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
