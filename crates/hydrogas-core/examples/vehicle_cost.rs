@@ -1,6 +1,6 @@
 //! Measures vehicle rides on an ISO 8608 road: the quarter vehicle on the
 //! BMR unit, and pitch-plane vehicles of several stations, each its time,
-//! steps and cost of a step. Prints one JSON line a run.
+//! steps and cost of a step (CPU time of the thread, best of 3). Prints one JSON line a run.
 //!
 //! cargo run --release --example vehicle_cost -- [stations,...] [rtol] [atol] [seconds] [class] [linear]
 
@@ -11,6 +11,15 @@ use hydrogas_core::vehicle::{ride, Hull, Mounting, RideOptions, Station, Stop, S
 use std::time::Instant;
 
 const G: f64 = 9.81;
+
+/// This thread's CPU time (s), from the kernel's scheduler statistics: on a
+/// shared, loaded machine the wall clock measures the other jobs too.
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse::<f64>().ok()))
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
 
 fn suspension(linear: bool) -> Suspension {
     if linear {
@@ -52,18 +61,19 @@ fn main() {
     let times: Vec<f64> = (0..=(seconds * 200.0) as usize).map(|k| k as f64 / 200.0).collect();
     for n in counts {
         let v = vehicle(n, linear);
-        let mut best = f64::INFINITY;
+        let (mut best, mut wall) = (f64::INFINITY, f64::INFINITY);
         let mut stats = None;
         for _ in 0..3 {
-            let t = Instant::now();
+            let (t, c) = (Instant::now(), cpu_seconds());
             let r = ride(&v, &road, speed, &times, &opts).unwrap();
-            best = best.min(t.elapsed().as_secs_f64());
+            best = best.min(cpu_seconds() - c);
+            wall = wall.min(t.elapsed().as_secs_f64());
             stats = Some(r.stats);
         }
         let s = stats.unwrap();
         let steps = s.accepted_steps + s.rejected_steps;
         println!(
-            "{{\"stations\": {n}, \"rtol\": {}, \"atol\": {}, \"seconds_ride\": {seconds}, \"seconds\": {best:.4}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"us_per_step\": {:.3}, \"us_per_step_station\": {:.3}}}",
+            "{{\"stations\": {n}, \"rtol\": {}, \"atol\": {}, \"seconds_ride\": {seconds}, \"cpu_seconds\": {best:.4}, \"wall_seconds\": {wall:.4}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"us_per_step\": {:.3}, \"us_per_step_station\": {:.3}}}",
             opts.rtol, opts.atol, s.accepted_steps, s.rejected_steps, best / steps as f64 * 1e6, best / steps as f64 * 1e6 / n as f64
         );
     }

@@ -15,6 +15,9 @@ pub struct Tabulated {
     m: Vec<f64>,
     travel: (f64, f64),
     rate: f64,
+    /// `1 / h` when the samples are equally spaced (to 1e-9 of a spacing): a
+    /// piece is then found by a division, not a search.
+    uniform: Option<f64>,
 }
 
 impl Tabulated {
@@ -35,7 +38,9 @@ impl Tabulated {
             return Err(Error::excitation(format!("time must increase: sample {i} at {} s follows {} s", time[i], time[i - 1])));
         }
         let m = natural_second_derivatives(&time, &displacement);
-        let mut table = Tabulated { t: time, s: displacement, m, travel: (0.0, 0.0), rate: 0.0 };
+        let h = (time[n - 1] - time[0]) / (n - 1) as f64;
+        let uniform = (0..n).all(|i| (time[i] - (time[0] + i as f64 * h)).abs() <= 1e-9 * h).then_some(1.0 / h);
+        let mut table = Tabulated { t: time, s: displacement, m, travel: (0.0, 0.0), rate: 0.0, uniform };
         table.travel = table.extremes();
         let vmax = (0..n - 1).map(|i| table.kinematics(table.t[i]).v.abs()).fold(0.0, f64::max);
         let span = (table.travel.1 - table.travel.0).max(2e-3);
@@ -76,6 +81,20 @@ impl Tabulated {
 
     fn piece(&self, t: f64) -> usize {
         let last = self.t.len() - 2;
+        if let Some(inv_h) = self.uniform {
+            let guess = ((t - self.t[0]) * inv_h).floor();
+            if !(guess >= 0.0) {
+                return 0;
+            }
+            // The knots are i h only to rounding: step to the piece that holds t.
+            let mut i = (guess as usize).min(last);
+            if t < self.t[i] && i > 0 {
+                i -= 1;
+            } else if i < last && t >= self.t[i + 1] {
+                i += 1;
+            }
+            return i;
+        }
         match self.t.binary_search_by(|x| x.partial_cmp(&t).expect("finite times")) {
             Ok(i) => i.min(last),
             Err(0) => 0,

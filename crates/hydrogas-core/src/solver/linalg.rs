@@ -14,6 +14,11 @@ pub struct Lu<const N: usize> {
 }
 
 impl<const N: usize> Lu<N> {
+    /// The factorisation of the identity (storage to factorise into).
+    pub fn identity() -> Self {
+        Lu { lu: [[0.0; N]; N], perm: std::array::from_fn(|i| i), inv_diag: [1.0; N] }
+    }
+
     /// Factorises `a`; `None` when a pivot is zero or not finite (the step
     /// is then retried smaller, where `I/(h gamma) - J` is better conditioned).
     /// Always inlined, as [`Self::solve`] is: the 5-state system's were calls.
@@ -83,10 +88,26 @@ pub struct DenseLu {
 
 impl DenseLu {
     /// Factorises the `n x n` matrix `a` (row-major); `None` when a pivot is zero or not finite.
-    pub fn factor(mut a: Vec<f64>, n: usize) -> Option<Self> {
+    pub fn factor(a: Vec<f64>, n: usize) -> Option<Self> {
+        let mut lu = DenseLu::default();
+        lu.lu = a;
+        lu.refactor(n).then_some(lu)
+    }
+
+    /// The matrix to factorise, `n x n` row-major: fill it, then [`Self::refactor`].
+    pub fn matrix(&mut self, n: usize) -> &mut [f64] {
+        self.lu.resize(n * n, 0.0);
+        &mut self.lu[..n * n]
+    }
+
+    /// Factorises in place what [`Self::matrix`] holds; false when a pivot is zero or not finite.
+    pub fn refactor(&mut self, n: usize) -> bool {
+        self.n = n;
+        self.perm.clear();
+        self.perm.extend(0..n);
+        self.inv_diag.resize(n, 0.0);
+        let (a, perm, inv_diag) = (&mut self.lu, &mut self.perm, &mut self.inv_diag);
         assert_eq!(a.len(), n * n);
-        let mut perm: Vec<usize> = (0..n).collect();
-        let mut inv_diag = vec![0.0; n];
         for k in 0..n {
             let mut p = k;
             let mut best = a[k * n + k].abs();
@@ -98,7 +119,7 @@ impl DenseLu {
                 }
             }
             if !(best > 0.0 && best.is_finite()) {
-                return None;
+                return false;
             }
             if p != k {
                 for j in 0..n {
@@ -118,13 +139,29 @@ impl DenseLu {
                 }
             }
         }
-        Some(DenseLu { n, lu: a, perm, inv_diag })
+        true
     }
 
-    /// Solves `A x = b` in place.
+    /// Solves `A x = b` in place (without allocating up to 16 rows).
     pub fn solve(&self, b: &mut [f64]) {
         let n = self.n;
-        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        if n > 16 {
+            let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+            self.substitute(&mut x);
+            b.copy_from_slice(&x);
+            return;
+        }
+        let mut buf = [0.0; 16];
+        let x = &mut buf[..n];
+        for (v, &p) in x.iter_mut().zip(&self.perm) {
+            *v = b[p];
+        }
+        self.substitute(x);
+        b.copy_from_slice(x);
+    }
+
+    fn substitute(&self, x: &mut [f64]) {
+        let n = self.n;
         for i in 0..n {
             let row = &self.lu[i * n..i * n + i];
             let s: f64 = row.iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
@@ -135,7 +172,73 @@ impl DenseLu {
             let s: f64 = row.iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
             x[i] = (x[i] - s) * self.inv_diag[i];
         }
-        b.copy_from_slice(&x);
+    }
+}
+
+/// An LU factorisation of a block whose size is known at run time, in the
+/// fixed-size (unrolled) [`Lu`] for the sizes a vehicle's stations have
+/// (2: a linear element or a hull in heave; 4: a hull in heave and pitch;
+/// 6 and 7: a unit of 4 or 5 states with its wheel),
+/// in [`DenseLu`] otherwise.
+#[derive(Clone, Debug)]
+pub enum BlockLu {
+    Two(Lu<2>),
+    Four(Lu<4>),
+    Six(Lu<6>),
+    Seven(Lu<7>),
+    Any(DenseLu),
+}
+
+impl Default for BlockLu {
+    fn default() -> Self {
+        BlockLu::Any(DenseLu::default())
+    }
+}
+
+fn square<const N: usize>(a: &[f64]) -> [[f64; N]; N] {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[i * N + j]))
+}
+
+impl BlockLu {
+    /// Factorises the `n x n` row-major `a` into `self`; false when singular.
+    pub fn refactor(&mut self, a: &[f64], n: usize) -> bool {
+        let done = match n {
+            2 => Lu::factor(square::<2>(a)).map(BlockLu::Two),
+            4 => Lu::factor(square::<4>(a)).map(BlockLu::Four),
+            6 => Lu::factor(square::<6>(a)).map(BlockLu::Six),
+            7 => Lu::factor(square::<7>(a)).map(BlockLu::Seven),
+            _ => {
+                let mut lu = match std::mem::take(self) {
+                    BlockLu::Any(lu) => lu,
+                    _ => DenseLu::default(),
+                };
+                lu.matrix(n).copy_from_slice(a);
+                lu.refactor(n).then_some(BlockLu::Any(lu))
+            }
+        };
+        match done {
+            Some(lu) => {
+                *self = lu;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Solves in place.
+    #[inline]
+    pub fn solve(&self, b: &mut [f64]) {
+        fn fixed<const N: usize>(lu: &Lu<N>, b: &mut [f64]) {
+            let x: &mut [f64; N] = b.try_into().expect("one value a row");
+            lu.solve(x);
+        }
+        match self {
+            BlockLu::Two(lu) => fixed(lu, b),
+            BlockLu::Four(lu) => fixed(lu, b),
+            BlockLu::Six(lu) => fixed(lu, b),
+            BlockLu::Seven(lu) => fixed(lu, b),
+            BlockLu::Any(lu) => lu.solve(b),
+        }
     }
 }
 
@@ -169,6 +272,22 @@ mod tests {
             assert!((b[i] - c[i]).abs() < 1e-15);
         }
         assert!(DenseLu::factor(vec![1.0, 2.0, 2.0, 4.0], 2).is_none());
+    }
+
+    #[test]
+    fn block_lu_of_every_size_solves_as_the_dense_one() {
+        for n in [2, 3, 6, 7, 9] {
+            let a: Vec<f64> = (0..n * n).map(|k| if k % (n + 1) == 0 { 4.0 + k as f64 * 0.01 } else { ((k * 7) % 5) as f64 * 0.3 - 0.6 }).collect();
+            let b: Vec<f64> = (0..n).map(|i| i as f64 - 1.5).collect();
+            let (mut x, mut y) = (b.clone(), b.clone());
+            DenseLu::factor(a.clone(), n).unwrap().solve(&mut x);
+            let mut lu = BlockLu::default();
+            assert!(lu.refactor(&a, n));
+            lu.solve(&mut y);
+            for i in 0..n {
+                assert!((x[i] - y[i]).abs() < 1e-13, "{n}: {x:?} {y:?}");
+            }
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@
 mod linalg;
 mod rodas;
 
-pub use linalg::{DenseLu, Lu};
+pub use linalg::{BlockLu, DenseLu, Lu};
 pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS4, RODAS4P};
 
 /// The integrators a run may name, the default first.

@@ -121,8 +121,10 @@ pub trait Rosenbrock {
     fn jacobian(&self, t: f64, y: &Self::State, jac: &mut Self::Jacobian);
     /// `d f / d t` at fixed `y`, `f = f(t, y)` already known.
     fn time_derivative(&self, t: f64, y: &Self::State, f: &Self::State, dfdt: &mut Self::State);
-    /// Factorises `diag I - J`; `None` when it is singular (the step is retried smaller).
-    fn factor(&self, jac: &Self::Jacobian, diag: f64) -> Option<Self::Factor>;
+    /// Storage for a factorised stage matrix.
+    fn new_factor(&self) -> Self::Factor;
+    /// Factorises `diag I - J` into `lu`; false when it is singular (the step is retried smaller).
+    fn factor(&self, jac: &Self::Jacobian, diag: f64, lu: &mut Self::Factor) -> bool;
     /// Solves the factorised system in place.
     fn solve_factored(&self, lu: &Self::Factor, b: &mut Self::State);
     /// As [`OdeSystem::relative_weights`].
@@ -176,8 +178,11 @@ impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
     fn time_derivative(&self, t: f64, y: &[f64; N], f: &[f64; N], dfdt: &mut [f64; N]) {
         self.0.time_derivative(t, y, f, dfdt)
     }
+    fn new_factor(&self) -> Lu<N> {
+        Lu::identity()
+    }
     #[inline(always)]
-    fn factor(&self, jac: &[[f64; N]; N], diag: f64) -> Option<Lu<N>> {
+    fn factor(&self, jac: &[[f64; N]; N], diag: f64, lu: &mut Lu<N>) -> bool {
         let mut m = [[0.0; N]; N];
         for i in 0..N {
             for j in 0..N {
@@ -185,7 +190,13 @@ impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
             }
             m[i][i] += diag;
         }
-        Lu::factor(m)
+        match Lu::factor(m) {
+            Some(f) => {
+                *lu = f;
+                true
+            }
+            None => false,
+        }
     }
     #[inline(always)]
     fn solve_factored(&self, lu: &Lu<N>, b: &mut [f64; N]) {
@@ -262,6 +273,17 @@ pub fn integrate<S: Rosenbrock>(
 
     let mut jac = sys.new_jacobian();
     let mut dfdt = sys.zeros();
+    // Every vector a step needs, made once: a step then allocates nothing.
+    let mut w = Work {
+        k: std::array::from_fn(|_| sys.zeros()),
+        yi: sys.zeros(),
+        fi: sys.zeros(),
+        y_new: sys.zeros(),
+        ys: sys.zeros(),
+        c2: sys.zeros(),
+        c3: sys.zeros(),
+        lu: sys.new_factor(),
+    };
     while t < t_end {
         if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
             return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
@@ -281,20 +303,18 @@ pub fn integrate<S: Rosenbrock>(
             stats.jacobian_evals += 1;
         }
 
-        let trial = rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats);
-        let (y_new, k, err) = match trial {
-            Ok((y_new, k)) => {
-                if let Some(reason) = sys.domain_error(t + h, &y_new) {
+        let err = match rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w) {
+            Ok(()) => {
+                if let Some(reason) = sys.domain_error(t + h, &w.y_new) {
                     last_domain_error = Some(reason);
-                    (Some(y_new), Some(k), f64::INFINITY)
+                    f64::INFINITY
                 } else {
-                    let err = error_norm(y.as_ref(), y_new.as_ref(), k[5].as_ref(), atol, rtol.as_ref());
-                    (Some(y_new), Some(k), err)
+                    error_norm(y.as_ref(), w.y_new.as_ref(), w.k[5].as_ref(), atol, rtol.as_ref())
                 }
             }
             Err(reason) => {
                 last_domain_error = Some(reason);
-                (None, None, f64::INFINITY)
+                f64::INFINITY
             }
         };
 
@@ -304,7 +324,6 @@ pub fn integrate<S: Rosenbrock>(
             h *= 0.25;
             continue;
         }
-        let (Some(mut y_new), Some(k)) = (y_new, k) else { unreachable!("a finite error has a step") };
         let mut fac = (err.sqrt().sqrt() / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
         if err <= 1.0 {
             // Gustafsson's predictive controller damps step-size oscillation.
@@ -314,19 +333,19 @@ pub fn integrate<S: Rosenbrock>(
             }
             accepted_before = Some((h, err.max(1e-2)));
             let t_new = if last { t_end } else { t + h };
-            sys.project(t_new, &mut y_new);
+            sys.project(t_new, &mut w.y_new);
             if next < sample_times.len() && sample_times[next] <= t_new {
-                let dense = Dense::new(sys, opts.method, &k);
+                dense_sums(opts.method, &w.k, &mut w.c2, &mut w.c3);
                 while next < sample_times.len() && sample_times[next] <= t_new {
                     let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
-                    let mut ys = dense.at(&y, &y_new, theta);
-                    sys.project(sample_times[next], &mut ys);
-                    observer.sample(next, sample_times[next], &ys);
+                    dense_at(&y, &w.y_new, &w.c2, &w.c3, theta, &mut w.ys);
+                    sys.project(sample_times[next], &mut w.ys);
+                    observer.sample(next, sample_times[next], &w.ys);
                     next += 1;
                 }
             }
             t = t_new;
-            y = y_new;
+            std::mem::swap(&mut y, &mut w.y_new);
             observer.step(t, &y);
             stats.accepted_steps += 1;
             sys.rhs(t, &y, &mut f0);
@@ -358,9 +377,20 @@ pub fn integrate<S: Rosenbrock>(
     Ok(stats)
 }
 
-/// One step of size `h` of the method `tab`; the new state and the six stage vectors.
+/// The vectors of a step, kept from step to step.
+struct Work<S: Rosenbrock> {
+    k: [S::State; 6],
+    yi: S::State,
+    fi: S::State,
+    y_new: S::State,
+    ys: S::State,
+    c2: S::State,
+    c3: S::State,
+    lu: S::Factor,
+}
+
+/// One step of size `h` of the method `tab`: the new state into `w.y_new`, the six stage vectors into `w.k`.
 #[allow(clippy::too_many_arguments)]
-#[allow(clippy::type_complexity)]
 #[inline(always)]
 fn rodas_step<S: Rosenbrock>(
     sys: &S,
@@ -372,110 +402,103 @@ fn rodas_step<S: Rosenbrock>(
     h: f64,
     tab: &Tableau,
     stats: &mut SolverStats,
-) -> Result<(S::State, [S::State; 6]), String> {
-    let lu = sys.factor(jac, 1.0 / (h * tab.gamma)).ok_or_else(|| "singular stage matrix".to_string())?;
+    w: &mut Work<S>,
+) -> Result<(), String> {
+    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
+        return Err("singular stage matrix".to_string());
+    }
     stats.decompositions += 1;
     let inv_h = 1.0 / h;
-    let mut k: [S::State; 6] = std::array::from_fn(|_| sys.zeros());
-    let mut first = f0.clone();
-    for (v, d) in first.as_mut().iter_mut().zip(dfdt.as_ref()) {
-        *v += h * tab.d[0] * d;
+    {
+        let first = &mut w.k[0];
+        for ((v, f), d) in first.as_mut().iter_mut().zip(f0.as_ref()).zip(dfdt.as_ref()) {
+            *v = f + h * tab.d[0] * d;
+        }
+        sys.solve_factored(&w.lu, first);
     }
-    sys.solve_factored(&lu, &mut first);
-    k[0] = first;
     let (a, c) = (&tab.a, &tab.cc);
-    let mut st = Stage { sys, lu: &lu, t, h, inv_h, y, dfdt, stats };
-    st.run(&mut k, 1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
-    st.run(&mut k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
-    st.run(&mut k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
-    st.run(&mut k, 4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
+    let mut st = Stage { sys, t, h, inv_h, y, dfdt, stats, w };
+    st.run(1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
+    st.run(2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
+    st.run(3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
+    st.run(4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
     // Stiffly accurate: stage 6's point is the embedded solution y + sum a_5j k_j + k_5.
     let a6 = [a[6], a[7], a[8], a[9], 1.0];
-    st.run(&mut k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
+    st.run(5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
     st.stats.linear_solves += 6;
-    let mut y_new = combine(y, a6, &k);
-    for (v, e) in y_new.as_mut().iter_mut().zip(k[5].as_ref()) {
+    combine_into(&mut w.y_new, y, a6, &w.k);
+    for (v, e) in w.y_new.as_mut().iter_mut().zip(w.k[5].as_ref()) {
         *v += e;
     }
-    if y_new.as_ref().iter().any(|v| !v.is_finite()) {
+    if w.y_new.as_ref().iter().any(|v| !v.is_finite()) {
         return Err("non-finite state in a stage".into());
     }
-    Ok((y_new, k))
+    Ok(())
 }
 
-/// `base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
+/// `out = base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
 #[inline(always)]
-fn combine<V: Clone + AsRef<[f64]> + AsMut<[f64]>, const M: usize>(base: &V, coefs: [f64; M], k: &[V; 6]) -> V {
-    let mut out = base.clone();
+fn combine_into<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, base: &V, coefs: [f64; M], k: &[V]) {
     let o = out.as_mut();
+    o.copy_from_slice(base.as_ref());
     for (j, c) in coefs.iter().enumerate() {
         for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
             *v += c * kj;
         }
     }
-    out
 }
 
 /// What every stage after the first shares.
 struct Stage<'a, S: Rosenbrock> {
     sys: &'a S,
-    lu: &'a S::Factor,
     t: f64,
     h: f64,
     inv_h: f64,
     y: &'a S::State,
     dfdt: &'a S::State,
     stats: &'a mut SolverStats,
+    w: &'a mut Work<S>,
 }
 
 impl<S: Rosenbrock> Stage<'_, S> {
     /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
     #[inline(always)]
-    fn run<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
-        let yi = combine(self.y, a, k);
-        let mut fi = self.sys.zeros();
-        self.sys.rhs(self.t + ci * self.h, &yi, &mut fi);
+    fn run<const M: usize>(&mut self, i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
+        let w = &mut *self.w;
+        combine_into(&mut w.yi, self.y, a, &w.k);
+        self.sys.rhs(self.t + ci * self.h, &w.yi, &mut w.fi);
         self.stats.rhs_evals += 1;
-        let mut r = combine(&fi, c.map(|c| c * self.inv_h), k);
+        let (done, rest) = w.k.split_at_mut(i);
+        let r = &mut rest[0];
+        combine_into(r, &w.fi, c.map(|c| c * self.inv_h), done);
         let hd = self.h * d;
         for (v, ft) in r.as_mut().iter_mut().zip(self.dfdt.as_ref()) {
             *v += hd * ft;
         }
-        self.sys.solve_factored(self.lu, &mut r);
-        k[i] = r;
+        self.sys.solve_factored(&w.lu, r);
     }
 }
 
-/// The order-3 dense output of the method on a step `[t, t + h]`: its two
-/// stage sums, formed once a step however many samples fall inside it.
-struct Dense<V> {
-    c2: V,
-    c3: V,
-}
-
-impl<V: Clone + AsRef<[f64]> + AsMut<[f64]>> Dense<V> {
-    fn new<S: Rosenbrock<State = V>>(sys: &S, tab: &Tableau, k: &[V; 6]) -> Self {
-        let sum = |h: &[f64; 5]| {
-            let mut out = sys.zeros();
-            for (j, hj) in h.iter().enumerate() {
-                for (o, kj) in out.as_mut().iter_mut().zip(k[j].as_ref()) {
-                    *o += hj * kj;
-                }
+/// The order-3 dense output's two stage sums on a step, formed once a step
+/// however many samples fall inside it: `c2 = sum h2_j k_j`, `c3 = sum h3_j k_j`.
+fn dense_sums<V: AsRef<[f64]> + AsMut<[f64]>>(tab: &Tableau, k: &[V; 6], c2: &mut V, c3: &mut V) {
+    for (out, h) in [(c2, &tab.h2), (c3, &tab.h3)] {
+        let o = out.as_mut();
+        o.fill(0.0);
+        for (j, hj) in h.iter().enumerate() {
+            for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
+                *v += hj * kj;
             }
-            out
-        };
-        Dense { c2: sum(&tab.h2), c3: sum(&tab.h3) }
-    }
-
-    /// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
-    fn at(&self, y0: &V, y1: &V, theta: f64) -> V {
-        let s1 = 1.0 - theta;
-        let mut out = y0.clone();
-        let (c2, c3, y1) = (self.c2.as_ref(), self.c3.as_ref(), y1.as_ref());
-        for (n, o) in out.as_mut().iter_mut().enumerate() {
-            *o = *o * s1 + theta * (y1[n] + s1 * (c2[n] + theta * c3[n]));
         }
-        out
+    }
+}
+
+/// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
+fn dense_at<V: AsRef<[f64]> + AsMut<[f64]>>(y0: &V, y1: &V, c2: &V, c3: &V, theta: f64, out: &mut V) {
+    let s1 = 1.0 - theta;
+    let (y0, y1, c2, c3) = (y0.as_ref(), y1.as_ref(), c2.as_ref(), c3.as_ref());
+    for (n, o) in out.as_mut().iter_mut().enumerate() {
+        *o = y0[n] * s1 + theta * (y1[n] + s1 * (c2[n] + theta * c3[n]));
     }
 }
 

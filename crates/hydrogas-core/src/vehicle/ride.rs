@@ -20,18 +20,25 @@ use crate::components::gas::Charge;
 use crate::error::Error;
 use crate::excitation::Kinematics;
 use crate::road::Road;
-use crate::simulate::{DEFAULT_ATOL, DEFAULT_RTOL};
 use crate::solver::{integrate, SolverOptions, SolverStats, Tableau, Watch, RODAS4P};
 use crate::unit::AnyUnit;
 use rayon::prelude::*;
+
+/// Default relative tolerance of a ride. Against a run at `rtol` 1e-8 (a
+/// quarter vehicle on the BMR unit, ISO class D, 30 km/h, 20 s) the r.m.s. of
+/// the seat acceleration, wheel travel, unit and tyre force are within 3e-5 of
+/// it, and every sample within 0.8 % of the signal's r.m.s.
+pub const RIDE_RTOL: f64 = 1e-3;
+/// Default absolute tolerance of a ride (relative to the states' scales, [`RideOptions::atol`]).
+pub const RIDE_ATOL: f64 = 1e-6;
 
 /// Solver settings of a ride.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RideOptions {
     pub rtol: f64,
     /// Absolute tolerance relative to each state's scale: 1 m for the bodies'
-    /// travels, 1 m/s for their speeds (`atol` 1e-7: 0.1 um, 0.1 um/s), the
-    /// unit's own scales for its states.
+    /// travels, 1 m/s for their speeds (`atol` 1e-6: 1 um, 1 um/s), the
+    /// unit's own scales for its states (1e-6 of the gas pressure for its pressures).
     pub atol: f64,
     pub step_budget: usize,
     pub method: &'static Tableau,
@@ -39,7 +46,7 @@ pub struct RideOptions {
 
 impl Default for RideOptions {
     fn default() -> Self {
-        RideOptions { rtol: DEFAULT_RTOL, atol: DEFAULT_ATOL, step_budget: 5_000_000, method: &RODAS4P }
+        RideOptions { rtol: RIDE_RTOL, atol: RIDE_ATOL, step_budget: 5_000_000, method: &RODAS4P }
     }
 }
 
@@ -82,7 +89,7 @@ impl Recorder<'_> {
         }
         for (i, st) in self.sys.vehicle.stations.iter().enumerate() {
             if let Suspension::Unit(u) = &st.suspension {
-                let e = self.sys.station(i, t, y, None);
+                let e = self.sys.motion(i, t, y);
                 let o = self.sys.offsets[i] + 2;
                 let n = u.driven().states();
                 if let Some((q, v)) = u.driven().model().invalid_quantity(-e.s, &y[o..o + n]) {

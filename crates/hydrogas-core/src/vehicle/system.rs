@@ -27,7 +27,7 @@
 
 use super::{Suspension, Vehicle};
 use crate::road::{Profile, Road};
-use crate::solver::{DenseLu, Rosenbrock};
+use crate::solver::{BlockLu, Rosenbrock};
 use crate::unit::driven::Partials;
 use crate::unit::Travel;
 
@@ -85,12 +85,14 @@ pub struct Blocks {
 
 /// The factorised stage matrix.
 pub struct Factor {
-    blocks: Vec<DenseLu>,
+    blocks: Vec<BlockLu>,
+    /// Room to assemble a block in.
+    scratch: Vec<f64>,
     /// `A_i^-1 C_i` (`m x nh`, column-major: one column a hull state).
     w: Vec<Vec<f64>>,
     /// `B_i` (`nh x m`).
     b: Vec<Vec<f64>>,
-    schur: DenseLu,
+    schur: BlockLu,
 }
 
 impl<'a> VehicleSystem<'a> {
@@ -135,8 +137,8 @@ impl<'a> VehicleSystem<'a> {
         Travel { z: -e.s, zd: -e.sd, zdd: 0.0 }
     }
 
-    /// Station `i` at `(t, y)`; the unit's rates into `dy_unit` and its load when asked.
-    pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
+    /// Station `i`'s motion at `(t, y)`: travel, the element's displacement, the road and the tyre.
+    pub fn motion(&self, i: usize, t: f64, y: &[f64]) -> StationEval {
         let v = self.vehicle;
         let st = &v.stations[i];
         let stat = &v.statics.stations[i];
@@ -148,6 +150,21 @@ impl<'a> VehicleSystem<'a> {
         let wd = vw - vb - x * om;
         let link = st.mounting.at(stat.travel + w).unwrap_or(super::Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
         let mut e = StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() };
+        e.road = self.road.at(self.distance(i, t));
+        e.road_rate = self.speed * e.road.slope;
+        e.deflection = e.road.h - zw + stat.tyre_deflection;
+        e.deflection_rate = e.road_rate - vw;
+        let raw = st.tyre_stiffness * e.deflection + st.tyre_damping * e.deflection_rate;
+        e.contact = raw > 0.0;
+        e.tyre = raw.max(0.0);
+        e
+    }
+
+    /// Station `i` at `(t, y)` with its forces; the unit's rates into `dy_unit` when asked.
+    pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
+        let st = &self.vehicle.stations[i];
+        let o = self.offsets[i];
+        let mut e = self.motion(i, t, y);
         e.tension = match &st.suspension {
             Suspension::Unit(u) => {
                 let n = u.driven().states();
@@ -163,15 +180,8 @@ impl<'a> VehicleSystem<'a> {
             }
             Suspension::Linear { stiffness, damping, static_force } => static_force + stiffness * e.s + damping * e.sd,
         };
-        e.stop = st.bump.force(w, wd).0 + st.rebound.force(w, wd).0;
+        e.stop = st.bump.force(e.w, e.wd).0 + st.rebound.force(e.w, e.wd).0;
         e.wheel_force = e.ratio * e.tension + e.stop;
-        e.road = self.road.at(self.distance(i, t));
-        e.road_rate = self.speed * e.road.slope;
-        e.deflection = e.road.h - zw + stat.tyre_deflection;
-        e.deflection_rate = e.road_rate - vw;
-        let raw = st.tyre_stiffness * e.deflection + st.tyre_damping * e.deflection_rate;
-        e.contact = raw > 0.0;
-        e.tyre = raw.max(0.0);
         e
     }
 
@@ -330,7 +340,7 @@ impl Rosenbrock for VehicleSystem<'_> {
         dfdt.fill(0.0);
         let v = self.vehicle;
         for (i, st) in v.stations.iter().enumerate() {
-            let e = self.station(i, t, y, None);
+            let e = self.motion(i, t, y);
             if e.contact {
                 let dft_dt = st.tyre_stiffness * e.road_rate + st.tyre_damping * self.speed * self.speed * e.road.curvature;
                 dfdt[self.offsets[i] + 1] = dft_dt / v.statics.stations[i].unsprung_mass;
@@ -338,47 +348,62 @@ impl Rosenbrock for VehicleSystem<'_> {
         }
     }
 
-    fn factor(&self, jac: &Blocks, diag: f64) -> Option<Factor> {
+    fn new_factor(&self) -> Factor {
         let nh = self.nh;
-        let mut schur: Vec<f64> = jac.hh.iter().map(|v| -v).collect();
+        let n = self.vehicle.stations.len();
+        let sizes: Vec<usize> = (0..n).map(|i| self.block(i)).collect();
+        Factor {
+            blocks: vec![BlockLu::default(); n],
+            scratch: Vec::new(),
+            w: sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
+            b: sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
+            schur: BlockLu::default(),
+        }
+    }
+
+    fn factor(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
+        let nh = self.nh;
+        let mut schur = [0.0; 16];
+        for (s, j) in schur.iter_mut().zip(&jac.hh) {
+            *s = -j;
+        }
         for c in 0..nh {
             schur[c * nh + c] += diag;
         }
-        let n = self.vehicle.stations.len();
-        let mut blocks = Vec::with_capacity(n);
-        let mut ws = Vec::with_capacity(n);
-        let mut bs = Vec::with_capacity(n);
-        for i in 0..n {
+        for i in 0..self.vehicle.stations.len() {
             let m = self.block(i);
-            let mut a: Vec<f64> = jac.ss[i].iter().map(|v| -v).collect();
+            let lu = &mut f.blocks[i];
+            let a = &mut f.scratch;
+            a.clear();
+            a.extend(jac.ss[i].iter().map(|j| -j));
             for k in 0..m {
                 a[k * m + k] += diag;
             }
-            let lu = DenseLu::factor(a, m)?;
-            // W = A^-1 C with C = -J_sh, one hull column at a time.
-            let mut w = vec![0.0; m * nh];
-            let mut col = vec![0.0; m];
+            if !lu.refactor(a, m) {
+                return false;
+            }
+            // W = A^-1 C with C = -J_sh, one hull column at a time (column-major).
+            let w = &mut f.w[i];
             for c in 0..nh {
+                let col = &mut w[c * m..(c + 1) * m];
                 for r in 0..m {
                     col[r] = -jac.sh[i][r * nh + c];
                 }
-                lu.solve(&mut col);
-                w[c * m..(c + 1) * m].copy_from_slice(&col);
+                lu.solve(col);
             }
             // S -= B W with B = -J_hs.
-            let b: Vec<f64> = jac.hs[i].iter().map(|v| -v).collect();
+            let b = &mut f.b[i];
+            for (v, j) in b.iter_mut().zip(&jac.hs[i]) {
+                *v = -j;
+            }
             for r in 0..nh {
                 for c in 0..nh {
                     let s: f64 = (0..m).map(|k| b[r * m + k] * w[c * m + k]).sum();
                     schur[r * nh + c] -= s;
                 }
             }
-            blocks.push(lu);
-            ws.push(w);
-            bs.push(b);
         }
-        let schur = DenseLu::factor(schur, nh)?;
-        Some(Factor { blocks, w: ws, b: bs, schur })
+        f.schur.refactor(&schur[..nh * nh], nh)
     }
 
     fn solve_factored(&self, f: &Factor, x: &mut Vec<f64>) {
@@ -420,7 +445,7 @@ impl Rosenbrock for VehicleSystem<'_> {
     fn project(&self, t: f64, y: &mut Vec<f64>) {
         for (i, st) in self.vehicle.stations.iter().enumerate() {
             if let Suspension::Unit(u) = &st.suspension {
-                let e = self.station(i, t, y, None);
+                let e = self.motion(i, t, y);
                 let o = self.offsets[i] + 2;
                 let n = u.driven().states();
                 u.driven().project(&mut y[o..o + n], Self::travel(&e));
@@ -430,7 +455,7 @@ impl Rosenbrock for VehicleSystem<'_> {
 
     fn domain_error(&self, t: f64, y: &Vec<f64>) -> Option<String> {
         for (i, st) in self.vehicle.stations.iter().enumerate() {
-            let e = self.station(i, t, y, None);
+            let e = self.motion(i, t, y);
             if !e.s.is_finite() {
                 return Some(format!("station {i}: the arm cannot reach a wheel travel of {:.4} m", e.w));
             }
