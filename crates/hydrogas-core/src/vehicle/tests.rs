@@ -106,3 +106,313 @@ fn a_fast_bump_or_pothole_lifts_the_wheel_off_and_it_lands() {
     }
 }
 }
+
+/// A pitch-plane vehicle of every kind of station: paper, extended (air,
+/// stops) and thermal units, a linear element; trailing arms and direct mounting.
+fn mixed() -> Vehicle {
+    use crate::params::ExtendedParameters;
+    use crate::unit::ExtendedUnit;
+    use std::collections::BTreeMap;
+    let mut rich: BTreeMap<String, f64> = PaperParameters::bmr().to_map();
+    for (k, v) in [("oil.air_fraction", 0.01), ("end_stop.compression_travel", 0.01), ("end_stop.stiffness", 1e7), ("end_stop.damping", 1e6)] {
+        rich.insert(k.to_string(), v);
+    }
+    let mut thermal = PaperParameters::bmr().to_map();
+    thermal.insert("gas.time_constant".into(), 2.0);
+    let sus = [
+        bmr(),
+        Suspension::Unit(AnyUnit::Extended(Box::new(ExtendedUnit::new(ExtendedParameters::from_map(&rich).unwrap())))),
+        Suspension::Unit(AnyUnit::build(&thermal, "paper", "thermal").unwrap()),
+        Suspension::Linear { stiffness: 2.5e5, damping: 4e3, static_force: -5e4 },
+    ];
+    let xs = [1.8, 0.6, -0.6, -1.8];
+    let stations = sus
+        .into_iter()
+        .zip(xs)
+        .enumerate()
+        .map(|(i, (s, x))| station(i, x, s, if i % 2 == 0 { arm() } else { Mounting::Direct }))
+        .collect();
+    let hull = Hull { mass: 4.0 * 4_000.0, pitch_inertia: 4.0 * 4_000.0 * 1.5, seat_x: 1.0 };
+    Vehicle::new("mixed".into(), G, hull, stations).unwrap()
+}
+
+/// The dense Jacobian assembled from the blocks.
+fn dense(sys: &system::VehicleSystem, b: &system::Blocks) -> Vec<Vec<f64>> {
+    let (n, nh) = (sys.dim, sys.nh);
+    let mut j = vec![vec![0.0; n]; n];
+    for r in 0..nh {
+        for c in 0..nh {
+            j[r][c] = b.hh[r * nh + c];
+        }
+    }
+    for (i, &o) in sys.offsets.iter().enumerate() {
+        let m = sys.block(i);
+        for r in 0..m {
+            for c in 0..m {
+                j[o + r][o + c] = b.ss[i][r * m + c];
+            }
+            for c in 0..nh {
+                j[o + r][c] = b.sh[i][r * nh + c];
+                j[c][o + r] = b.hs[i][c * m + r];
+            }
+        }
+    }
+    j
+}
+
+/// States off equilibrium: bodies moving, wheels in bump (some on their stops), units off their static state.
+fn disturbed(sys: &system::VehicleSystem) -> Vec<f64> {
+    let mut y = sys.initial_state();
+    let v = sys.vehicle;
+    (y[0], y[1], y[2], y[3]) = (0.01, 0.004, -0.2, 0.05);
+    for (i, st) in v.stations.iter().enumerate() {
+        let o = sys.offsets[i];
+        y[o] = [0.02, 0.145, -0.01, -0.16][i];
+        y[o + 1] = [0.3, -0.4, 0.7, 0.1][i];
+        if let Suspension::Unit(u) = &st.suspension {
+            let tol = u.driven().tolerances(1e-3, 0.0);
+            for k in 0..tol.len() {
+                y[o + 2 + k] += tol[k] * (1.0 + 0.3 * k as f64);
+            }
+        }
+    }
+    y
+}
+
+#[test]
+fn the_vehicle_jacobian_matches_finite_differences() {
+    use crate::solver::Rosenbrock;
+    let v = mixed();
+    let road = Iso8608::new(1024e-6, 0.011, 2.83, 5, 200.0).unwrap();
+    let sys = system::VehicleSystem::new(&v, &road, 10.0);
+    let y = disturbed(&sys);
+    let t = 1.37;
+    let mut blocks = sys.new_jacobian();
+    sys.jacobian(t, &y, &mut blocks);
+    let j = dense(&sys, &blocks);
+    let n = sys.dim;
+    let mut scale = vec![1e-7; n];
+    for (i, st) in v.stations.iter().enumerate() {
+        if let Suspension::Unit(u) = &st.suspension {
+            let o = sys.offsets[i] + 2;
+            for (k, tol) in u.driven().tolerances(1e-6, 0.0).iter().enumerate() {
+                scale[o + k] = tol.max(1e-12);
+            }
+        }
+    }
+    let f = |y: &Vec<f64>, t: f64| {
+        let mut d = vec![0.0; n];
+        sys.rhs(t, y, &mut d);
+        d
+    };
+    let base = f(&y, t);
+    for c in 0..n {
+        let h = scale[c];
+        let (mut yp, mut ym) = (y.clone(), y.clone());
+        yp[c] += h;
+        ym[c] -= h;
+        let (fp, fm) = (f(&yp, t), f(&ym, t));
+        for r in 0..n {
+            let fd = (fp[r] - fm[r]) / (2.0 * h);
+            let tol = 1e-4 * fd.abs().max(j[r][c].abs()) + 1e-11 * base[r].abs().max(1.0) / h;
+            assert!((fd - j[r][c]).abs() <= tol, "J[{r}][{c}]: {} vs {fd}", j[r][c]);
+        }
+    }
+    // f_t: the road under each wheel.
+    let mut d = vec![0.0; n];
+    sys.time_derivative(t, &y, &base, &mut d);
+    let h = 1e-6;
+    let (fp, fm) = (f(&y, t + h), f(&y, t - h));
+    for r in 0..n {
+        let fd = (fp[r] - fm[r]) / (2.0 * h);
+        assert!((fd - d[r]).abs() <= 1e-4 * fd.abs().max(d[r].abs()) + 1e-8 * base[r].abs().max(1.0), "f_t[{r}]: {} vs {fd}", d[r]);
+    }
+    // The block elimination solves the stage matrix as a dense LU does.
+    let diag = 437.0;
+    let mut lu = sys.new_factor();
+    assert!(sys.factor(&blocks, diag, &mut lu));
+    let mut m: Vec<f64> = Vec::with_capacity(n * n);
+    for r in 0..n {
+        for c in 0..n {
+            m.push(if r == c { diag } else { 0.0 } - j[r][c]);
+        }
+    }
+    let rhs: Vec<f64> = (0..n).map(|k| (k as f64 * 0.77).sin()).collect();
+    let mut x = rhs.clone();
+    sys.solve_factored(&lu, &mut x);
+    let mut x_dense = rhs.clone();
+    crate::solver::DenseLu::factor(m.clone(), n).unwrap().solve(&mut x_dense);
+    for k in 0..n {
+        // Residual of the block solution in the dense system.
+        let res: f64 = (0..n).map(|c| m[k * n + c] * x[c]).sum::<f64>() - rhs[k];
+        let row: f64 = (0..n).map(|c| (m[k * n + c] * x[c]).abs()).sum::<f64>();
+        assert!(res.abs() <= 1e-10 * row.max(1.0), "row {k}: residual {res}");
+    }
+}
+
+/// `Z_b / H` and `Z_w / H` of the linear quarter vehicle at `omega` (rad/s).
+fn quarter_response(m_s: f64, m_u: f64, k: f64, c: f64, kt: f64, ct: f64, omega: f64) -> (num::C, num::C) {
+    use num::C;
+    let s = C(0.0, omega);
+    let (ks, kt_s) = (C(k, 0.0) + C(c, 0.0) * s, C(kt, 0.0) + C(ct, 0.0) * s);
+    let a = C(m_s, 0.0) * s * s + ks;
+    let b = C(m_u, 0.0) * s * s + ks + kt_s;
+    let d = a * b - ks * ks;
+    (ks * kt_s / d, a * kt_s / d)
+}
+
+/// Complex numbers for the transfer functions (a few lines, not a crate).
+mod num {
+    #[derive(Clone, Copy, Debug)]
+    pub struct C(pub f64, pub f64);
+    impl std::ops::Add for C {
+        type Output = C;
+        fn add(self, o: C) -> C {
+            C(self.0 + o.0, self.1 + o.1)
+        }
+    }
+    impl std::ops::Sub for C {
+        type Output = C;
+        fn sub(self, o: C) -> C {
+            C(self.0 - o.0, self.1 - o.1)
+        }
+    }
+    impl std::ops::Mul for C {
+        type Output = C;
+        fn mul(self, o: C) -> C {
+            C(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+        }
+    }
+    impl std::ops::Div for C {
+        type Output = C;
+        fn div(self, o: C) -> C {
+            let n = o.0 * o.0 + o.1 * o.1;
+            C((self.0 * o.0 + self.1 * o.1) / n, (self.1 * o.0 - self.0 * o.1) / n)
+        }
+    }
+    impl C {
+        pub fn abs2(self) -> f64 {
+            self.0 * self.0 + self.1 * self.1
+        }
+    }
+}
+
+const LIN_K: f64 = 2.5e5;
+const LIN_C: f64 = 8e3;
+
+/// The quarter vehicle on a linear spring and damper, no stops.
+fn linear_quarter() -> Vehicle {
+    let sus = Suspension::Linear { stiffness: LIN_K, damping: LIN_C, static_force: -50_280.0 };
+    let st = Station::new("stations[0]", "q".into(), 0.0, sus, Mounting::Direct, 120.0, 1.2e6, 800.0, None, None).unwrap();
+    Vehicle::new("linear".into(), G, Hull { mass: 50_280.0 / G, pitch_inertia: 0.0, seat_x: 0.0 }, vec![st]).unwrap()
+}
+
+#[test]
+fn a_linear_quarter_vehicle_on_a_sine_road_follows_the_transfer_function() {
+    let v = linear_quarter();
+    let (ms, mu) = (v.hull.mass, v.statics.stations[0].unsprung_mass);
+    let speed = 10.0;
+    for wavelength in [8.0, 2.5, 0.8] {
+        let amplitude = 0.005;
+        let road = Sine::new(amplitude, wavelength).unwrap();
+        let omega = 2.0 * std::f64::consts::PI * speed / wavelength;
+        let t = times(12.0, 400.0);
+        let opts = RideOptions { rtol: 1e-7, atol: 1e-9, ..RideOptions::default() };
+        let r = ride(&v, &road, speed, &t, &opts).unwrap();
+        // Least-squares amplitude at omega over the last 4 s (the transient has died).
+        let amp = |name: &str| {
+            let y = r.column(name).unwrap();
+            let (mut sc, mut ss, mut cc, mut sy, mut cy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for (k, &tk) in t.iter().enumerate().filter(|(_, tk)| **tk >= 8.0) {
+                let (s, c) = (omega * tk).sin_cos();
+                ss += s * s;
+                cc += c * c;
+                sc += s * c;
+                sy += s * y[k];
+                cy += c * y[k];
+            }
+            let det = ss * cc - sc * sc;
+            let (a, b) = ((sy * cc - cy * sc) / det, (cy * ss - sy * sc) / det);
+            (a * a + b * b).sqrt()
+        };
+        let (hb, hw) = quarter_response(ms, mu, LIN_K, LIN_C, 1.2e6, 800.0, omega);
+        let acc = omega * omega * hb.abs2().sqrt() * amplitude;
+        let travel = (hw - hb).abs2().sqrt() * amplitude;
+        let (got_acc, got_travel) = (amp("hull_heave_acc"), amp("wheel_travel_0"));
+        assert!((got_acc / acc - 1.0).abs() < 5e-3, "{wavelength} m: acceleration {got_acc} vs {acc}");
+        assert!((got_travel / travel - 1.0).abs() < 5e-3, "{wavelength} m: travel {got_travel} vs {travel}");
+        assert!(r.column("contact_0").unwrap().iter().all(|c| *c == 1.0));
+    }
+}
+
+#[test]
+fn a_linear_quarter_vehicle_on_an_iso_road_has_the_closed_form_rms() {
+    let v = linear_quarter();
+    let (ms, mu) = (v.hull.mass, v.statics.stations[0].unsprung_mass);
+    let speed = 10.0;
+    let duration = 100.0;
+    let (n_min, n_max) = (0.011, 2.83);
+    let gd0 = crate::road::class_gd0("C").unwrap();
+    let road = Iso8608::new(gd0, n_min, n_max, 11, speed * duration).unwrap();
+    let t = times(duration, 200.0);
+    let r = ride(&v, &road, speed, &t, &RideOptions { rtol: 1e-6, atol: 1e-8, ..RideOptions::default() }).unwrap();
+    let skip = 10.0; // the fade-in and the start's transient
+    let rms = |name: &str| {
+        let y: Vec<f64> = r.column(name).unwrap().iter().zip(&t).filter(|(_, tk)| **tk >= skip).map(|(y, _)| *y).collect();
+        let mean = y.iter().sum::<f64>() / y.len() as f64;
+        (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len() as f64).sqrt()
+    };
+    // Closed form: int |H(f)|^2 G(f) df with the temporal PSD G(f) = G_d(f / v) / v over the band (midpoint rule, fine in log n).
+    let (mut acc2, mut travel2) = (0.0, 0.0);
+    let steps = 20_000;
+    let ratio = (n_max / n_min).ln() / steps as f64;
+    for k in 0..steps {
+        let (lo, hi) = (n_min * (k as f64 * ratio).exp(), n_min * ((k + 1) as f64 * ratio).exp());
+        let n = (lo * hi).sqrt();
+        let g = gd0 * (n / 0.1).powi(-2) * (hi - lo);
+        let omega = 2.0 * std::f64::consts::PI * n * speed;
+        let (hb, hw) = quarter_response(ms, mu, LIN_K, LIN_C, 1.2e6, 800.0, omega);
+        acc2 += omega.powi(4) * hb.abs2() * g;
+        travel2 += (hw - hb).abs2() * g;
+    }
+    let (acc, travel) = (acc2.sqrt(), travel2.sqrt());
+    let (got_acc, got_travel) = (rms("hull_heave_acc"), rms("wheel_travel_0"));
+    eprintln!("acc {got_acc} vs {acc}, travel {got_travel} vs {travel}");
+    assert!((got_acc / acc - 1.0).abs() < 0.03, "acceleration {got_acc} vs {acc}");
+    assert!((got_travel / travel - 1.0).abs() < 0.03, "travel {got_travel} vs {travel}");
+}
+
+#[test]
+fn the_road_s_work_is_the_dissipation_and_the_change_of_stored_energy() {
+    // Linear elements through trailing arms, stops in contact, a wheel leaving the ground.
+    let stations = (0..3)
+        .map(|i| {
+            let sus = Suspension::Linear { stiffness: 3e5, damping: 5e3, static_force: -2.4e4 };
+            let stop = |travel| Some(Stop { travel, stiffness: 2e6, damping: 5e5 });
+            Station::new(&format!("stations[{i}]"), format!("s{i}"), [1.5, 0.0, -1.5][i], sus, arm(), 90.0, 8e5, 600.0, stop(0.04), stop(0.05)).unwrap()
+        })
+        .collect();
+    let v = Vehicle::new("energy".into(), G, Hull { mass: 4_500.0, pitch_inertia: 6_000.0, seat_x: 1.0 }, stations).unwrap();
+    let bump = Obstacle::new("bump", 0.12, Some(1.2), 3.0).unwrap();
+    let t = times(2.0, 20_000.0);
+    let r = ride(&v, &bump, 12.0, &t, &RideOptions { rtol: 1e-8, atol: 1e-10, ..RideOptions::default() }).unwrap();
+    let integral = |name: &str| {
+        let y = r.column(name).unwrap();
+        (1..t.len()).map(|k| 0.5 * (y[k] + y[k - 1]) * (t[k] - t[k - 1])).sum::<f64>()
+    };
+    let (mut road, mut lost) = (0.0, 0.0);
+    for i in 0..3 {
+        road += integral(&format!("road_power_{i}"));
+        for what in ["tyre_power", "stop_power", "unit_power"] {
+            lost += integral(&format!("{what}_{i}"));
+        }
+    }
+    let e = r.column("energy_stored").unwrap();
+    let stored = e[e.len() - 1] - e[0];
+    let contacts: f64 = (0..3).map(|i| r.column(&format!("contact_{i}")).unwrap().iter().filter(|c| **c == 0.0).count() as f64).sum();
+    let stops: usize = (0..3).map(|i| r.column(&format!("stop_force_{i}")).unwrap().iter().filter(|f| **f != 0.0).count()).sum();
+    assert!(contacts > 0.0 && stops > 0, "the run must lift off ({contacts}) and touch a stop ({stops})");
+    let balance = road - lost - stored;
+    eprintln!("energy: road {road} J, dissipated {lost} J, stored {stored} J, off by {balance} J");
+    assert!(balance.abs() < 1e-3 * lost, "road {road} J, dissipated {lost} J, stored {stored} J: off by {balance} J");
+}
