@@ -26,10 +26,11 @@ use rayon::prelude::*;
 
 /// Default relative tolerance of a ride. Against a run at `rtol` 1e-8 (a
 /// quarter vehicle on the BMR unit, ISO class D, 30 km/h, 20 s) the r.m.s. of
-/// the seat acceleration, wheel travel, unit and tyre force are within 3e-5 of
-/// it, and every sample within 0.8 % of the signal's r.m.s.
-pub const RIDE_RTOL: f64 = 1e-3;
+/// the seat acceleration, wheel travel, unit and tyre force are within 1e-5 of
+/// it, and every sample within 1.3 % of the signal's r.m.s.
+pub const RIDE_RTOL: f64 = 3e-4;
 /// Default absolute tolerance of a ride (relative to the states' scales, [`RideOptions::atol`]).
+/// The quarter vehicle's accuracy above is measured with these defaults.
 pub const RIDE_ATOL: f64 = 1e-6;
 
 /// Solver settings of a ride.
@@ -89,7 +90,7 @@ impl Recorder<'_> {
         }
         for (i, st) in self.sys.vehicle.stations.iter().enumerate() {
             if let Suspension::Unit(u) = &st.suspension {
-                let e = self.sys.motion(i, t, y);
+                let e = self.sys.linkage(i, y);
                 let o = self.sys.offsets[i] + 2;
                 let n = u.driven().states();
                 if let Some((q, v)) = u.driven().model().invalid_quantity(-e.s, &y[o..o + n]) {
@@ -218,7 +219,10 @@ pub fn ride(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts:
     for (i, st) in vehicle.stations.iter().enumerate() {
         if let Suspension::Unit(u) = &st.suspension {
             let o = sys.offsets[i] + 2;
-            let tol = u.driven().tolerances(opts.atol, opts.rtol);
+            // A unit's states to what moves its pressures by rtol of the charge's (its
+            // pressures themselves are held to rtol of their size): the floating piston's
+            // travel and speed need no more, and at the default atol they took 2.3 times the steps.
+            let tol = u.driven().tolerances(opts.atol.max(opts.rtol), opts.rtol);
             atol[o..o + tol.len()].copy_from_slice(&tol);
         }
     }

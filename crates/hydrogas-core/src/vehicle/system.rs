@@ -137,6 +137,19 @@ impl<'a> VehicleSystem<'a> {
         Travel { z: -e.s, zd: -e.sd, zdd: 0.0 }
     }
 
+    /// Station `i`'s travel and the element's displacement at `y`, without the road.
+    pub fn linkage(&self, i: usize, y: &[f64]) -> StationEval {
+        let v = self.vehicle;
+        let st = &v.stations[i];
+        let o = self.offsets[i];
+        let (zb, th, vb, om) = self.hull(y);
+        let x = if self.nh == 4 { st.x } else { 0.0 };
+        let w = y[o] - zb - x * th;
+        let wd = y[o + 1] - vb - x * om;
+        let link = st.mounting.at(v.statics.stations[i].travel + w).unwrap_or(super::Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
+        StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() }
+    }
+
     /// Station `i`'s motion at `(t, y)`: travel, the element's displacement, the road and the tyre.
     pub fn motion(&self, i: usize, t: f64, y: &[f64]) -> StationEval {
         let v = self.vehicle;
@@ -442,10 +455,10 @@ impl Rosenbrock for VehicleSystem<'_> {
         w
     }
 
-    fn project(&self, t: f64, y: &mut Vec<f64>) {
+    fn project(&self, _t: f64, y: &mut Vec<f64>) {
         for (i, st) in self.vehicle.stations.iter().enumerate() {
             if let Suspension::Unit(u) = &st.suspension {
-                let e = self.motion(i, t, y);
+                let e = self.linkage(i, y);
                 let o = self.offsets[i] + 2;
                 let n = u.driven().states();
                 u.driven().project(&mut y[o..o + n], Self::travel(&e));
@@ -453,9 +466,9 @@ impl Rosenbrock for VehicleSystem<'_> {
         }
     }
 
-    fn domain_error(&self, t: f64, y: &Vec<f64>) -> Option<String> {
+    fn domain_error(&self, _t: f64, y: &Vec<f64>) -> Option<String> {
         for (i, st) in self.vehicle.stations.iter().enumerate() {
-            let e = self.motion(i, t, y);
+            let e = self.linkage(i, y);
             if !e.s.is_finite() {
                 return Some(format!("station {i}: the arm cannot reach a wheel travel of {:.4} m", e.w));
             }
