@@ -88,7 +88,7 @@ def _unit(model, gas, **extra):
 @pytest.mark.parametrize("gas", ["thermal", "real"])
 def test_work_done_on_a_thermal_unit_equals_its_losses_and_the_heat_it_gives_the_wall(model, beta, bound, gas):
     # The extended model conserves oil mass and closes the balance to 2e-9. The
-    # paper model loses oil mass (MODEL.md section 6): its gap is 6.5e-3 at the
+    # paper model loses oil mass (docs/physics.md section 6): its gap is 6.5e-3 at the
     # BMR's own bulk modulus and falls as 1/beta (6.5e-4, 6.5e-5 at 10x, 100x).
     unit = _unit(model, gas, **{"gas.time_constant": "0.05 s", "oil.bulk_modulus": beta})
     c = hg.simulate(unit, hg.Sine(2.0, 0.03), cycles=6, points_per_cycle=4000,
@@ -126,8 +126,9 @@ def test_heat_exchange_adds_loop_area_between_the_isothermal_and_adiabatic_limit
 def test_a_thermal_run_reports_the_gas_temperature_in_its_csv(tmp_path):
     res = hg.simulate(_unit("paper", "real"), hg.Sine(2.0, 0.02), cycles=2, points_per_cycle=50)
     res.to_csv(tmp_path / "r.csv")
-    header = (tmp_path / "r.csv").read_text().splitlines()[0]
+    header = next(line for line in (tmp_path / "r.csv").read_text().splitlines() if not line.startswith("#"))
     assert header == ",".join(hg.COLUMNS) + ",gas_temperature"
+    assert hg.load_table(tmp_path / "r.csv").attrs["units"]["gas_temperature"] == "K"
     assert res.gas_temperature[0] == pytest.approx(293.15)
     polytropic = hg.simulate(hg.load_unit("bmr"), hg.Sine(2.0, 0.02), cycles=2, points_per_cycle=50)
     assert "gas_temperature" not in polytropic.to_pandas().columns

@@ -1,14 +1,18 @@
 //! What the test rig imposes on the unit: its displacement over time.
-//! Reported in MODEL.md section 2's convention, extension positive
+//! Reported in docs/physics.md section 2's convention, extension positive
 //! (`s = -Z`); the models turn it into `Z` themselves.
 
 use crate::error::Error;
 
 mod sine;
+mod step;
 mod tabulated;
+mod triangle;
 
 pub use sine::Sine;
+pub use step::Step;
 pub use tabulated::Tabulated;
+pub use triangle::Triangle;
 
 /// Displacement `s` (m), velocity `ds/dt` (m/s) and acceleration (m/s^2) at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]

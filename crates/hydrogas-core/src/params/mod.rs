@@ -1,7 +1,7 @@
-//! The unit's parameters under their public dotted names (MODEL.md section 4),
+//! The unit's parameters under their public dotted names (docs/physics.md section 4),
 //! in SI, with the checks that make them describe a physical unit.
 
-use crate::error::Error;
+use crate::error::{human, Error};
 use std::collections::BTreeMap;
 
 mod extended;
@@ -47,10 +47,10 @@ pub(crate) const fn spec(key: &'static str, symbol: &'static str, unit: &'static
     ParameterSpec { key, symbol, unit, kind, description }
 }
 
-/// Every parameter of the paper model, in MODEL.md order.
+/// Every parameter of the paper model, in docs/physics.md order.
 pub const PAPER_PARAMETERS: &[ParameterSpec] = &[
-    spec("orifice.area", "A_o", "m^2", Kind::Positive, "total area of the piston orifices"),
-    spec("orifice.count", "n", "1", Kind::Count, "number of orifices of area A_o"),
+    spec("orifice.area", "A_o", "m^2", Kind::Positive, "area of one piston orifice (flow area n A_o)"),
+    spec("orifice.count", "n", "1", Kind::Count, "number of equal piston orifices, each of area A_o"),
     spec("orifice.discharge_coefficient", "C_d", "1", Kind::Within { lo: 0.0, hi: 1.0, lo_closed: false }, "discharge coefficient"),
     spec("oil.density", "rho", "kg/m^3", Kind::Positive, "oil density"),
     spec("oil.bulk_modulus", "beta", "Pa", Kind::Positive, "oil bulk modulus"),
@@ -69,7 +69,7 @@ pub const PAPER_PARAMETERS: &[ParameterSpec] = &[
     spec("gravity", "g", "m/s^2", Kind::NonNegative, "gravitational acceleration along the unit's axis"),
 ];
 
-/// The paper model's parameters, SI, as named in MODEL.md section 3.
+/// The paper model's parameters, SI, as named in docs/physics.md section 3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PaperParameters {
     pub orifice_area: f64,
@@ -97,13 +97,14 @@ pub(crate) fn check(key: &str, kind: Kind, value: f64) -> Result<(), Error> {
     if !value.is_finite() {
         return fail(format!("must be a finite number, got {value}"));
     }
+    let shown = human(value);
     match kind {
-        Kind::Positive if value <= 0.0 => fail(format!("must be positive, got {value}")),
-        Kind::NonNegative if value < 0.0 => fail(format!("must not be negative, got {value}")),
+        Kind::Positive if value <= 0.0 => fail(format!("must be positive, got {shown}")),
+        Kind::NonNegative if value < 0.0 => fail(format!("must not be negative, got {shown}")),
         Kind::Count if value < 1.0 || value.fract() != 0.0 => fail(format!("must be a whole number of at least 1, got {value}")),
         Kind::Within { lo, hi, lo_closed } if value < lo || (value == lo && !lo_closed) || value > hi => {
             let open = if lo_closed { "[" } else { "(" };
-            fail(format!("must lie in {open}{lo}, {hi}], got {value}"))
+            fail(format!("must lie in {open}{lo}, {hi}], got {shown}"))
         }
         _ => Ok(()),
     }
@@ -184,7 +185,7 @@ impl PaperParameters {
         PAPER_PARAMETERS.iter().zip(values).map(|(s, v)| (s.key.to_string(), v)).collect()
     }
 
-    /// The BMR unit of the paper's Table 1, gaps resolved as in MODEL.md section 4.
+    /// The BMR unit of the paper's Table 1, gaps resolved as in docs/physics.md section 4.
     pub fn bmr() -> Self {
         PaperParameters {
             orifice_area: 2.37583e-5,
