@@ -86,9 +86,8 @@ const SAFETY: f64 = 0.9;
 const MAX_SHRINK: f64 = 5.0;
 const MAX_GROW: f64 = 6.0;
 
-/// Integrates `sys` from `(t0, y0)` through the increasing `sample_times`
-/// (all `>= t0`) and hands `observer` the state at each one, in order, and
-/// after each accepted step. Samples inside a step come from the method's dense output.
+/// Integrates `sys`, a system of `N` states with a dense Jacobian (its stage
+/// matrix factorised by [`Lu`]), as [`integrate`] does any [`Rosenbrock`] system.
 pub fn solve<const N: usize, S: OdeSystem<N>>(
     sys: &S,
     t0: f64,
@@ -96,16 +95,164 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     atol: &[f64; N],
     sample_times: &[f64],
     opts: &SolverOptions,
-    mut observer: impl Observer<N>,
+    observer: impl Observer<N>,
+) -> Result<SolverStats, SolverFailure> {
+    integrate(&Fixed::<S, N>(sys), t0, y0, atol, sample_times, opts, FixedWatch(observer))
+}
+
+/// What the integrator needs of a system: its states' storage, its
+/// right-hand side and Jacobian, and the solution of the stage equations
+/// `(I/(h gamma) - J) x = b`. A small system of `N` states is an
+/// [`OdeSystem`] (dense Jacobian, [`Lu`]); a larger one supplies its own
+/// storage (a `Vec`) and a linear solve that uses its structure (a
+/// vehicle's stations couple only through the hull: block elimination).
+pub trait Rosenbrock {
+    /// A state vector (`[f64; N]`, `Vec<f64>`).
+    type State: Clone + AsRef<[f64]> + AsMut<[f64]>;
+    /// The Jacobian as the system stores it.
+    type Jacobian;
+    /// A factorised stage matrix.
+    type Factor;
+    /// A state vector of zeros.
+    fn zeros(&self) -> Self::State;
+    /// Storage for a Jacobian.
+    fn new_jacobian(&self) -> Self::Jacobian;
+    fn rhs(&self, t: f64, y: &Self::State, dy: &mut Self::State);
+    fn jacobian(&self, t: f64, y: &Self::State, jac: &mut Self::Jacobian);
+    /// `d f / d t` at fixed `y`, `f = f(t, y)` already known.
+    fn time_derivative(&self, t: f64, y: &Self::State, f: &Self::State, dfdt: &mut Self::State);
+    /// Storage for a factorised stage matrix.
+    fn new_factor(&self) -> Self::Factor;
+    /// Factorises `diag I - J` into `lu`; false when it is singular (the step is retried smaller).
+    fn factor(&self, jac: &Self::Jacobian, diag: f64, lu: &mut Self::Factor) -> bool;
+    /// Solves the factorised system in place.
+    fn solve_factored(&self, lu: &Self::Factor, b: &mut Self::State);
+    /// As [`OdeSystem::relative_weights`].
+    fn relative_weights(&self) -> Self::State;
+    /// As [`OdeSystem::project`].
+    fn project(&self, _t: f64, _y: &mut Self::State) {}
+    /// As [`OdeSystem::domain_error`].
+    fn domain_error(&self, _t: f64, _y: &Self::State) -> Option<String> {
+        None
+    }
+}
+
+/// An observer of a [`Rosenbrock`] system's states: [`Observer`] for any storage.
+pub trait Watch<V> {
+    fn sample(&mut self, k: usize, t: f64, y: &V);
+    fn step(&mut self, _t: f64, _y: &V) {}
+}
+
+impl<V, W: Watch<V>> Watch<V> for &mut W {
+    fn sample(&mut self, k: usize, t: f64, y: &V) {
+        (**self).sample(k, t, y)
+    }
+    fn step(&mut self, t: f64, y: &V) {
+        (**self).step(t, y)
+    }
+}
+
+/// An [`OdeSystem`] of `N` states as a [`Rosenbrock`] system: arrays, dense LU.
+struct Fixed<'a, S, const N: usize>(&'a S);
+
+impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
+    type State = [f64; N];
+    type Jacobian = [[f64; N]; N];
+    type Factor = Lu<N>;
+    #[inline(always)]
+    fn zeros(&self) -> [f64; N] {
+        [0.0; N]
+    }
+    fn new_jacobian(&self) -> [[f64; N]; N] {
+        [[0.0; N]; N]
+    }
+    #[inline(always)]
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        self.0.rhs(t, y, dy)
+    }
+    #[inline(always)]
+    fn jacobian(&self, t: f64, y: &[f64; N], jac: &mut [[f64; N]; N]) {
+        self.0.jacobian(t, y, jac)
+    }
+    #[inline(always)]
+    fn time_derivative(&self, t: f64, y: &[f64; N], f: &[f64; N], dfdt: &mut [f64; N]) {
+        self.0.time_derivative(t, y, f, dfdt)
+    }
+    fn new_factor(&self) -> Lu<N> {
+        Lu::identity()
+    }
+    #[inline(always)]
+    fn factor(&self, jac: &[[f64; N]; N], diag: f64, lu: &mut Lu<N>) -> bool {
+        let mut m = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                m[i][j] = -jac[i][j];
+            }
+            m[i][i] += diag;
+        }
+        match Lu::factor(m) {
+            Some(f) => {
+                *lu = f;
+                true
+            }
+            None => false,
+        }
+    }
+    #[inline(always)]
+    fn solve_factored(&self, lu: &Lu<N>, b: &mut [f64; N]) {
+        lu.solve(b)
+    }
+    fn relative_weights(&self) -> [f64; N] {
+        self.0.relative_weights()
+    }
+    #[inline(always)]
+    fn project(&self, t: f64, y: &mut [f64; N]) {
+        self.0.project(t, y)
+    }
+    #[inline(always)]
+    fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
+        self.0.domain_error(t, y)
+    }
+}
+
+/// An [`Observer`] of `N` states as a [`Watch`].
+struct FixedWatch<O>(O);
+
+impl<const N: usize, O: Observer<N>> Watch<[f64; N]> for FixedWatch<O> {
+    #[inline(always)]
+    fn sample(&mut self, k: usize, t: f64, y: &[f64; N]) {
+        self.0.sample(k, t, y)
+    }
+    #[inline(always)]
+    fn step(&mut self, t: f64, y: &[f64; N]) {
+        self.0.step(t, y)
+    }
+}
+
+/// Integrates any [`Rosenbrock`] system from `(t0, y0)` through the
+/// increasing `sample_times` (all `>= t0`) and hands `observer` the state at
+/// each one, in order, and after each accepted step. Samples inside a step
+/// come from the method's dense output. `atol` holds one tolerance a state.
+pub fn integrate<S: Rosenbrock>(
+    sys: &S,
+    t0: f64,
+    y0: S::State,
+    atol: &[f64],
+    sample_times: &[f64],
+    opts: &SolverOptions,
+    mut observer: impl Watch<S::State>,
 ) -> Result<SolverStats, SolverFailure> {
     let mut stats = SolverStats::default();
     let Some(&t_end) = sample_times.last() else { return Ok(stats) };
-    let fail = |t: f64, y: &[f64; N], reason: String| SolverFailure { time: t, state: y.to_vec(), reason };
+    let fail = |t: f64, y: &S::State, reason: String| SolverFailure { time: t, state: y.as_ref().to_vec(), reason };
     if let Some(reason) = sys.domain_error(t0, &y0) {
         return Err(fail(t0, &y0, reason));
     }
-    let weights = sys.relative_weights();
-    let rtol: [f64; N] = std::array::from_fn(|i| opts.rtol * weights[i]);
+    let mut rtol = sys.relative_weights();
+    for r in rtol.as_mut() {
+        *r *= opts.rtol;
+    }
+    let rtol = rtol;
     let mut t = t0;
     let mut y = y0;
     let mut next = 0;
@@ -115,17 +262,28 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     }
     let span = t_end - t0;
     let h_min = 1e-14 * t_end.abs().max(1.0);
-    let mut f0 = [0.0; N];
+    let mut f0 = sys.zeros();
     sys.rhs(t, &y, &mut f0);
     stats.rhs_evals += 1;
-    let mut h = initial_step(&y, &f0, atol, &rtol).min(opts.h_max).min(span);
+    let mut h = initial_step(y.as_ref(), f0.as_ref(), atol, rtol.as_ref()).min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
     let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step
     let mut rejected_before: Option<(f64, f64)> = None; // (h, err) of the last rejection from this (t, y)
 
-    let mut jac = [[0.0; N]; N];
-    let mut dfdt = [0.0; N];
+    let mut jac = sys.new_jacobian();
+    let mut dfdt = sys.zeros();
+    // Every vector a step needs, made once: a step then allocates nothing.
+    let mut w = Work {
+        k: std::array::from_fn(|_| sys.zeros()),
+        yi: sys.zeros(),
+        fi: sys.zeros(),
+        y_new: sys.zeros(),
+        ys: sys.zeros(),
+        c2: sys.zeros(),
+        c3: sys.zeros(),
+        lu: sys.new_factor(),
+    };
     while t < t_end {
         if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
             return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
@@ -145,20 +303,18 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             stats.jacobian_evals += 1;
         }
 
-        let trial = rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats);
-        let (y_new, k, err) = match trial {
-            Ok((y_new, k)) => {
-                if let Some(reason) = sys.domain_error(t + h, &y_new) {
+        let err = match rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w) {
+            Ok(()) => {
+                if let Some(reason) = sys.domain_error(t + h, &w.y_new) {
                     last_domain_error = Some(reason);
-                    (y_new, k, f64::INFINITY)
+                    f64::INFINITY
                 } else {
-                    let err = error_norm(&y, &y_new, &k[5], atol, &rtol);
-                    (y_new, k, err)
+                    error_norm(y.as_ref(), w.y_new.as_ref(), w.k[5].as_ref(), atol, rtol.as_ref())
                 }
             }
             Err(reason) => {
                 last_domain_error = Some(reason);
-                ([f64::NAN; N], [[0.0; N]; 6], f64::INFINITY)
+                f64::INFINITY
             }
         };
 
@@ -177,20 +333,19 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             }
             accepted_before = Some((h, err.max(1e-2)));
             let t_new = if last { t_end } else { t + h };
-            let mut y_new = y_new;
-            sys.project(t_new, &mut y_new);
+            sys.project(t_new, &mut w.y_new);
             if next < sample_times.len() && sample_times[next] <= t_new {
-                let dense = Dense::new(opts.method, &k);
+                dense_sums(opts.method, &w.k, &mut w.c2, &mut w.c3);
                 while next < sample_times.len() && sample_times[next] <= t_new {
                     let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
-                    let mut ys = dense.at(&y, &y_new, theta);
-                    sys.project(sample_times[next], &mut ys);
-                    observer.sample(next, sample_times[next], &ys);
+                    dense_at(&y, &w.y_new, &w.c2, &w.c3, theta, &mut w.ys);
+                    sys.project(sample_times[next], &mut w.ys);
+                    observer.sample(next, sample_times[next], &w.ys);
                     next += 1;
                 }
             }
             t = t_new;
-            y = y_new;
+            std::mem::swap(&mut y, &mut w.y_new);
             observer.step(t, &y);
             stats.accepted_steps += 1;
             sys.rhs(t, &y, &mut f0);
@@ -222,115 +377,128 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     Ok(stats)
 }
 
-/// One step of size `h` of the method `tab`; the new state and the six stage vectors.
+/// The vectors of a step, kept from step to step.
+struct Work<S: Rosenbrock> {
+    k: [S::State; 6],
+    yi: S::State,
+    fi: S::State,
+    y_new: S::State,
+    ys: S::State,
+    c2: S::State,
+    c3: S::State,
+    lu: S::Factor,
+}
+
+/// One step of size `h` of the method `tab`: the new state into `w.y_new`, the six stage vectors into `w.k`.
 #[allow(clippy::too_many_arguments)]
-fn rodas_step<const N: usize, S: OdeSystem<N>>(
+#[inline(always)]
+fn rodas_step<S: Rosenbrock>(
     sys: &S,
     t: f64,
-    y: &[f64; N],
-    f0: &[f64; N],
-    jac: &[[f64; N]; N],
-    dfdt: &[f64; N],
+    y: &S::State,
+    f0: &S::State,
+    jac: &S::Jacobian,
+    dfdt: &S::State,
     h: f64,
     tab: &Tableau,
     stats: &mut SolverStats,
-) -> Result<([f64; N], [[f64; N]; 6]), String> {
-    let mut m = [[0.0; N]; N];
-    let diag = 1.0 / (h * tab.gamma);
-    for i in 0..N {
-        for j in 0..N {
-            m[i][j] = -jac[i][j];
-        }
-        m[i][i] += diag;
+    w: &mut Work<S>,
+) -> Result<(), String> {
+    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
+        return Err("singular stage matrix".to_string());
     }
-    let lu = Lu::factor(m).ok_or_else(|| "singular stage matrix".to_string())?;
     stats.decompositions += 1;
     let inv_h = 1.0 / h;
-    let mut k = [[0.0; N]; 6];
-    let mut first = *f0;
-    for n in 0..N {
-        first[n] += h * tab.d[0] * dfdt[n];
+    {
+        let first = &mut w.k[0];
+        for ((v, f), d) in first.as_mut().iter_mut().zip(f0.as_ref()).zip(dfdt.as_ref()) {
+            *v = f + h * tab.d[0] * d;
+        }
+        sys.solve_factored(&w.lu, first);
     }
-    lu.solve(&mut first);
-    k[0] = first;
     let (a, c) = (&tab.a, &tab.cc);
-    let mut st = Stage { sys, lu: &lu, t, h, inv_h, y, dfdt, stats };
-    st.run(&mut k, 1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
-    st.run(&mut k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
-    st.run(&mut k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
-    st.run(&mut k, 4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
+    let mut st = Stage { sys, t, h, inv_h, y, dfdt, stats, w };
+    st.run(1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
+    st.run(2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
+    st.run(3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
+    st.run(4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
     // Stiffly accurate: stage 6's point is the embedded solution y + sum a_5j k_j + k_5.
     let a6 = [a[6], a[7], a[8], a[9], 1.0];
-    st.run(&mut k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
+    st.run(5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
     st.stats.linear_solves += 6;
-    let mut y_new = combine(y, a6, &k);
-    for n in 0..N {
-        y_new[n] += k[5][n];
+    combine_into(&mut w.y_new, y, a6, &w.k);
+    for (v, e) in w.y_new.as_mut().iter_mut().zip(w.k[5].as_ref()) {
+        *v += e;
     }
-    if y_new.iter().any(|v| !v.is_finite()) {
+    if w.y_new.as_ref().iter().any(|v| !v.is_finite()) {
         return Err("non-finite state in a stage".into());
     }
-    Ok((y_new, k))
+    Ok(())
 }
 
-/// `base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
+/// `out = base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
 #[inline(always)]
-fn combine<const N: usize, const M: usize>(base: &[f64; N], coefs: [f64; M], k: &[[f64; N]; 6]) -> [f64; N] {
-    let mut out = *base;
+fn combine_into<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, base: &V, coefs: [f64; M], k: &[V]) {
+    let o = out.as_mut();
+    o.copy_from_slice(base.as_ref());
     for (j, c) in coefs.iter().enumerate() {
-        for n in 0..N {
-            out[n] += c * k[j][n];
+        for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
+            *v += c * kj;
         }
     }
-    out
 }
 
 /// What every stage after the first shares.
-struct Stage<'a, const N: usize, S: OdeSystem<N>> {
+struct Stage<'a, S: Rosenbrock> {
     sys: &'a S,
-    lu: &'a Lu<N>,
     t: f64,
     h: f64,
     inv_h: f64,
-    y: &'a [f64; N],
-    dfdt: &'a [f64; N],
+    y: &'a S::State,
+    dfdt: &'a S::State,
     stats: &'a mut SolverStats,
+    w: &'a mut Work<S>,
 }
 
-impl<const N: usize, S: OdeSystem<N>> Stage<'_, N, S> {
+impl<S: Rosenbrock> Stage<'_, S> {
     /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
     #[inline(always)]
-    fn run<const M: usize>(&mut self, k: &mut [[f64; N]; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
-        let yi = combine(self.y, a, k);
-        let mut fi = [0.0; N];
-        self.sys.rhs(self.t + ci * self.h, &yi, &mut fi);
+    fn run<const M: usize>(&mut self, i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
+        let w = &mut *self.w;
+        combine_into(&mut w.yi, self.y, a, &w.k);
+        self.sys.rhs(self.t + ci * self.h, &w.yi, &mut w.fi);
         self.stats.rhs_evals += 1;
-        let mut r = combine(&fi, c.map(|c| c * self.inv_h), k);
-        for n in 0..N {
-            r[n] += self.h * d * self.dfdt[n];
+        let (done, rest) = w.k.split_at_mut(i);
+        let r = &mut rest[0];
+        combine_into(r, &w.fi, c.map(|c| c * self.inv_h), done);
+        let hd = self.h * d;
+        for (v, ft) in r.as_mut().iter_mut().zip(self.dfdt.as_ref()) {
+            *v += hd * ft;
         }
-        self.lu.solve(&mut r);
-        k[i] = r;
+        self.sys.solve_factored(&w.lu, r);
     }
 }
 
-/// The order-3 dense output of the method on a step `[t, t + h]`: its two
-/// stage sums, formed once a step however many samples fall inside it.
-struct Dense<const N: usize> {
-    c2: [f64; N],
-    c3: [f64; N],
+/// The order-3 dense output's two stage sums on a step, formed once a step
+/// however many samples fall inside it: `c2 = sum h2_j k_j`, `c3 = sum h3_j k_j`.
+fn dense_sums<V: AsRef<[f64]> + AsMut<[f64]>>(tab: &Tableau, k: &[V; 6], c2: &mut V, c3: &mut V) {
+    for (out, h) in [(c2, &tab.h2), (c3, &tab.h3)] {
+        let o = out.as_mut();
+        o.fill(0.0);
+        for (j, hj) in h.iter().enumerate() {
+            for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
+                *v += hj * kj;
+            }
+        }
+    }
 }
 
-impl<const N: usize> Dense<N> {
-    fn new(tab: &Tableau, k: &[[f64; N]; 6]) -> Self {
-        let sum = |h: &[f64; 5]| std::array::from_fn(|n| (0..5).map(|j| h[j] * k[j][n]).sum());
-        Dense { c2: sum(&tab.h2), c3: sum(&tab.h3) }
-    }
-
-    /// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
-    fn at(&self, y0: &[f64; N], y1: &[f64; N], theta: f64) -> [f64; N] {
-        let s1 = 1.0 - theta;
-        std::array::from_fn(|n| y0[n] * s1 + theta * (y1[n] + s1 * (self.c2[n] + theta * self.c3[n])))
+/// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
+fn dense_at<V: AsRef<[f64]> + AsMut<[f64]>>(y0: &V, y1: &V, c2: &V, c3: &V, theta: f64, out: &mut V) {
+    let s1 = 1.0 - theta;
+    let (y0, y1, c2, c3) = (y0.as_ref(), y1.as_ref(), c2.as_ref(), c3.as_ref());
+    for (n, o) in out.as_mut().iter_mut().enumerate() {
+        *o = y0[n] * s1 + theta * (y1[n] + s1 * (c2[n] + theta * c3[n]));
     }
 }
 
@@ -349,25 +517,28 @@ fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f
 }
 
 /// Root-mean-square of the error estimate weighted by `atol + rtol |y|`.
-fn error_norm<const N: usize>(y: &[f64; N], y_new: &[f64; N], err: &[f64; N], atol: &[f64; N], rtol: &[f64; N]) -> f64 {
-    let sum: f64 = (0..N)
+#[inline(always)]
+fn error_norm(y: &[f64], y_new: &[f64], err: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
+    let n = y.len();
+    let sum: f64 = (0..n)
         .map(|i| {
             let scale = atol[i] + rtol[i] * y[i].abs().max(y_new[i].abs());
             (err[i] / scale).powi(2)
         })
         .sum();
-    (sum / N as f64).sqrt()
+    (sum / n as f64).sqrt()
 }
 
 /// A first step from the weighted sizes of `y` and `f` (Hairer's heuristic).
-fn initial_step<const N: usize>(y: &[f64; N], f: &[f64; N], atol: &[f64; N], rtol: &[f64; N]) -> f64 {
+fn initial_step(y: &[f64], f: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
     let (mut dy, mut df) = (0.0, 0.0);
-    for i in 0..N {
+    let n = y.len();
+    for i in 0..n {
         let scale = atol[i] + rtol[i] * y[i].abs();
         dy += (y[i] / scale).powi(2);
         df += (f[i] / scale).powi(2);
     }
-    let (dy, df) = ((dy / N as f64).sqrt(), (df / N as f64).sqrt());
+    let (dy, df) = ((dy / n as f64).sqrt(), (df / n as f64).sqrt());
     if dy < 1e-5 || df < 1e-5 { 1e-6 } else { (0.01 * dy / df).min(1e-3) }
 }
 
