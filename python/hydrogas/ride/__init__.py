@@ -1,0 +1,23 @@
+"""The unit on a vehicle: vehicle files, roads, the ride and its measures
+(docs/vehicle.md). One module a concern:
+
+- `vehicle`: vehicle files (TOML) read into the core's vehicle dict; the torsion-bar twin;
+- `road`: roads as objects and the command line's forms;
+- `run`: `ride` and `ride_batch` (the run itself is the core's);
+- `result`: `RideResult`, the series and the summary;
+- `iso2631`, `absorbed_power`, `measures`: the ride measures;
+- `limit`: the ride-limited speed;
+- `plots`, `report`: the figures and the HTML report.
+
+``hydrogas.ride`` the attribute is the function `ride`; this package is
+``hydrogas.ride`` the module (``from hydrogas.ride import road``).
+"""
+
+from . import road
+from .limit import RideLimit, limit_speed, ride_limit
+from .result import RideResult
+from .run import DEFAULT_SAMPLE_RATE, ride, ride_batch
+from .vehicle import TrailingArm, Vehicle, available_vehicles, load_vehicle
+
+__all__ = ["DEFAULT_SAMPLE_RATE", "RideLimit", "RideResult", "TrailingArm", "Vehicle", "available_vehicles",
+           "limit_speed", "load_vehicle", "ride", "ride_batch", "ride_limit", "road"]

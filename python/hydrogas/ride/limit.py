@@ -1,0 +1,97 @@
+"""The ride-limited speed: absorbed power against speed on each ISO 8608 class, and
+the speed where it reaches 6 W (docs/vehicle.md section 7), in one batch."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..errors import ExcitationError
+from .absorbed_power import LIMIT_W
+from .road import ISO8608
+from .run import DEFAULT_SAMPLE_RATE, distance_si, ride_batch, speed_si
+from .vehicle import Vehicle, load_vehicle
+
+#: The series ride-limit needs (the rest stay in the core).
+LIMIT_COLUMNS = ("time", "seat_acc", "hull_pitch_acc")
+
+
+@dataclass(frozen=True)
+class RideLimit:
+    """``table``: one row a (class, speed): absorbed power, weighted r.m.s., validity;
+    ``limits``: one row a class: the speed (m/s) where the absorbed power reaches the
+    limit, interpolated linearly between the bracketing speeds (NaN when it is not
+    reached in the range; ``note`` says which side)."""
+
+    table: object
+    limits: object
+    vehicle: Vehicle
+    limit_w: float
+
+
+def limit_speed(speeds, power, limit: float = LIMIT_W) -> tuple[float, str]:
+    """The first speed where ``power`` (against increasing ``speeds``) reaches ``limit``,
+    linearly interpolated; NaN and a note when it is not reached or already exceeded."""
+    v = np.asarray(speeds, dtype=float)
+    p = np.asarray(power, dtype=float)
+    if p[0] >= limit:
+        return math.nan, f"above {limit:g} W already at {v[0] * 3.6:.3g} km/h"
+    for k in range(1, len(v)):
+        if p[k] >= limit:
+            t = (limit - p[k - 1]) / (p[k] - p[k - 1])
+            return float(v[k - 1] + t * (v[k] - v[k - 1])), ""
+    return math.nan, f"below {limit:g} W up to {v[-1] * 3.6:.3g} km/h"
+
+
+def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E", "F"), speeds=None,
+               distance="1 km", seed: int = 0, solver=None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
+               suspension: str | None = None, settle: float = 0.0, limit_w: float = LIMIT_W,
+               progress: Callable[[str], None] | None = None) -> RideLimit:
+    """Absorbed power and seat weighted r.m.s. at every speed on every class (one
+    ``ride_batch`` across the cores); the ride-limited speed of each class."""
+    import pandas as pd
+
+    v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
+    roads = [ISO8608(c, seed=seed) for c in classes]
+    if not roads:
+        raise ExcitationError("classes: the list is empty")
+    speeds = [5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60] if speeds is None else list(speeds)
+    vs = sorted(speed_si(s if not isinstance(s, (int, float)) else f"{s} km/h") for s in speeds)
+    if len(set(vs)) != len(vs):
+        raise ExcitationError("speeds: a speed is given twice")
+    d = distance_si(distance)
+    jobs = [(r, s, d) for r in roads for s in vs]
+    results = ride_batch(v, jobs, solver=solver, sample_rate=sample_rate, settle=settle, errors="return",
+                         columns=list(LIMIT_COLUMNS))
+    if progress:
+        progress("rides")
+    rows = []
+    for (road, s, _), res in zip(jobs, results):
+        row = {"road_class": road.road_class, "speed_m_s": s, "speed_km_h": s * 3.6}
+        if isinstance(res, BaseException):
+            row.update({"absorbed_power_w": math.nan, "seat_weighted_rms_m_s2": math.nan, "valid": False,
+                        "invalid_reason": str(res)})
+        else:
+            from .measures import ride_measures  # only what ride-limit reads: comfort at the seat
+
+            m = ride_measures({k: res.data[k] for k in LIMIT_COLUMNS if k in res.data}, res.sample_rate, 0, [],
+                              pitch="hull_pitch_acc" in res.data and v.spec["hull"].get("pitch_inertia", 0) > 0,
+                              settle=settle)
+            row.update({"absorbed_power_w": m["absorbed_power"], "seat_weighted_rms_m_s2": m["seat_weighted_rms"],
+                        "seat_vdv": m["seat_vdv"], "comfort": m["comfort"], "valid": res.valid,
+                        "invalid_reason": res.invalid_reason})
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    limits = []
+    for road in roads:
+        part = table[table["road_class"] == road.road_class]
+        speed, note = limit_speed(part["speed_m_s"].to_numpy(), part["absorbed_power_w"].to_numpy(), limit_w)
+        limits.append({"road_class": road.road_class, "gd0_m3": road.g_d0, "limit_speed_m_s": speed,
+                       "limit_speed_km_h": speed * 3.6, "note": note})
+    return RideLimit(table, pd.DataFrame(limits), v, limit_w)
+
+
+__all__ = ["RideLimit", "limit_speed", "ride_limit"]

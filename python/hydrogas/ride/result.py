@@ -1,0 +1,130 @@
+"""A ride's result: the series at their sample times, the measures, the summary row."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from ..files import write_atomic
+from .measures import flat, ride_measures
+
+#: Series of the hull (SI): time (s), distance of the front station (m), heave (m), pitch (rad, nose up),
+#: their accelerations, and the vertical acceleration at the driver's seat (m/s^2).
+HULL_COLUMNS = ("time", "distance", "hull_heave", "hull_pitch", "hull_heave_acc", "hull_pitch_acc", "seat_acc")
+#: Series of each station i (the core's names, suffixed _i).
+STATION_COLUMNS = ("road", "wheel", "wheel_travel", "unit_s", "unit_force", "p1", "p2", "p_gas", "tyre_force",
+                   "motion_ratio", "stop_force", "unit_power", "tyre_power", "stop_power", "road_power")
+UNITS = {"time": "s", "distance": "m", "hull_heave": "m", "hull_pitch": "rad", "hull_heave_acc": "m/s^2",
+         "hull_pitch_acc": "rad/s^2", "seat_acc": "m/s^2", "road": "m", "wheel": "m", "wheel_travel": "m",
+         "unit_s": "m", "unit_force": "N", "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "tyre_force": "N",
+         "motion_ratio": "1", "stop_force": "N", "unit_power": "W", "tyre_power": "W", "stop_power": "W",
+         "road_power": "W", "energy_stored": "J"}
+
+
+@dataclass(frozen=True)
+class RideResult:
+    """One ride: ``data`` (name -> array, SI, the core's columns), the run's
+    settings, and the measures computed from them (docs/vehicle.md section 6).
+
+    ``valid`` is False where a unit left its model's validity (a pressure below
+    zero absolute, a chamber emptied); ``invalid_reason`` says which and when.
+    """
+
+    data: dict
+    vehicle: object
+    road: object
+    speed: float
+    distance: float
+    sample_rate: float
+    meta: dict = field(default_factory=dict)
+    settle: float = 0.0
+
+    def __getattr__(self, name):
+        data = self.__dict__.get("data", {})
+        if name in data:
+            return data[name]
+        raise AttributeError(name)
+
+    def __len__(self) -> int:
+        return len(self.data["time"])
+
+    @property
+    def valid(self) -> bool:
+        return bool(self.meta.get("valid", True))
+
+    @property
+    def invalid_reason(self) -> str:
+        return "" if self.valid else str(self.meta.get("invalid_reason", "outside the model's validity"))
+
+    @property
+    def n_stations(self) -> int:
+        return self.vehicle.n_stations
+
+    def station(self, i: int) -> dict:
+        """Station ``i``'s series, without the suffix."""
+        return {c: self.data[f"{c}_{i}"] for c in STATION_COLUMNS if f"{c}_{i}" in self.data}
+
+    @cached_property
+    def static_tyre_forces(self) -> list[float]:
+        static = self.vehicle.static_state()
+        return [float(s["tyre_force"]) for s in static["stations"]]
+
+    @cached_property
+    def measures(self) -> dict:
+        """The ride measures (see `hydrogas.ride.measures.ride_measures`)."""
+        pitch = self.vehicle.spec["hull"].get("pitch_inertia", 0.0) > 0
+        return ride_measures(self.data, self.sample_rate, self.n_stations, self.static_tyre_forces, pitch=pitch,
+                             settle=self.settle)
+
+    def _settings_row(self) -> dict:
+        return {"vehicle": self.vehicle.name, "suspension": self.vehicle.suspension, "road": self.road.label(),
+                "speed_m_s": self.speed, "distance_m": self.distance, "duration_s": float(self.data["time"][-1]),
+                "valid": self.valid, "invalid_reason": self.invalid_reason}
+
+    @property
+    def summary(self):
+        """A one-row DataFrame: the run's settings and every measure (per station suffixed _i)."""
+        import pandas as pd
+
+        return pd.DataFrame([{**self._settings_row(), **flat(self.measures)}])
+
+    def columns(self) -> list[str]:
+        return [k for k, v in self.data.items() if np.ndim(v) == 1]
+
+    def to_pandas(self):
+        """A DataFrame of every series (SI; per station suffixed _i)."""
+        import pandas as pd
+
+        return pd.DataFrame({k: self.data[k] for k in self.columns()})
+
+    def to_xarray(self):
+        """An xarray Dataset: the hull's series on ``time``, the stations' on ``(time, station)``."""
+        import xarray as xr
+
+        t = self.data["time"]
+        coords = {"time": t, "station": [s["name"] for s in self.vehicle.spec["stations"]]}
+        variables = {}
+        for c in self.columns():
+            if c == "time":
+                continue
+            base, _, tail = c.rpartition("_")
+            if base in STATION_COLUMNS and tail.isdigit():
+                continue
+            variables[c] = (("time",), self.data[c], {"units": UNITS.get(c, "")})
+        for c in STATION_COLUMNS:
+            names = [f"{c}_{i}" for i in range(self.n_stations)]
+            if all(n in self.data for n in names):
+                variables[c] = (("time", "station"), np.column_stack([self.data[n] for n in names]), {"units": UNITS.get(c, "")})
+        attrs = {k: (str(v) if not isinstance(v, (int, float)) else v) for k, v in self._settings_row().items()}
+        return xr.Dataset(variables, coords=coords, attrs=attrs)
+
+    def to_parquet(self, path: "str | Path") -> Path:
+        """Writes every series to a Parquet file, whole or not at all."""
+        frame = self.to_pandas()
+        return write_atomic(path, lambda tmp: frame.to_parquet(tmp, index=False))
+
+
+__all__ = ["HULL_COLUMNS", "RideResult", "STATION_COLUMNS", "UNITS"]

@@ -1,0 +1,154 @@
+"""Driving a vehicle over a road: `ride` and `ride_batch` (the whole run in the core)."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import ExcitationError, HydrogasError, ParameterError
+from ..quantities import to_si
+from ..simulation import SolverSettings
+from .result import RideResult
+from .road import ISO8608, Road, parse
+from .vehicle import Vehicle, load_vehicle
+
+#: Samples a second of the series (Hz): above twice the ISO 2631-1 band limit (100 Hz)
+#: would need more; 200 Hz keeps every weighting's band up to 80 Hz below Nyquist.
+DEFAULT_SAMPLE_RATE = 200.0
+#: Road generated beyond the run (m), so that the rear station never runs off its end.
+ROAD_MARGIN = 10.0
+
+
+def speed_si(speed) -> float:
+    v = to_si(speed, "m/s", "speed")
+    if not v > 0:
+        raise ExcitationError(f"speed: must be positive, got {speed!r}")
+    return v
+
+
+def distance_si(distance) -> float:
+    d = to_si(distance, "m", "distance")
+    if not d > 0:
+        raise ExcitationError(f"distance: must be positive, got {distance!r}")
+    return d
+
+
+def _road(road, seed) -> Road:
+    r = parse(road, seed=seed) if isinstance(road, str) else road
+    if not isinstance(r, Road):
+        raise ExcitationError(f"road: expected a road object or a form such as 'iso8608:D', got {road!r}")
+    if seed is not None and isinstance(r, ISO8608) and r.seed != seed:
+        r = r.with_seed(seed)
+    return r
+
+
+def wheelbase(vehicle: Vehicle) -> float:
+    xs = [s["x"] for s in vehicle.spec["stations"]]
+    return max(xs) - min(xs)
+
+
+def sample_times(speed: float, distance: float, sample_rate: float) -> np.ndarray:
+    duration = distance / speed
+    n = int(math.floor(duration * sample_rate + 1e-9))
+    if n < 8:
+        raise ExcitationError(f"distance: {distance:g} m at {speed:g} m/s is {duration:.3g} s, too short a run to sample")
+    if n > 20_000_000:
+        raise ExcitationError(f"distance: {n} samples is more than 2e7; shorten the run or lower sample_rate")
+    return np.arange(n + 1) / sample_rate
+
+
+class Job:
+    """One ride, checked and ready for the core: vehicle, road dict, speed, times."""
+
+    def __init__(self, vehicle, road, speed, distance, seed=None, sample_rate=DEFAULT_SAMPLE_RATE, suspension=None):
+        self.vehicle = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
+        self.road = _road(road, seed)
+        self.speed = speed_si(speed)
+        self.distance = distance_si(distance)
+        if not (isinstance(sample_rate, (int, float)) and sample_rate > 0):
+            raise ParameterError(f"sample_rate: must be positive, got {sample_rate!r}", "sample_rate")
+        self.sample_rate = float(sample_rate)
+        self.times = sample_times(self.speed, self.distance, self.sample_rate)
+        self.road_spec = self.road.to_spec(length=self.distance + wheelbase(self.vehicle) + ROAD_MARGIN)
+
+    def check(self) -> "Job":
+        self.vehicle.check()
+        return self
+
+    def result(self, data: dict, settle: float) -> RideResult:
+        meta = data.pop("meta", {}) or {}
+        return RideResult(data, self.vehicle, self.road, self.speed, self.distance, self.sample_rate, meta, settle)
+
+
+def _settings(solver) -> SolverSettings:
+    if solver is None:
+        return SolverSettings()
+    if isinstance(solver, SolverSettings):
+        return solver
+    if isinstance(solver, dict):
+        return SolverSettings(**solver)
+    raise HydrogasError(f"solver: expected SolverSettings or a dict of its fields, got {solver!r}")
+
+
+def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: int | None = None,
+         solver: SolverSettings | dict | None = None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
+         suspension: str | None = None, settle: float = 0.0, columns: Sequence[str] | None = None) -> RideResult:
+    """Drives ``vehicle`` over ``road`` at ``speed`` for ``distance`` (values may carry
+    units: ``"30 km/h"``, ``"1 km"``), from its static equilibrium.
+
+    ``road`` is a road object or the command line's form (``"iso8608:D"``); ``seed``
+    sets an ISO 8608 road's. ``suspension`` swaps the units for torsion bars
+    (``"torsion-bar"``). The series are sampled at ``sample_rate`` Hz; the measures
+    skip the first ``settle`` seconds.
+
+    Examples
+    --------
+    >>> import hydrogas as hg
+    >>> res = hg.ride("bmr-quarter", hg.road.ISO8608("D", seed=1), "30 km/h", "200 m")  # doctest: +SKIP
+    >>> res.summary[["seat_weighted_rms", "absorbed_power"]]                              # doctest: +SKIP
+    """
+    from .. import _core
+
+    job = Job(vehicle, road, speed, distance, seed, sample_rate, suspension).check()
+    s = _settings(solver)
+    kwargs = {"columns": list(columns)} if columns is not None else {}
+    try:
+        data = _core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, s.rtol, s.atol, s.method, s.step_budget, **kwargs)
+    except HydrogasError as exc:
+        raise type(exc)(f"{job.vehicle.name} on {job.road.label()} at {job.speed * 3.6:.3g} km/h: {exc}") from None
+    return job.result(data, settle)
+
+
+def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None = None,
+               solver: SolverSettings | dict | None = None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
+               suspension: str | None = None, settle: float = 0.0, errors: str = "raise",
+               columns: Sequence[str] | None = None) -> list:
+    """Every ``(road, speed, distance)`` in ``jobs`` on ``vehicle``, in parallel over the
+    cores in the core. ``errors="return"`` puts a failed run's exception in its place."""
+    from .. import _core
+
+    if errors not in ("raise", "return"):
+        raise HydrogasError(f"errors: must be 'raise' or 'return', got {errors!r}")
+    if not jobs:
+        raise ExcitationError("jobs: the list is empty")
+    v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
+    prepared = [Job(v, road, speed, distance, seed, sample_rate) for road, speed, distance in jobs]
+    v.check()
+    s = _settings(solver)
+    kwargs = {"columns": list(columns)} if columns is not None else {}
+    raw = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in prepared], s.rtol, s.atol, s.method,
+                           s.step_budget, **kwargs)
+    out = []
+    for job, item in zip(prepared, raw):
+        if isinstance(item, BaseException):
+            if errors == "raise":
+                raise type(item)(f"{job.road.label()} at {job.speed * 3.6:.3g} km/h: {item}")
+            out.append(item)
+            continue
+        out.append(job.result(item, settle))
+    return out
+
+
+__all__ = ["DEFAULT_SAMPLE_RATE", "Job", "ride", "ride_batch"]
