@@ -107,14 +107,58 @@ def write_test_plan(result: PlanResult, directory: "str | Path", progress: Calla
     for stem, title, caption, make in _figures(result):
         if progress:
             progress(stem)
-        fig = make()
-        paths = save_figure(fig, out / stem, FIGURE_FORMATS)
+        paths, item = save_embedded(make(), out, stem, title, caption)
         written += paths
-        png = next(p for p in paths if p.suffix == ".png")
-        embedded.append((stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii")))
+        embedded.append(item)
     write_text_atomic(out / "report.html", _html(result, embedded))
     written.append(out / "report.html")
     return written
+
+
+def save_embedded(fig, out: Path, stem: str, title: str, caption: str):
+    """Saves ``fig`` as ``stem``.png and .svg in ``out``; returns the paths and the
+    (stem, title, caption, base64 PNG) that `figures_html` embeds."""
+    paths = save_figure(fig, out / stem, FIGURE_FORMATS)
+    png = next(p for p in paths if p.suffix == ".png")
+    return paths, (stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii"))
+
+
+def figures_html(figures) -> str:
+    """The figures as self-contained ``<figure>`` elements (the PNG inline)."""
+    e = html.escape
+    return "".join(
+        f'<figure id="{e(stem)}"><img src="data:image/png;base64,{data}" alt="{e(title)}"><figcaption><b>{e(title)}.</b> {e(caption)} '
+        f'Also as <code>{e(stem)}.svg</code> and <code>{e(stem)}.png</code>.</figcaption></figure>'
+        for stem, title, caption, data in figures
+    )
+
+
+#: The reports' style sheet (one look for every report hydrogas writes).
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }
+td, th { border: 1px solid #ccc; padding: 3px 6px; }
+th { background: #f2f2f2; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; }
+tr.bad td { background: #f4f4f4; color: #777; }
+.warn { color: #8a4b00; }
+figure { margin: 1.5em 0; }
+figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #444; }
+"""
+
+
+def html_page(title: str, body: str) -> str:
+    """A whole self-contained HTML page around ``body``."""
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{html.escape(title)}</title>
+<style>{STYLE}</style></head>
+<body>
+{body}
+</body></html>
+"""
 
 
 def _html(result: PlanResult, figures) -> str:
@@ -145,30 +189,9 @@ def _html(result: PlanResult, figures) -> str:
     if plan.roads:
         roads = "<p>Frequencies from roads, f = v / a: " + ", ".join(
             f"{r.speed * 3.6:.3g} km/h on {r.wavelength:.3g} m = {r.frequency:.3g} Hz" for r in plan.roads) + ".</p>"
-    figs = "".join(
-        f'<figure id="{e(stem)}"><img src="data:image/png;base64,{data}" alt="{e(title)}"><figcaption><b>{e(title)}.</b> {e(caption)} '
-        f'Also as <code>{e(stem)}.svg</code> and <code>{e(stem)}.png</code>.</figcaption></figure>'
-        for stem, title, caption, data in figures
-    )
+    figs = figures_html(figures)
     when = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    return f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<title>hydrogas test plan: {e(unit.name)} unit</title>
-<style>
-body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }}
-table {{ border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }}
-td, th {{ border: 1px solid #ccc; padding: 3px 6px; }}
-th {{ background: #f2f2f2; }}
-td.n {{ text-align: right; font-variant-numeric: tabular-nums; }}
-tr.bad td {{ background: #f4f4f4; color: #777; }}
-.warn {{ color: #8a4b00; }}
-figure {{ margin: 1.5em 0; }}
-figure img {{ max-width: 100%; border: 1px solid #ddd; }}
-figcaption {{ font-size: 0.9em; color: #444; }}
-</style></head>
-<body>
-<h1>Test plan of the {e(unit.name)} unit</h1>
+    return html_page(f"hydrogas test plan: {unit.name} unit", f"""<h1>Test plan of the {e(unit.name)} unit</h1>
 <p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>, gas <code>{e(unit.gas)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
 {plan.points_per_cycle} samples a cycle, read off the last cycle. Forces are positive in tension, displacements and
 velocities in extension (the MTS convention); the damping force is the force minus the static force at the same
@@ -184,5 +207,4 @@ dynamic stiffness. All columns, in SI, are in <code>summary.csv</code>; the last
 {figs}
 <h2>Unit parameters</h2>
 <table><thead><tr><th>key</th><th>symbol</th><th>value</th><th>unit</th><th>description</th></tr></thead><tbody>{params}</tbody></table>
-</body></html>
-"""
+""")

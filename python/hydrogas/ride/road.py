@@ -11,7 +11,6 @@ command line's short forms (docs/vehicle.md section 5).
 from __future__ import annotations
 
 import csv
-import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path

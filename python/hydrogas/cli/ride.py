@@ -1,0 +1,148 @@
+"""``hydrogas ride`` and ``hydrogas ride-limit``: a vehicle over a road, and the
+ride-limited speed over ISO 8608 classes (docs/vehicle.md)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from ..errors import HydrogasError
+from .common import check_output_dir, overrides, progress_bar, split_list
+
+
+def _vehicle_options(p) -> None:
+    p.add_argument("--vehicle", default="bmr-pitch", help="built-in vehicle (bmr-quarter, bmr-pitch) or a vehicle file (TOML); default bmr-pitch")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help='override a vehicle value by its path, e.g. "hull.mass=20 t", "station[*].tyre_stiffness=1.1 MN/m"')
+    p.add_argument("--suspension", choices=("unit", "torsion-bar"), default=None,
+                   help="the units (default: as the file says) or torsion bars and linear dampers in their place")
+    p.add_argument("--seed", type=int, default=None, help="the ISO 8608 road's seed (default 0)")
+    p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver")
+    p.add_argument("--atol", type=float, default=None, help="absolute tolerance (scaled by each state's size)")
+    p.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
+    p.add_argument("--step-budget", type=int, default=None, help="most steps a run may take")
+    p.add_argument("--sample-rate", default="200 Hz", help="samples a second of the series (default 200 Hz)")
+    p.add_argument("--settle", default="0 s", help="time at the start the measures leave out (default 0 s)")
+
+
+def _solver(args):
+    from ..simulation import SolverSettings
+
+    fields = {"method": args.method}
+    for name in ("rtol", "atol", "step_budget"):
+        if getattr(args, name) is not None:
+            fields[name] = getattr(args, name)
+    return SolverSettings(**fields)
+
+
+def _common(args):
+    from ..quantities import to_si
+    from ..ride import load_vehicle
+
+    solver = _solver(args)
+    rate = to_si(args.sample_rate, "Hz", "--sample-rate")
+    if not rate > 0:
+        raise HydrogasError(f"--sample-rate: must be positive, got {args.sample_rate!r}")
+    settle = to_si(args.settle, "s", "--settle")
+    if settle < 0:
+        raise HydrogasError(f"--settle: must not be negative, got {args.settle!r}")
+    vehicle = load_vehicle(args.vehicle, overrides=overrides(args.set), suspension=args.suspension)
+    return vehicle, solver, rate, settle
+
+
+def cmd_ride(args) -> int:
+    from ..ride.report import write_ride
+    from ..ride.run import Job, ride
+
+    vehicle, solver, rate, settle = _common(args)
+    job = Job(vehicle, args.road, args.speed, args.distance, args.seed, rate).check()
+    if settle >= job.times[-1]:
+        raise HydrogasError(f"--settle: {settle:g} s leaves nothing of a {job.times[-1]:.3g} s run")
+    bar_vehicle = vehicle.with_suspension("torsion-bar").check() if args.compare and vehicle.suspension == "unit" else None
+    out = check_output_dir(args.output)
+    n_figures = 4
+    with progress_bar(1 + (bar_vehicle is not None) + n_figures, "ride") as bar:
+        result = ride(job.vehicle, job.road, job.speed, job.distance, solver=solver, sample_rate=rate, settle=settle)
+        bar.update(1)
+        twin = None
+        if bar_vehicle is not None:
+            twin = ride(bar_vehicle, job.road, job.speed, job.distance, solver=solver, sample_rate=rate, settle=settle)
+            bar.update(1)
+        written = write_ride(result, out, twin, progress=lambda stem: bar.update(1))
+    for r in [result] + ([twin] if twin is not None else []):
+        m = r.measures
+        print(f"{r.vehicle.name} ({r.vehicle.suspension}) on {r.road.label()} at {r.speed * 3.6:.4g} km/h, {r.distance:.4g} m:")
+        print(f"  seat: a_w {m['seat_weighted_rms']:.3g} m/s^2 ({m['comfort']}), MTVV {m['seat_mtvv']:.3g} m/s^2, "
+              f"VDV {m['seat_vdv']:.3g} m/s^1.75, absorbed power {m['absorbed_power']:.3g} W")
+        print(f"  wheels: travel {m['wheel_travel_min'] * 1e3:.1f} to {m['wheel_travel_max'] * 1e3:.1f} mm, dynamic tyre load "
+              f"up to {m['dynamic_tyre_load_max']:.3g} of static, off the ground {m['lift_off_share_max'] * 100:.3g} % of the time"
+              + (f", {m['stop_contacts']} stop contacts" if "stop_contacts" in m else ""))
+        if not r.valid:
+            print(f"  outside the model's validity: {r.invalid_reason}")
+    print(f"wrote {len(written)} files to {out}: series.parquet, summary.csv, report.html and the figures")
+    return 0
+
+
+def parse_speeds(text: str, points: int = 12) -> list[str]:
+    """``"5..60km/h"`` -> 12 speeds from 5 to 60 km/h; ``"10,20,30km/h"`` -> those."""
+    m = re.match(r"^\s*([0-9.eE+-]+)\s*\.\.\s*([0-9.eE+-]+)\s*(.*)$", text)
+    if m:
+        lo, hi, unit = float(m.group(1)), float(m.group(2)), m.group(3).strip() or "m/s"
+        if not hi > lo:
+            raise HydrogasError(f"--speeds {text!r}: the range must rise (from {lo:g} to {hi:g})")
+        return [f"{v:.10g} {unit}" for v in np.linspace(lo, hi, points)]
+    return split_list(text)
+
+
+def cmd_ride_limit(args) -> int:
+    from ..ride.limit import ride_limit
+    from ..ride.report import write_ride_limit
+    from ..ride.road import ISO8608
+    from ..ride.run import Job, distance_si, speed_si
+
+    vehicle, solver, rate, settle = _common(args)
+    classes = [c.strip() for c in args.classes.split(",")]
+    if not all(classes):
+        raise HydrogasError(f"--classes {args.classes!r}: an empty item in the list")
+    if not (isinstance(args.points, int) and args.points >= 2):
+        raise HydrogasError(f"--points: must be at least 2, got {args.points}")
+    speeds = sorted(speed_si(s) for s in parse_speeds(args.speeds, args.points))
+    d = distance_si(args.distance)
+    for c in classes:
+        ISO8608(c)  # an unknown class fails here, before any work
+    Job(vehicle, ISO8608(classes[0]), speeds[-1], d, args.seed, rate).check()
+    out = check_output_dir(args.output)
+    with progress_bar(2, "ride-limit") as bar:
+        limit = ride_limit(vehicle, classes, speeds, d, seed=args.seed or 0, solver=solver, sample_rate=rate,
+                           settle=settle, progress=lambda what: bar.update(1))
+        written = write_ride_limit(limit, out, progress=lambda what: bar.update(1))
+    print(f"{vehicle.name} ({vehicle.suspension}): absorbed power at {len(speeds)} speeds on {len(classes)} ISO 8608 classes, {d:.4g} m each")
+    for _, r in limit.limits.iterrows():
+        where = f"{r['limit_speed_km_h']:.3g} km/h" if np.isfinite(r["limit_speed_km_h"]) else r["note"]
+        print(f"  class {r['road_class']}: {limit.limit_w:g} W at {where}")
+    bad = limit.table[~limit.table["valid"].astype(bool)]
+    if len(bad):
+        print(f"  {len(bad)} of {len(limit.table)} runs left the model's validity (marked in ride_limit.csv)")
+    print(f"wrote {len(written)} files to {out}: ride_limit.csv, limit_speeds.csv, report.html and the figure")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("ride", help="drive a vehicle over a road: series, ride measures, figures and report")
+    _vehicle_options(p)
+    p.add_argument("--road", required=True, help="iso8608:D, sine:20mm:4m, bump:0.1m:0.5m[:START], pothole:..., step:50mm, ramp:0.1m:2m, profile:FILE.csv")
+    p.add_argument("--speed", required=True, help="e.g. 30km/h")
+    p.add_argument("--distance", required=True, help="e.g. 1km")
+    p.add_argument("--compare", action="store_true", help="also run the torsion-bar twin and report both")
+    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.set_defaults(run=cmd_ride)
+
+    p = sub.add_parser("ride-limit", help="absorbed power against speed on ISO 8608 classes: the ride-limited speed")
+    _vehicle_options(p)
+    p.add_argument("--classes", default="C,D,E,F", help="ISO 8608 classes, comma-separated (default C,D,E,F)")
+    p.add_argument("--speeds", default="5..60km/h", help="a range (5..60km/h, --points speeds) or a list (10,20,30km/h)")
+    p.add_argument("--points", type=int, default=12, help="speeds in a range (default 12)")
+    p.add_argument("--distance", default="1km", help="road length a run (default 1km)")
+    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.set_defaults(run=cmd_ride_limit)
