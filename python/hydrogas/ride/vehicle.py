@@ -181,6 +181,16 @@ class Vehicle:
         self._core_vehicle = None
         self._static = None
 
+    @classmethod
+    def from_spec(cls, spec: dict, units: list[Unit | None] | None = None, description: str = "") -> "Vehicle":
+        """A vehicle straight from the core's dict (SI); ``units`` the `Unit` of each
+        station whose suspension is a unit (None for a linear one)."""
+        n = len(spec.get("stations", []))
+        units = list(units) if units is not None else [None] * n
+        kinds = {st.get("suspension", {}).get("kind") for st in spec.get("stations", [])}
+        return cls(copy.deepcopy(spec), units, description=description, source=spec.get("name", "vehicle"),
+                   suspension="unit" if kinds == {"unit"} else ("torsion-bar" if kinds == {"linear"} else "mixed"))
+
     @property
     def name(self) -> str:
         return self.spec["name"]

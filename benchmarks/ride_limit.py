@@ -1,0 +1,78 @@
+"""Benchmark of `hydrogas ride-limit` (README figures): 4 ISO 8608 classes x 12 speeds
+x 1 km on the pitch-plane vehicle (bmr-pitch, six stations on BMR units) as one
+`ride_batch` across the cores, against the issue's budget of 30 s on a 2-core machine.
+Also one pitch-plane ride and one quarter-vehicle ride (ISO class D, 1 km at 30 km/h)
+on one core, the same through the Python API as a user calls it.
+
+Use the normal release profile (`make build`), not the quick non-LTO one.
+
+    python benchmarks/ride_limit.py [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import hydrogas as hg
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "hydrogas": hg.__version__}
+
+
+def best(fn, repeat: int) -> tuple[float, object]:
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    pitch = hg.load_vehicle("bmr-pitch").check()
+    quarter = hg.load_vehicle("bmr-quarter").check()
+    road = hg.road.ISO8608("D", seed=1)
+    results = {"machine": machine()}
+
+    t, res = best(lambda: hg.ride(quarter, road, "30 km/h", "1 km"), args.repeat)
+    results["quarter_1km_30kmh_s"] = t
+    results["quarter_real_time_factor"] = 120.0 / t
+    print(f"quarter vehicle, class D, 1 km at 30 km/h (120 s of ride): {t:.3f} s ({120 / t:.0f}x real time)")
+    t, res = best(lambda: hg.ride(pitch, road, "30 km/h", "1 km"), args.repeat)
+    results["pitch_1km_30kmh_s"] = t
+    print(f"pitch-plane vehicle (6 stations), same road: {t:.3f} s ({120 / t:.0f}x real time)")
+    speeds = list(range(5, 65, 5))
+    t, limit = best(lambda: hg.ride_limit(pitch, ["C", "D", "E", "F"], speeds, "1 km"), max(1, args.repeat - 1))
+    results["ride_limit_4x12x1km_s"] = t
+    simulated = float(sum(1000.0 / (v / 3.6) for v in speeds)) * 4
+    results["ride_limit_simulated_s"] = simulated
+    print(f"ride-limit, 4 classes x 12 speeds x 1 km on bmr-pitch ({simulated:.0f} s of ride) on {os.cpu_count()} cores: "
+          f"{t:.2f} s (budget 30 s)")
+    for _, r in limit.limits.iterrows():
+        print(f"  class {r['road_class']}: 6 W at {r['limit_speed_km_h']:.3g} km/h {r['note']}")
+    results["limit_speeds_km_h"] = {r["road_class"]: r["limit_speed_km_h"] for _, r in limit.limits.iterrows()}
+    (ROOT / "benchmarks" / "ride_limit.json").write_text(json.dumps(results, indent=2) + "\n")
+    print("wrote benchmarks/ride_limit.json")
+
+
+if __name__ == "__main__":
+    main()
