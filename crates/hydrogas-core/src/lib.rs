@@ -14,8 +14,10 @@ pub mod components;
 pub mod error;
 pub mod excitation;
 pub mod params;
+pub mod road;
 pub mod simulate;
 pub mod solver;
 pub mod unit;
+pub mod vehicle;
 
 pub use error::Error;
