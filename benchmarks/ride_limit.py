@@ -61,7 +61,8 @@ def main() -> None:
     results["pitch_1km_30kmh_s"] = t
     print(f"pitch-plane vehicle (6 stations), same road: {t:.3f} s ({120 / t:.0f}x real time)")
     speeds = list(range(5, 65, 5))
-    t, limit = best(lambda: hg.ride_limit(pitch, ["C", "D", "E", "F"], speeds, "1 km"), max(1, args.repeat - 1))
+    t, limit = best(lambda: hg.ride_limit(pitch, ["C", "D", "E", "F"], [f"{v} km/h" for v in speeds], "1 km"),
+                    max(1, args.repeat - 1))
     results["ride_limit_4x12x1km_s"] = t
     simulated = float(sum(1000.0 / (v / 3.6) for v in speeds)) * 4
     results["ride_limit_simulated_s"] = simulated

@@ -14,8 +14,9 @@ def test_iso8608_classes_are_the_standards_geometric_means():
     assert ISO8608_CLASSES["H"] == pytest.approx(262144e-6)
     r = hg.road.ISO8608("d", seed=4)
     spec = r.to_spec(length=500.0)
-    assert spec == {"kind": "iso8608", "class": "D", "gd0": pytest.approx(1024e-6), "seed": 4, "n_min": 0.011,
-                    "n_max": 2.83, "length": 500.0}
+    assert spec == {"kind": "iso8608", "class": "D", "seed": 4, "n_min": 0.011, "n_max": 2.83, "length": 500.0}
+    assert r.g_d0 == pytest.approx(1024e-6)
+    assert hg.road.ISO8608(gd0="2e-3 m^3").to_spec(length=1.0)["gd0"] == pytest.approx(2e-3)
     assert float(r.psd(0.2)) == pytest.approx(1024e-6 / 4)
 
 

@@ -26,14 +26,16 @@ def _vehicle_options(p) -> None:
     p.add_argument("--settle", default="0 s", help="time at the start the measures leave out (default 0 s)")
 
 
-def _solver(args):
+def _solver(args) -> dict:
+    """The solver settings given on the command line (the rest: the core's ride defaults)."""
     from ..simulation import SolverSettings
 
     fields = {"method": args.method}
     for name in ("rtol", "atol", "step_budget"):
         if getattr(args, name) is not None:
             fields[name] = getattr(args, name)
-    return SolverSettings(**fields)
+    SolverSettings(**fields)  # checked before any work
+    return fields
 
 
 def _common(args):

@@ -51,15 +51,17 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
                suspension: str | None = None, settle: float = 0.0, limit_w: float = LIMIT_W,
                progress: Callable[[str], None] | None = None) -> RideLimit:
     """Absorbed power and seat weighted r.m.s. at every speed on every class (one
-    ``ride_batch`` across the cores); the ride-limited speed of each class."""
+    ``ride_batch`` across the cores); the ride-limited speed of each class. ``speeds``
+    may carry units (``["10 km/h", "20 km/h"]``; a bare number is m/s); default 5 to 60 km/h
+    in steps of 5."""
     import pandas as pd
 
     v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
     roads = [ISO8608(c, seed=seed) for c in classes]
     if not roads:
         raise ExcitationError("classes: the list is empty")
-    speeds = [5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60] if speeds is None else list(speeds)
-    vs = sorted(speed_si(s if not isinstance(s, (int, float)) else f"{s} km/h") for s in speeds)
+    speeds = [f"{v} km/h" for v in range(5, 65, 5)] if speeds is None else list(speeds)
+    vs = sorted(speed_si(s) for s in speeds)  # a bare number is m/s, as everywhere
     if len(set(vs)) != len(vs):
         raise ExcitationError("speeds: a speed is given twice")
     d = distance_si(distance)

@@ -57,7 +57,7 @@ class RideResult:
 
     @property
     def invalid_reason(self) -> str:
-        return "" if self.valid else str(self.meta.get("invalid_reason", "outside the model's validity"))
+        return "" if self.valid else str(self.meta.get("invalid_reason") or "outside the model's validity")
 
     @property
     def n_stations(self) -> int:

@@ -4,8 +4,8 @@ command line's short forms (docs/vehicle.md section 5).
 >>> from hydrogas import road
 >>> road.Sine("20 mm", "4 m").to_spec()
 {'kind': 'sine', 'amplitude': 0.02, 'wavelength': 4.0}
->>> road.parse("iso8608:D", seed=3).to_spec(length=1000.0)["gd0"]
-0.001024
+>>> road.parse("iso8608:D", seed=3).to_spec(length=1000.0)["class"]
+'D'
 """
 
 from __future__ import annotations
@@ -63,7 +63,7 @@ class Road:
         from .. import _core
 
         d = np.ascontiguousarray(distance, dtype=float)
-        return _core.road_elevation(self.to_spec(length=float(np.max(d)) + 1.0), d)
+        return np.asarray(_core.road_profile(self.to_spec(length=float(np.max(d)) + 1.0), d)["h"])
 
 
 @dataclass(frozen=True)
@@ -134,10 +134,11 @@ class ISO8608(Road):
         total = self.length if self.length is not None else length
         if total is None:
             raise ExcitationError("road length: an ISO 8608 road needs its length (the run sets it)")
-        spec = {"kind": "iso8608", "gd0": self.g_d0, "seed": int(self.seed), "n_min": self.n_min,
-                "n_max": self.n_max, "length": float(total)}
+        spec = {"kind": "iso8608", "seed": int(self.seed), "n_min": self.n_min, "n_max": self.n_max, "length": float(total)}
         if self.road_class is not None:
             spec["class"] = self.road_class
+        else:
+            spec["gd0"] = self.g_d0
         return spec
 
     def label(self):

@@ -19,6 +19,8 @@ from .vehicle import Vehicle, load_vehicle
 DEFAULT_SAMPLE_RATE = 200.0
 #: Road generated beyond the run (m), so that the rear station never runs off its end.
 ROAD_MARGIN = 10.0
+#: Series a `ride_batch` call holds at once before it hands them over (bytes).
+CHUNK_BYTES = 6e8
 
 
 def speed_si(speed) -> float:
@@ -82,14 +84,25 @@ class Job:
         return RideResult(data, self.vehicle, self.road, self.speed, self.distance, self.sample_rate, meta, settle)
 
 
-def _settings(solver) -> SolverSettings:
+def _settings(solver) -> tuple:
+    """``(rtol, atol, method, step_budget)`` for the core; None leaves the core's ride defaults."""
     if solver is None:
-        return SolverSettings()
+        return None, None, "rodas4p", None
     if isinstance(solver, SolverSettings):
-        return solver
+        return solver.rtol, solver.atol, solver.method, solver.step_budget
     if isinstance(solver, dict):
-        return SolverSettings(**solver)
+        unknown = set(solver) - {"rtol", "atol", "method", "step_budget"}
+        if unknown:
+            raise HydrogasError(f"solver: unknown setting {sorted(unknown)[0]!r} (known: rtol, atol, method, step_budget)")
+        SolverSettings(**solver)  # the same checks
+        return solver.get("rtol"), solver.get("atol"), solver.get("method", "rodas4p"), solver.get("step_budget")
     raise HydrogasError(f"solver: expected SolverSettings or a dict of its fields, got {solver!r}")
+
+
+def _keep(data: dict, columns) -> dict:
+    if columns is None:
+        return data
+    return {k: v for k, v in data.items() if k in columns or k == "meta"}
 
 
 def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: int | None = None,
@@ -112,10 +125,9 @@ def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: in
     from .. import _core
 
     job = Job(vehicle, road, speed, distance, seed, sample_rate, suspension).check()
-    s = _settings(solver)
-    kwargs = {"columns": list(columns)} if columns is not None else {}
+    rtol, atol, method, budget = _settings(solver)
     try:
-        data = _core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, s.rtol, s.atol, s.method, s.step_budget, **kwargs)
+        data = _keep(_core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, rtol, atol, method, budget), columns)
     except HydrogasError as exc:
         raise type(exc)(f"{job.vehicle.name} on {job.road.label()} at {job.speed * 3.6:.3g} km/h: {exc}") from None
     return job.result(data, settle)
@@ -136,10 +148,23 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
     v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
     prepared = [Job(v, road, speed, distance, seed, sample_rate) for road, speed, distance in jobs]
     v.check()
-    s = _settings(solver)
-    kwargs = {"columns": list(columns)} if columns is not None else {}
-    raw = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in prepared], s.rtol, s.atol, s.method,
-                           s.step_budget, **kwargs)
+    rtol, atol, method, budget = _settings(solver)
+    # In chunks of about CHUNK_BYTES of series each, so that a long batch's series never sit in memory
+    # all at once (each chunk runs in parallel over the cores; only ``columns`` of it are kept).
+    chunks, current, size = [], [], 0.0
+    width = 8.0 * (12 + 20 * v.n_stations)
+    for job in prepared:
+        need = len(job.times) * width
+        if current and size + need > CHUNK_BYTES:
+            chunks.append(current)
+            current, size = [], 0.0
+        current.append(job)
+        size += need
+    chunks.append(current)
+    raw = []
+    for chunk in chunks:
+        got = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in chunk], rtol, atol, method, budget)
+        raw += [item if isinstance(item, BaseException) else _keep(item, columns) for item in got]
     out = []
     for job, item in zip(prepared, raw):
         if isinstance(item, BaseException):

@@ -59,7 +59,8 @@ STATION_KEYS = {"name": str, "position": "m", "unit": str, "model": str, "set": 
                 "arm": dict, "wheel_mass": "kg", "tyre_stiffness": "N/m", "tyre_damping": "N*s/m",
                 "bump_stop": dict, "rebound_stop": dict}
 ARM_KEYS = {"length": "m", "angle": "rad", "unit_hull_point": "m", "unit_arm_point": "m"}
-STOP_KEYS = {"travel": "m", "stiffness": "N/m", "damping": "N*s/m"}
+#: A stop's force is k d + c d dd/dt (d the penetration: Hunt and Crossley's law, the unit's end stops'), so c is in N s/m^2.
+STOP_KEYS = {"travel": "m", "stiffness": "N/m", "damping": "N*s/m^2"}
 TORSION_KEYS = {"damping": "N*s/m", "reference_frequency": "Hz", "reference_amplitude": "m"}
 #: The reference point of the torsion bar's linear damper: the paper's headline rig case (docs/physics.md section 5).
 TORSION_REFERENCE = {"reference_frequency": 2.0, "reference_amplitude": 0.025}
@@ -218,21 +219,25 @@ class Vehicle:
     def _core_error(self, exc: HydrogasError) -> HydrogasError:
         """The core's error, prefixed with the file and line of the key it names."""
         text = str(exc)
-        m = re.match(r"^stations\[(\d+)\](?:\.([A-Za-z_.]+))?", text)
+        key = getattr(exc, "key", None) or ""
+        m = re.search(r"stations\[(\d+)\](?:\.([A-Za-z_.]+))?", key) or re.search(r"stations\[(\d+)\](?:\.([A-Za-z_.]+))?", text)
+        where = self.source or self.name
         if m and self._locator:
             i = int(m.group(1))
             raw = self._raw_stations[i] if i < len(self._raw_stations) else {}
-            key = m.group(2) or ""
-            mapped = _core_key_to_file(key)
+            mapped = _core_key_to_file(m.group(2) or "")
             path = ("station", i) + mapped
-            # A key the station inherits from [station_defaults] lives there.
-            if mapped and mapped[0] not in raw.get("__own__", ()):  # noqa: SIM102
+            if mapped and mapped[0] not in raw.get("__own__", ()):  # inherited from [station_defaults]
                 path = ("station_defaults",) + mapped
-            return type(exc)(f"{self.where(path)}: {text}")
-        m = re.match(r"^hull\.([a-z_]+)", text)
-        if m and self._locator:
-            return type(exc)(f"{self.where(('hull', {'seat_x': 'seat'}.get(m.group(1), m.group(1))))}: {text}")
-        return type(exc)(f"{self.source or self.name}: {text}") if self.source else exc
+            where = self.where(path)
+        else:
+            h = re.search(r"hull\.([a-z_]+)", key or text)
+            if h and self._locator:
+                where = self.where(("hull", {"seat_x": "seat"}.get(h.group(1), h.group(1))))
+        out = type(exc)(f"{where}: {text}")
+        if hasattr(exc, "key"):
+            out.key = exc.key
+        return out
 
     @property
     def core(self):
@@ -250,8 +255,9 @@ class Vehicle:
         """The static equilibrium the core solves: hull offsets and every station's
         unit displacement, unit force, tyre force and motion ratio."""
         if self._static is None:
+            core = self.core  # its own errors are already placed
             try:
-                self._static = self.core.static_state()
+                self._static = core.static_state()
             except HydrogasError as exc:
                 raise self._core_error(exc) from None
         return self._static
@@ -322,7 +328,9 @@ def torsion_bar_vehicle(vehicle: Vehicle) -> Vehicle:
             if key not in cache:
                 cache[key] = equivalent_damping(unit, f_ref, a_ref)
             c = cache[key]
-        st["suspension"] = {"kind": "linear", "stiffness": rate, "damping": c, "static_force": force0}
+        # The core's linear spring is f = static_force + stiffness s + damping ds/dt with s from mid-stroke:
+        # the line through (s0, f(s0)) with slope f'(s0).
+        st["suspension"] = {"kind": "linear", "stiffness": rate, "damping": c, "static_force": force0 - rate * s0}
     return vehicle._copy(spec, "torsion-bar")
 
 
@@ -473,7 +481,7 @@ def _stop(table, path, loc) -> dict:
     _check_keys(table, STOP_KEYS, path, loc, "stop")
     return {"travel": _quantity(table, "travel", "m", path, loc, positive=True),
             "stiffness": _quantity(table, "stiffness", "N/m", path, loc, positive=True),
-            "damping": _quantity(table, "damping", "N*s/m", path, loc, nonneg=True, default=0.0)}
+            "damping": _quantity(table, "damping", "N*s/m^2", path, loc, nonneg=True, default=0.0)}
 
 
 def _merge(defaults: dict, own: dict) -> dict:
