@@ -5,6 +5,7 @@ PSD, the torsion-bar twin's matching, and the Python geometry against the core's
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy import integrate, signal
 
@@ -161,3 +162,21 @@ def test_a_unit_and_its_twin_see_the_same_road_and_differ_by_the_units_nonlinear
     # Same static load and mid-stroke rate, damping matched at one point: close, not equal.
     assert ma["seat_weighted_rms"] == pytest.approx(mb["seat_weighted_rms"], rel=0.5)
     assert ma["seat_weighted_rms"] != pytest.approx(mb["seat_weighted_rms"], rel=1e-3)
+
+
+def test_the_result_as_pandas_xarray_parquet_and_summary(tmp_path):
+    res = hg.ride("bmr-pitch", "bump:50mm:1m:2m", "15 km/h", "15 m")
+    frame = res.to_pandas()
+    assert len(frame) == len(res) and {"seat_acc", "wheel_travel_5", "p_gas_0"} <= set(frame.columns)
+    ds = res.to_xarray()
+    assert ds["wheel_travel"].dims == ("time", "station") and ds.sizes["station"] == 6
+    np.testing.assert_array_equal(ds["unit_force"].values[:, 2], res.data["unit_force_2"])
+    path = res.to_parquet(tmp_path / "r.parquet")
+    back = pd.read_parquet(path)
+    np.testing.assert_array_equal(back["tyre_force_3"].to_numpy(), res.data["tyre_force_3"])
+    s = res.summary
+    assert len(s) == 1 and s["valid"].iloc[0] and s["vehicle"].iloc[0] == "bmr-pitch"
+    assert s["seat_weighted_rms"].iloc[0] == res.measures["seat_weighted_rms"] > 0
+    # The seat is the hull's point at seat_x: a_seat = heave acc + seat_x pitch acc.
+    x = res.vehicle.spec["hull"]["seat_x"]
+    np.testing.assert_allclose(res.data["seat_acc"], res.data["hull_heave_acc"] + x * res.data["hull_pitch_acc"], atol=1e-9)

@@ -67,3 +67,12 @@ def test_a_profile_whose_distance_goes_back(tmp_path):
         hg.road.Profile.from_csv(p, distance="d", elevation="h")
     with pytest.raises(ExcitationError, match="no column 'e'"):
         hg.road.Profile.from_csv(p, distance="d", elevation="e")
+
+
+def test_the_road_modules_examples_run():
+    import doctest
+
+    import hydrogas.ride.road as module
+
+    result = doctest.testmod(module)
+    assert result.failed == 0 and result.attempted > 0

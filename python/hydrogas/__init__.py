@@ -23,9 +23,9 @@ from . import examples
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
-# The vehicle (docs/vehicle.md): `hg.ride` is the function, `hg.road` the roads.
+# The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
 from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
-from .ride import ride
+from . import ride
 
 __all__ = [
     "COLUMNS",

@@ -9,9 +9,13 @@
 - `limit`: the ride-limited speed;
 - `plots`, `report`: the figures and the HTML report.
 
-``hydrogas.ride`` the attribute is the function `ride`; this package is
-``hydrogas.ride`` the module (``from hydrogas.ride import road``).
+``hydrogas.ride`` is this package, and calling it runs `ride`:
+``hg.ride(vehicle, road, speed, distance)`` is ``hg.ride.ride(...)``, while
+``hg.ride.road``, ``import hydrogas.ride.road`` and the rest stay modules.
 """
+
+import sys as _sys
+import types as _types
 
 from . import road
 from .limit import RideLimit, limit_speed, ride_limit
@@ -21,3 +25,13 @@ from .vehicle import TrailingArm, Vehicle, available_vehicles, load_vehicle
 
 __all__ = ["DEFAULT_SAMPLE_RATE", "RideLimit", "RideResult", "TrailingArm", "Vehicle", "available_vehicles",
            "limit_speed", "load_vehicle", "ride", "ride_batch", "ride_limit", "road"]
+
+
+class _CallablePackage(_types.ModuleType):
+    """The package, callable as its `ride` function."""
+
+    def __call__(self, *args, **kwargs):
+        return ride(*args, **kwargs)
+
+
+_sys.modules[__name__].__class__ = _CallablePackage
