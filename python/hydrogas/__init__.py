@@ -13,21 +13,33 @@ reads parameter files, runs experiments and hands back named arrays.
 
 from ._core import __version__
 from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
-from .experiment import Sine, Tabulated
+from .experiment import Sine, Step, Tabulated, Triangle
 from .parameters import ParameterInfo, Unit, available_units, load_unit, parameter_table
-from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, simulate_batch
+from .simulation import COLUMNS, AccuracyWarning, SimulationResult, SolverSettings, estimate_steps, simulate, simulate_batch
+from .validity import ValidityWarning, warn_if_invalid
+from .display import human
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
-from . import examples
+from . import columns, examples, plot
+from .tables import read as load_table
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from .fv import velocity_sweep
 # The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
 from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
 from . import ride
 
 __all__ = [
+    "AccuracyWarning",
+    "Step",
+    "Triangle",
+    "ValidityWarning",
+    "estimate_steps",
+    "human",
+    "velocity_sweep",
+    "warn_if_invalid",
     "COLUMNS",
     "ExcitationError",
     "HydrogasError",
@@ -66,10 +78,13 @@ __all__ = [
     "run_test_plan",
     "Unit",
     "__version__",
+    "columns",
     "examples",
     "available_units",
+    "load_table",
     "load_unit",
     "parameter_table",
+    "plot",
     "simulate",
     "simulate_batch",
     "static_curve",

@@ -6,73 +6,70 @@ from __future__ import annotations
 import base64
 import datetime as _dt
 import html
-import math
 from pathlib import Path
 from typing import Callable
 
 
-from . import __version__
-from .experiment import Sine
+from . import __version__, tables
 from .files import write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
-from .simulation import SimulationResult, simulate
 from .testplan import PlanResult, linear_spring
 
 FIGURE_FORMATS = ("png", "svg")
 
 #: summary.csv columns shown in the report, with their display unit and scale.
 _SHOWN = [
-    ("frequency_hz", "f [Hz]", 1, "{:.3g}"),
-    ("amplitude_m", "A [mm]", 1e3, "{:.3g}"),
-    ("peak_velocity_rebound_m_s", "v reb [m/s]", 1, "{:.3f}"),
-    ("peak_velocity_compression_m_s", "v comp [m/s]", 1, "{:.3f}"),
-    ("peak_damping_force_rebound_n", "Fd reb [kN]", 1e-3, "{:.3f}"),
-    ("peak_damping_force_compression_n", "Fd comp [kN]", 1e-3, "{:.3f}"),
-    ("peak_force_rebound_n", "F max [kN]", 1e-3, "{:.2f}"),
-    ("peak_force_compression_n", "F min [kN]", 1e-3, "{:.2f}"),
-    ("energy_per_cycle_j", "E/cycle [J]", 1, "{:.1f}"),
-    ("equivalent_damping_n_s_m", "c eq [kN s/m]", 1e-3, "{:.2f}"),
-    ("dynamic_stiffness_n_m", "|K*| [kN/m]", 1e-3, "{:.0f}"),
+    ("frequency", "f [Hz]", 1, "{:.3g}"),
+    ("amplitude", "A [mm]", 1e3, "{:.3g}"),
+    ("peak_velocity_rebound", "v reb [m/s]", 1, "{:.3f}"),
+    ("peak_velocity_compression", "v comp [m/s]", 1, "{:.3f}"),
+    ("peak_damping_force_rebound", "Fd reb [kN]", 1e-3, "{:.3f}"),
+    ("peak_damping_force_compression", "Fd comp [kN]", 1e-3, "{:.3f}"),
+    ("peak_force_rebound", "F max [kN]", 1e-3, "{:.2f}"),
+    ("peak_force_compression", "F min [kN]", 1e-3, "{:.2f}"),
+    ("energy_per_cycle", "E/cycle [J]", 1, "{:.1f}"),
+    ("equivalent_damping", "c eq [kN s/m]", 1e-3, "{:.2f}"),
+    ("dynamic_stiffness", "|K*| [kN/m]", 1e-3, "{:.0f}"),
 ]
 
 
 def write_csv(frame, path: Path) -> None:
-    write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
-
-
-def _point(result: PlanResult, frequency: float, amplitude: float) -> SimulationResult:
-    """The plan's run at (frequency, amplitude) if it has one, else a run of it
-    (clipped into the plan's ranges) on the same unit."""
-    for r in result.results:
-        if math.isclose(r.experiment.frequency, frequency) and math.isclose(r.experiment.amplitude, amplitude):
-            return r
-    f = min(max(frequency, min(result.plan.frequencies)), max(result.plan.frequencies))
-    a = min(max(amplitude, min(result.plan.amplitudes)), max(result.plan.amplitudes))
-    return simulate(result.unit, Sine(f, a), result.plan.cycles, result.plan.points_per_cycle)
+    """``frame`` as CSV, whole or not at all; a frame with ``attrs`` (a plan's
+    summary and cycles, a result's traces) gets them as the ``# key: value``
+    header of `hydrogas.tables` (``pandas.read_csv(path, comment="#")``)."""
+    if frame.attrs:
+        tables.write_csv(frame, path)
+    else:
+        write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
 
 
 def _figures(result: PlanResult):
-    """(file stem, title, caption, figure factory) for every figure of the report."""
+    """(file stem, title, caption, figure factory) for every figure of the report,
+    drawn only from the plan's own points: the loops and the characteristic at
+    the points nearest the paper's 2 Hz / 25 mm and 2 Hz / 30 mm, one damping
+    figure a distinct frequency (a road plan: a distinct road)."""
     summary = result.summary
-    freqs = list(dict.fromkeys(result.plan.frequencies))
-    headline = _point(result, 2.0, 0.025)
-    character = _point(result, 2.0, 0.030)
+    i_head = result.nearest_point(2.0, 0.025)
+    i_char = result.nearest_point(2.0, 0.030)
+    headline, character = result.results[i_head], result.results[i_char]
     lin_force, lin_energy = linear_spring(result.static)
     out = [
-        ("loops", f"Force against time, displacement and velocity, {headline.experiment.label()}",
+        ("loops", f"Force against time, displacement and velocity, {result.point_label(i_head)}",
          "The last cycle (the paper's Figs. 5-7).", lambda: plot_loops(headline.last_cycle())),
     ]
-    for f in freqs:
-        runs = [r for r in result.results if math.isclose(r.experiment.frequency, f)]
-        out.append((f"damping_{f:g}hz".replace(".", "p"), f"Damping force at {f:g} Hz",
+    groups = result.plan.groups()
+    for label, stem, indices in groups:
+        runs = [result.results[i] for i in indices]
+        frequency = runs[0].experiment.frequency
+        out.append((f"damping_{stem}", f"Damping force at {label}",
                     "Damping force against displacement and velocity, the amplitudes as a family (the paper's Figs. 10-15).",
-                    lambda runs=runs, f=f: plot_damping_family(runs, f)))
+                    lambda runs=runs, f=frequency, label=label: plot_damping_family(runs, f, label)))
     out += [
         ("peak_damping", "Peak damping force against peak velocity",
-         "Rebound and compression, one curve a frequency (the paper's Figs. 16-18).",
-         lambda: plot_peak_damping(summary, freqs)),
-        ("characteristic", f"Characteristic at {character.experiment.label()}",
+         "Rebound and compression, one curve a " + ("road" if result.plan.roads else "frequency") + " (the paper's Figs. 16-18).",
+         lambda: plot_peak_damping(summary, groups=[(label, indices) for label, _, indices in groups], title=result.unit.label())),
+        ("characteristic", f"Characteristic at {result.point_label(i_char)}",
          "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
          lambda: plot_characteristic(character, result.static.displacement, result.static.force)),
         ("static", "Static force-deflection curve and stored energy",
@@ -82,17 +79,23 @@ def _figures(result: PlanResult):
     return out
 
 
+def figure_count(plan) -> int:
+    """How many figures the report of ``plan`` draws."""
+    return len(plan.groups()) + 4
+
+
 def validity_notes(result: PlanResult) -> list[str]:
-    """One sentence a point outside the model's validity."""
+    """One sentence a point outside the model's validity, naming the point as the
+    plan states it (a road by its speed and wavelength, not only its frequency)."""
     notes = []
-    for _, row in result.invalid.iterrows():
+    for i, row in result.invalid.iterrows():
         what = {"p1": "rebound-chamber pressure", "p2": "compression-chamber pressure"}.get(row["invalid_quantity"], row["invalid_quantity"])
-        point = f"{row['frequency_hz']:g} Hz / {row['amplitude_m'] * 1e3:g} mm"
+        point = result.point_label(i)
         if row["invalid_quantity"] in ("p1", "p2"):
-            lowest = row[f"min_{row['invalid_quantity']}_pa"] / 1e6
-            notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time_s']:.4f} s, down to {lowest:.2f} MPa")
+            lowest = row[f"min_{row['invalid_quantity']}"] / 1e6
+            notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time']:.4f} s, down to {lowest:.2f} MPa")
         else:
-            notes.append(f"{point}: the {what} reached zero at t = {row['invalid_time_s']:.4f} s")
+            notes.append(f"{point}: the {what} reached zero at t = {row['invalid_time']:.4f} s")
     return notes
 
 
@@ -168,13 +171,13 @@ def _html(result: PlanResult, figures) -> str:
         f"<tr><td><code>{e(p.key)}</code></td><td>{e(p.symbol)}</td><td class=n>{unit[p.key]:.6g}</td><td>{e(p.unit)}</td><td>{e(p.description)}</td></tr>"
         for p in parameter_table()
     )
-    has_roads = "speed_m_s" in result.summary
+    has_roads = "speed" in result.summary
     head = ("<th>v road [km/h]</th><th>wavelength [m]</th>" if has_roads else "") + "".join(f"<th>{e(h)}</th>" for _, h, _, _ in _SHOWN) + "<th>valid</th>"
     rows = []
     for _, row in result.summary.iterrows():
-        cells = (f"<td class=n>{row['speed_m_s'] * 3.6:.3g}</td><td class=n>{row['wavelength_m']:.3g}</td>" if has_roads else "")
+        cells = (f"<td class=n>{row['speed'] * 3.6:.3g}</td><td class=n>{row['wavelength']:.3g}</td>" if has_roads else "")
         cells += "".join(f"<td class=n>{fmt.format(row[key] * scale)}</td>" for key, _, scale, fmt in _SHOWN)
-        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time_s']:.4f} s</td>"
+        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time']:.4f} s</td>"
         rows.append(f"<tr class={'ok' if row['valid'] else 'bad'}>{cells}</tr>")
     notes = validity_notes(result)
     validity = (
@@ -191,7 +194,7 @@ def _html(result: PlanResult, figures) -> str:
             f"{r.speed * 3.6:.3g} km/h on {r.wavelength:.3g} m = {r.frequency:.3g} Hz" for r in plan.roads) + ".</p>"
     figs = figures_html(figures)
     when = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    return html_page(f"hydrogas test plan: {unit.name} unit", f"""<h1>Test plan of the {e(unit.name)} unit</h1>
+    return html_page(f"hydrogas test plan: {unit.label()}", f"""<h1>Test plan of the {e(unit.label())}</h1>
 <p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>, gas <code>{e(unit.gas)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
 {plan.points_per_cycle} samples a cycle, read off the last cycle. Forces are positive in tension, displacements and
 velocities in extension (the MTS convention); the damping force is the force minus the static force at the same

@@ -6,18 +6,24 @@ only wraps the arrays that come back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+import warnings
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from . import _core
-from .errors import ExcitationError, HydrogasError, ParameterError
+from .columns import TABLE, units
+from .display import human
+from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
 from .experiment import Sine, Tabulated
 from .files import write_atomic
 from .metrics import peaks
 from .parameters import Unit
+from .validity import reason as _reason
+from .validity import warn_if_invalid, warn_points
 
 #: The CSV column contract (SI units), in order.
 COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "p2", "p_gas", "x_float")
@@ -26,45 +32,103 @@ COLUMNS = ("time", "displacement", "velocity", "force", "damping_force", "p1", "
 EXTRA_COLUMNS = ("v_float", "flow", "power_loss")
 #: The column a thermal or real gas charge adds to the CSV and the DataFrame.
 GAS_TEMPERATURE = "gas_temperature"
-UNITS = {
-    "time": "s", "displacement": "m", "velocity": "m/s", "force": "N", "damping_force": "N",
-    "p1": "Pa", "p2": "Pa", "p_gas": "Pa", "x_float": "m", "v_float": "m/s", "flow": "m^3/s", "power_loss": "W",
-    GAS_TEMPERATURE: "K",
-}
+#: The traces' units, from the one table of names (`hydrogas.columns`).
+UNITS = units(COLUMNS + EXTRA_COLUMNS + (GAS_TEMPERATURE,))
 
 DEFAULT_RTOL, DEFAULT_ATOL = _core.default_tolerances()
+#: ``atol`` follows ``rtol`` at this ratio where it is not given (the defaults' ratio):
+#: a tighter ``rtol`` then tightens the whole error control, not only the large states'.
+ATOL_PER_RTOL = DEFAULT_ATOL / DEFAULT_RTOL
+#: Tolerances looser than this are refused: at rtol 0.5 the rebound damping comes out 12 kN instead of 3.55.
+LOOSEST_TOLERANCE = 1e-2
+#: Tolerances looser than this run, with a warning: the loop's force is then off by more than about 1 %.
+WARN_TOLERANCE = 1e-3
+#: Tighter than this, double precision cannot keep up (the step would drown in rounding).
+TIGHTEST_RTOL = 1e-13
+DEFAULT_STEP_BUDGET = 2_000_000
+
+
+class AccuracyWarning(UserWarning):
+    """Solver settings loose enough that the result's accuracy is in question."""
 
 
 @dataclass(frozen=True)
 class SolverSettings:
     """Error control and budget of a run (any unit runs with any settings).
 
-    ``atol`` is relative to each state's typical size: the gas pressure for
-    the pressures, and for the floating piston's travel and speed what is worth
-    that much pressure. The defaults keep the force within about 1e-4 of the
-    loop's peak-to-peak force of the converged answer (1.3e-4 at most, measured).
+    ``rtol`` is the relative tolerance on every state. ``atol`` is relative to
+    each state's typical size: the gas pressure for the pressures, and for the
+    floating piston's travel and speed what is worth that much pressure; left
+    out, it follows ``rtol`` (``atol = rtol / 100``, the defaults' ratio), so
+    that a tighter ``rtol`` really tightens the run. The defaults (1e-5, 1e-7)
+    keep the force within about 1e-4 of the loop's peak-to-peak force of the
+    converged answer (1.3e-4 at most, measured).
+
+    A tolerance looser than 1e-2 is refused; one looser than 1e-3 warns
+    (`AccuracyWarning`). ``step_budget`` is the most steps a run may take;
+    `simulate` estimates beforehand whether a run will need more and says so.
     """
 
     rtol: float = DEFAULT_RTOL
-    atol: float = DEFAULT_ATOL
-    step_budget: int = 2_000_000
+    atol: float | None = None
+    step_budget: int = DEFAULT_STEP_BUDGET
     #: The integrator: "rodas4p" (Steinebach's coefficients, the default) or
     #: "rodas4" (Hairer and Wanner's), the same 6-stage Rosenbrock method.
     method: str = "rodas4p"
 
     def __post_init__(self):
+        if self.atol is None and isinstance(self.rtol, (int, float)) and not isinstance(self.rtol, bool):
+            object.__setattr__(self, "atol", float(self.rtol) * ATOL_PER_RTOL)
         for name in ("rtol", "atol"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0 < v < 1):
-                raise ParameterError(f"{name}: must lie in (0, 1), got {v!r}", name)
-        if not (isinstance(self.step_budget, int) and self.step_budget >= 1):
-            raise ParameterError(f"step_budget: must be a whole number of at least 1, got {self.step_budget!r}")
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ParameterError(f"{name}: must be a positive number, got {v!r}", name)
+            if v > LOOSEST_TOLERANCE:
+                raise ParameterError(
+                    f"{name}: {human(v)} is looser than {human(LOOSEST_TOLERANCE)}, too loose for a meaningful result "
+                    f"(the default is {human(DEFAULT_RTOL if name == 'rtol' else DEFAULT_ATOL)})", name)
+        if self.rtol < TIGHTEST_RTOL:
+            raise ParameterError(f"rtol: {human(self.rtol)} is tighter than double precision can hold (at least {human(TIGHTEST_RTOL)})", "rtol")
+        object.__setattr__(self, "rtol", float(self.rtol))
+        object.__setattr__(self, "atol", float(self.atol))
+        if isinstance(self.step_budget, bool) or not (isinstance(self.step_budget, (int, np.integer)) and self.step_budget >= 1):
+            raise ParameterError(f"step_budget: must be a whole number of at least 1, got {self.step_budget!r}", "step_budget")
+        object.__setattr__(self, "step_budget", int(self.step_budget))
         known = _core.solver_methods()
-        if self.method not in known:
+        if not isinstance(self.method, str) or self.method.lower() not in known:
             raise ParameterError(f"method: unknown integrator {self.method!r}; known: {', '.join(known)}", "method")
+        object.__setattr__(self, "method", self.method.lower())
+        loose = [n for n in ("rtol", "atol") if getattr(self, n) > WARN_TOLERANCE]
+        if loose:
+            warnings.warn(
+                f"{' and '.join(f'{n} {human(getattr(self, n))}' for n in loose)} looser than {human(WARN_TOLERANCE)}: "
+                "the forces may be off by a percent or more", AccuracyWarning, stacklevel=3)
+
+    def describe(self) -> str:
+        """One line for summaries: ``"rodas4p, rtol 1e-05, atol 1e-07, step budget 2000000"``."""
+        return f"{self.method}, rtol {human(self.rtol)}, atol {human(self.atol)}, step budget {self.step_budget}"
+
+    def as_dict(self) -> dict:
+        return {"method": self.method, "rtol": self.rtol, "atol": self.atol, "step_budget": self.step_budget}
 
 
-@dataclass(frozen=True)
+#: Every trace a result may carry, in order: the CSV contract, the further traces, the gas temperature.
+TRACES = COLUMNS + EXTRA_COLUMNS + (GAS_TEMPERATURE,)
+
+
+def _trace(name: str) -> property:
+    unit, text = TABLE[name]
+
+    def get(self):
+        try:
+            return self.data[name]
+        except KeyError:
+            raise AttributeError(f"this result has no {name!r} (only a thermal or real gas charge has a temperature)") from None
+
+    return property(get, doc=f"{text} ({unit}), at the sample times")
+
+
+@dataclass(frozen=True, repr=False, eq=False)
 class SimulationResult:
     """Traces of one run at its sample times, SI, as named numpy arrays.
 
@@ -73,6 +137,8 @@ class SimulationResult:
     ``power_loss`` (dissipation and the heat a thermal charge gives its wall),
     and ``gas_temperature`` (K) for a thermal or real gas. Displacement,
     velocity and force are positive in extension (tension), as on the rig.
+    Each is an attribute (``res.force``) and an item (``res["force"]``); the
+    names and units are `hydrogas.columns.TABLE`'s.
     """
 
     data: dict
@@ -83,27 +149,89 @@ class SimulationResult:
     stats: dict = field(default_factory=dict)
     #: Where the run first left the model's validity: ``{"time", "quantity", "value"}``, or None.
     invalid: dict | None = None
+    #: The solver settings it ran with.
+    solver: SolverSettings | None = None
+    #: The unit it ran (model, gas model, overrides), where known.
+    unit: Unit | None = None
 
     @property
     def valid(self) -> bool:
         """False where an absolute pressure fell below zero or a volume reached zero."""
         return self.invalid is None
 
-    def __getattr__(self, name):
-        data = self.__dict__.get("data", {})
-        if name in data:
-            return data[name]
-        raise AttributeError(name)
+    @property
+    def invalid_reason(self) -> str | None:
+        """Where, when and by how much the run left the model's validity, as a sentence (None when valid)."""
+        return _reason(self.invalid)
+
+    def __dir__(self):
+        return sorted(n for n in set(super().__dir__()) if n not in TRACES or n in self.data)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The trace ``name`` (``res["force"]``), an ndarray."""
+        try:
+            return self.data[name]
+        except (KeyError, TypeError):
+            raise KeyError(f"{name!r}: not a trace of this result (traces: {', '.join(self.keys())})") from None
+
+    def __contains__(self, name) -> bool:
+        return name in self.data
+
+    def keys(self) -> tuple[str, ...]:
+        """The traces this result carries, in `TRACES` order."""
+        return tuple(n for n in TRACES if n in self.data)
 
     def __len__(self) -> int:
         return len(self.data["time"])
+
+    def label(self) -> str:
+        """``"BMR unit (gas.pressure=12 MPa), sine 2 Hz / 25 mm"``: the unit, its overrides and the motion."""
+        who = self.unit.label() if self.unit is not None else f"{self.unit_name} unit"
+        motion = self.experiment.label()
+        return f"{who}, {'sine ' if isinstance(self.experiment, Sine) else ''}{motion}"
+
+    def _peak_cycle(self) -> "SimulationResult":
+        return self.last_cycle() if isinstance(self.experiment, Sine) else self
+
+    def __repr__(self) -> str:
+        p = self._peak_cycle().peaks()
+        where = "last cycle" if isinstance(self.experiment, Sine) else "whole run"
+        validity = "valid" if self.valid else f"INVALID: {self.invalid_reason}"
+        return (
+            f"<SimulationResult {self.label()}, {self.cycles} cycle(s) x {self.points_per_cycle} samples, {validity}; "
+            f"{where} peaks rebound / compression: force {p['peak_force_rebound'] / 1e3:.3f} / {p['peak_force_compression'] / 1e3:.3f} kN, "
+            f"damping force {p['peak_damping_force_rebound'] / 1e3:.3f} / {p['peak_damping_force_compression'] / 1e3:.3f} kN, "
+            f"velocity {p['peak_velocity_rebound']:.3f} / {p['peak_velocity_compression']:.3f} m/s>"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        e = html.escape
+        p = self._peak_cycle().peaks()
+        where = "last cycle" if isinstance(self.experiment, Sine) else "whole run"
+        rows = "".join(
+            f"<tr><th style='text-align:left'>{e(what)}</th><td>{p['peak_' + key + '_rebound'] * scale:.3f}</td>"
+            f"<td>{p['peak_' + key + '_compression'] * scale:.3f}</td><td>{e(unit)}</td></tr>"
+            for what, key, scale, unit in (("force", "force", 1e-3, "kN"), ("damping force", "damping_force", 1e-3, "kN"),
+                                           ("velocity", "velocity", 1.0, "m/s"))
+        )
+        validity = ("<span style='color:#1a7f37'>valid</span>" if self.valid
+                    else f"<span style='color:#b35900'><b>invalid</b>: {e(self.invalid_reason)}</span>")
+        solver = "" if self.solver is None else f"; solver {e(self.solver.method)}, rtol {self.solver.rtol:g}, atol {self.solver.atol:g}"
+        traces = ", ".join(f"<code>{e(n)}</code> [{e(UNITS[n])}]" for n in self.keys())
+        return (
+            f"<div><b>SimulationResult</b>: {e(self.label())}, {self.cycles} cycle(s) x {self.points_per_cycle} samples; {validity}{solver}"
+            f"<table><thead><tr><th>{e(where)} peaks</th><th>rebound</th><th>compression</th><th></th></tr></thead>"
+            f"<tbody>{rows}</tbody></table><div>{len(self)} samples of {traces}</div></div>"
+        )
 
     def cycle(self, k: int) -> "SimulationResult":
         """Cycle ``k`` (0-based; negative counts from the end), closed: ``points_per_cycle + 1`` samples."""
         k = k % self.cycles
         m = self.points_per_cycle
         part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
-        return SimulationResult(part, self.experiment, 1, m, self.unit_name, self.stats, self.invalid)
+        return replace(self, data=part, cycles=1)
 
     def last_cycle(self) -> "SimulationResult":
         """The steady cycle the paper reads off a test: the last one."""
@@ -113,21 +241,96 @@ class SimulationResult:
         """The CSV's columns: the contract, then ``gas_temperature`` where the charge has one."""
         return COLUMNS + ((GAS_TEMPERATURE,) if GAS_TEMPERATURE in self.data else ())
 
+    def metadata(self) -> dict:
+        """What the run was: hydrogas version, unit, model, gas model, overrides,
+        motion, sampling, solver settings and validity (JSON-safe values); the
+        header of its CSV, the schema metadata of its Parquet, its frames' ``attrs``."""
+        from . import __version__
+
+        e = self.experiment
+        if isinstance(e, Sine):
+            motion = {"kind": "sine", "frequency": e.frequency, "amplitude": e.amplitude}
+        elif isinstance(e, Tabulated):
+            motion = {"kind": "tabulated", "name": e.name, "samples": len(e.time), "duration": e.duration}
+        else:
+            motion = {"kind": type(e).__name__.lower()}
+        unit = self.unit
+        solver = self.solver
+        return {
+            "hydrogas_version": __version__,
+            "unit": self.unit_name,
+            "model": unit.model if unit else None,
+            "gas_model": unit.gas if unit else None,
+            "unit_source": unit.source if unit else None,
+            "overrides": dict(unit.overrides) if unit else {},
+            "motion": (("sine " if isinstance(e, Sine) else "") + e.label()),
+            "excitation": motion,
+            "cycles": self.cycles,
+            "points_per_cycle": self.points_per_cycle,
+            "solver": None if solver is None else {"method": solver.method, "rtol": solver.rtol, "atol": solver.atol,
+                                                   "step_budget": solver.step_budget},
+            "valid": self.valid,
+            "invalid_reason": self.invalid_reason,
+            "invalid": None if self.invalid is None else dict(self.invalid),
+        }
+
     def to_pandas(self, extra: bool = False):
-        """A DataFrame of the CSV columns (and ``v_float``, ``flow``, ``power_loss`` when ``extra``)."""
-        import pandas as pd
+        """A DataFrame of the CSV columns (and ``v_float``, ``flow``, ``power_loss`` when ``extra``);
+        ``attrs`` carries ``units`` (column -> unit) and the run's `metadata`."""
+        from .tables import frame
 
         names = self.columns() + (EXTRA_COLUMNS if extra else ())
-        return pd.DataFrame({name: self.data[name] for name in names})
+        return frame({name: self.data[name] for name in names}, self.metadata())
+
+    def to_xarray(self, extra: bool = True):
+        """An ``xarray.Dataset`` over the dimension ``time`` (its coordinate), one
+        variable a trace with ``units`` and ``long_name`` in its attrs; the run's
+        `metadata` in the Dataset's attrs (netCDF-safe: dicts as JSON, flags as 0/1)."""
+        import xarray as xr
+
+        from .tables import xarray_attrs
+
+        names = [n for n in self.keys() if n != "time" and (extra or n not in EXTRA_COLUMNS)]
+        coords = {"time": ("time", self.data["time"], {"units": UNITS["time"], "long_name": TABLE["time"][1]})}
+        variables = {n: ("time", self.data[n], {"units": UNITS[n], "long_name": TABLE[n][1]}) for n in names}
+        return xr.Dataset(variables, coords=coords, attrs=xarray_attrs(self.metadata()))
 
     def to_csv(self, path: "str | Path") -> None:
-        """Writes the CSV contract, whole or not at all (written aside, then renamed)."""
-        names = self.columns()
-        write_csv_atomic(path, np.column_stack([self.data[c] for c in names]), names)
+        """Writes the CSV contract with the `metadata` as ``#`` header lines (``pandas.read_csv(path,
+        comment="#")`` reads it; `hydrogas.load_table` gives the metadata too), whole or not at all."""
+        from .tables import write_csv
+
+        write_csv(self.to_pandas(), path)
+
+    def to_parquet(self, path: "str | Path", extra: bool = False) -> None:
+        """Writes the traces as Parquet, the `metadata` in the schema and each column's unit in its field."""
+        from .tables import write_parquet
+
+        write_parquet(self.to_pandas(extra=extra), path)
+
+    def write(self, path: "str | Path") -> None:
+        """`to_csv` or `to_parquet` by the suffix (``.csv``, ``.parquet``); any other is refused."""
+        from .tables import output_format
+
+        (self.to_csv if output_format(path) == "csv" else self.to_parquet)(path)
 
     def peaks(self) -> dict[str, float]:
         """Peak force in rebound (tension, max) and compression (min), and the damping and velocity peaks."""
         return peaks(self.data["velocity"], self.data["force"], self.data["damping_force"])
+
+    def plot(self, kind: str = "loops", ax=None, **style):
+        """One call to a figure: ``kind`` "loops" (force against displacement),
+        "force-velocity" or "time" (force against time), on ``ax`` (a new figure
+        when None); returns the Axes. Sines show their last cycle."""
+        from . import plot
+
+        return plot.draw([self], kind=kind, ax=ax, **style)
+
+
+# The traces as documented properties: seen by dir(), tab completion and help().
+for _name in TRACES:
+    setattr(SimulationResult, _name, _trace(_name))
+del _name
 
 
 def write_csv_atomic(path: "str | Path", table: np.ndarray, header: Sequence[str]) -> None:
@@ -171,18 +374,51 @@ def simulate(
     >>> import hydrogas as hg
     >>> res = hg.simulate(hg.load_unit("bmr"), hg.Sine(2.0, 0.025), cycles=5)
     >>> p = res.last_cycle().peaks()
-    >>> round(p["force_compression"] / 1e3, 1), round(p["force_rebound"] / 1e3, 1)
+    >>> round(p["peak_force_compression"] / 1e3, 1), round(p["peak_force_rebound"] / 1e3, 1)
     (-57.2, -44.4)
     """
-    if isinstance(experiment, Tabulated):
-        return _simulate_table(unit, experiment, _settings(solver, rtol), times)
-    _check_counts(cycles, points_per_cycle)
     settings = _settings(solver, rtol)
-    data = _core.simulate_sine(
-        unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method,
-    )
-    return _result(data, experiment, cycles, points_per_cycle, unit)
+    if isinstance(experiment, Tabulated):
+        result = _simulate_table(unit, experiment, settings, times)
+    elif isinstance(experiment, Sine):
+        _check_counts(cycles, points_per_cycle)
+        check_step_budget(unit, experiment, cycles, settings)
+        data = _core.simulate_sine(
+            unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
+            settings.rtol, settings.atol, settings.step_budget, settings.method,
+        )
+        result = _result(data, experiment, cycles, points_per_cycle, unit, settings)
+    else:
+        result = _simulate_motion(unit, experiment, cycles, points_per_cycle, settings, times)
+    warn_if_invalid(result, f"{unit.name} unit, {_label(experiment)}")
+    return result
+
+
+def _label(experiment) -> str:
+    label = experiment.label()
+    return label if not isinstance(experiment, Sine) else f"sine {label}"
+
+
+def _simulate_motion(unit: Unit, motion, cycles: int, points_per_cycle: int, settings: SolverSettings, times) -> SimulationResult:
+    """A motion of the core's own (triangle, step): periodic ones run ``cycles`` periods, a step its duration."""
+    kind, params = motion.core_motion()
+    if getattr(motion, "period", None) is not None:
+        _check_counts(cycles, points_per_cycle)
+        sample = motion.sample_times(cycles, points_per_cycle)
+        check_step_budget(unit, motion, cycles, settings)
+        n_cycles, per = cycles, points_per_cycle
+    else:
+        if times is None:
+            _check_counts(1, points_per_cycle)
+            sample = motion.sample_times(points_per_cycle)
+        else:
+            sample = np.ascontiguousarray(times, dtype=float)
+            if sample.ndim != 1 or len(sample) < 2 or np.any(np.diff(sample) <= 0) or not np.all(np.isfinite(sample)) or sample[0] < 0:
+                raise ExcitationError("times: must be an increasing 1-d array of at least 2 finite times from 0")
+        n_cycles, per = 1, len(sample) - 1
+    data = _core.simulate_motion(unit._core, kind, params, np.ascontiguousarray(sample, dtype=float),
+                                 settings.rtol, settings.atol, settings.step_budget, settings.method)
+    return _result(data, motion, n_cycles, per, unit, settings)
 
 
 def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, times) -> SimulationResult:
@@ -195,14 +431,69 @@ def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, time
         settings.rtol, settings.atol, settings.step_budget, settings.method,
     )
     data["time"] = data["time"] + t0
-    return _result(data, table, 1, len(sample) - 1, unit)
+    return _result(data, table, 1, len(sample) - 1, unit, settings)
 
 
-def _result(data: dict, experiment: "Sine | Tabulated", cycles: int, points_per_cycle: int, unit: Unit) -> SimulationResult:
+def _result(data: dict, experiment, cycles: int, points_per_cycle: int, unit: Unit, settings: SolverSettings) -> SimulationResult:
     stats = data.pop("stats")
     bad = data.pop("invalid")
     invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}
-    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid)
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid, settings, unit)
+
+
+#: Steps per period the probe-free guess allows for at the default tolerances: the
+#: BMR plan's dearest point takes 658 (5 Hz / 50 mm), the others 250-340. Steps grow as
+#: atol^(-1/4), a fourth-order method's rate (measured: 1194 at rtol 1e-6, 32358 at 1e-12).
+STEPS_PER_CYCLE_GUESS = 2000.0
+
+
+def estimate_steps(unit: Unit, experiment, cycles: int, settings: SolverSettings | None = None, *, probe: bool = True) -> int:
+    """Steps (accepted and rejected) a run of ``cycles`` periods of ``experiment`` will take.
+
+    Without ``probe`` a quick guess from the tolerance alone, meant to err high;
+    with it, a probe at the same settings (sampled coarsely): one period and two,
+    the first (start-up) period's steps plus ``cycles - 1`` times the second's.
+    """
+    settings = settings or SolverSettings()
+    if not probe:
+        return int(math.ceil(cycles * STEPS_PER_CYCLE_GUESS * (settings.atol / DEFAULT_ATOL) ** -0.25))
+    budget = settings.step_budget
+
+    def steps(n: int) -> int:
+        try:
+            if isinstance(experiment, Sine):
+                data = _core.simulate_sine(unit._core, experiment.frequency, experiment.amplitude, n, 8,
+                                           settings.rtol, settings.atol, budget, settings.method)
+            else:
+                kind, params = experiment.core_motion()
+                data = _core.simulate_motion(unit._core, kind, params, experiment.sample_times(n, 8),
+                                             settings.rtol, settings.atol, budget, settings.method)
+        except SolverError as exc:
+            if "budget" in str(exc):
+                return budget + 1
+            raise
+        return int(data["stats"]["accepted_steps"] + data["stats"]["rejected_steps"])
+
+    first = steps(1)
+    if cycles <= 1 or first > budget:
+        return first * max(cycles, 1)
+    two = steps(2)
+    return first + (cycles - 1) * max(two - first, 1)
+
+
+def check_step_budget(unit: Unit, experiment, cycles: int, settings: SolverSettings) -> None:
+    """Refuses, before the work, a run that will run out of steps (ParameterError naming the
+    estimate and the budget to give). Costs nothing where the quick guess fits the budget;
+    otherwise a probe of three periods' work."""
+    if estimate_steps(unit, experiment, cycles, settings, probe=False) <= settings.step_budget:
+        return
+    needed = estimate_steps(unit, experiment, cycles, settings, probe=True)
+    if needed > settings.step_budget:
+        suggest = int(float(f"{1.5 * needed:.2g}"))
+        raise ParameterError(
+            f"step_budget: {_label(experiment)} over {cycles} cycles at {settings.describe()} needs about "
+            f"{needed} steps (a probe of two periods), more than the budget: raise step_budget (--step-budget {suggest})",
+            "step_budget")
 
 
 def simulate_batch(
@@ -227,6 +518,18 @@ def simulate_batch(
     experiments = list(experiments)
     if not experiments:
         raise ExcitationError("experiments: the list is empty")
+    results = _batch(unit, experiments, cycles, points_per_cycle, settings, errors)
+    warn_points(((f"{unit.name} unit, {_label(e)}", r) for e, r in zip(experiments, results)), "runs")
+    return results
+
+
+def _batch(unit: Unit, experiments: list, cycles: int, points_per_cycle: int, settings: SolverSettings, errors: str) -> list:
+    """`simulate_batch` without its warning (the test plan warns once for the whole plan)."""
+    for e in experiments:
+        if not isinstance(e, Sine):
+            raise ExcitationError(f"experiments: a batch runs sines, got {type(e).__name__}")
+    worst = max(experiments, key=lambda e: e.peak_velocity)
+    check_step_budget(unit, worst, cycles, settings)
     raw = _core.simulate_sine_batch(
         unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
         settings.rtol, settings.atol, settings.step_budget, settings.method,
@@ -239,5 +542,5 @@ def simulate_batch(
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, cycles, points_per_cycle, unit))
+        results.append(_result(item, experiment, cycles, points_per_cycle, unit, settings))
     return results
