@@ -69,8 +69,8 @@ def main() -> None:
     print(f"ride-limit, 4 classes x 12 speeds x 1 km on bmr-pitch ({simulated:.0f} s of ride) on {os.cpu_count()} cores: "
           f"{t:.2f} s (budget 30 s)")
     for _, r in limit.limits.iterrows():
-        print(f"  class {r['road_class']}: 6 W at {r['limit_speed_km_h']:.3g} km/h {r['note']}")
-    results["limit_speeds_km_h"] = {r["road_class"]: r["limit_speed_km_h"] for _, r in limit.limits.iterrows()}
+        print(f"  class {r['road_class']}: 6 W at {r['limit_speed'] * 3.6:.3g} km/h {r['note']}")
+    results["limit_speeds_km_h"] = {r["road_class"]: r["limit_speed"] * 3.6 for _, r in limit.limits.iterrows()}
     (ROOT / "benchmarks" / "ride_limit.json").write_text(json.dumps(results, indent=2) + "\n")
     print("wrote benchmarks/ride_limit.json")
 

@@ -36,11 +36,11 @@ def test_ride_limit_writes_the_table_and_the_limit_speeds(tmp_path):
     assert r.returncode == 0, r.stderr
     table = pd.read_csv(out / "ride_limit.csv")
     assert len(table) == 6 and set(table["road_class"]) == {"D", "F"}
-    assert list(table["speed_km_h"][:3]) == pytest.approx([10, 25, 40])
+    assert list(table["speed"][:3] * 3.6) == pytest.approx([10, 25, 40])
     limits = pd.read_csv(out / "limit_speeds.csv")
     assert list(limits["road_class"]) == ["D", "F"]
     # Rougher roads absorb more at the same speed.
-    d, f = (table[table["road_class"] == c]["absorbed_power_w"].to_numpy() for c in "DF")
+    d, f = (table[table["road_class"] == c]["absorbed_power"].to_numpy() for c in "DF")
     assert (f > d).all()
     assert (out / "ride_limit.png").exists() and (out / "report.html").exists()
     assert "class D" in r.stdout

@@ -122,7 +122,7 @@ def test_the_torsion_bar_twin_matches_the_units_static_load_and_rate():
     # The damper: the unit's equivalent viscous damping at 2 Hz / 25 mm, as the test plan's
     # loop metrics compute it (a second implementation).
     plan = hg.run_test_plan(unit, hg.TestPlan([2.0], [0.025], cycles=4))
-    c_plan = float(plan.summary["equivalent_damping_n_s_m"].iloc[0])
+    c_plan = float(plan.summary["equivalent_damping"].iloc[0])
     assert bar.spec["stations"][0]["suspension"]["damping"] == pytest.approx(c_plan, rel=0.01)
 
 

@@ -8,22 +8,26 @@ import re
 import numpy as np
 
 from ..errors import HydrogasError
-from .common import check_output_dir, overrides, progress_bar, split_list
+from .common import check_output_dir, overrides, progress_bar, split_list, strict_option
 
 
 def _vehicle_options(p) -> None:
-    p.add_argument("--vehicle", default="bmr-pitch", help="built-in vehicle (bmr-quarter, bmr-pitch) or a vehicle file (TOML); default bmr-pitch")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help='override a vehicle value by its path, e.g. "hull.mass=20 t", "station[*].tyre_stiffness=1.1 MN/m"')
+    p.add_argument("--vehicle", default="bmr-pitch", help="built-in vehicle (bmr-quarter, bmr-pitch) or a vehicle file (TOML)")
+    p.add_argument("--set", action="append", metavar="PATH=VALUE",
+                   help='override a vehicle value by its path, e.g. "hull.mass=20 t", "station[*].tyre_stiffness=1.1 MN/m" '
+                        "(repeatable; default: none, the vehicle as its file says)")
     p.add_argument("--suspension", choices=("unit", "torsion-bar"), default=None,
-                   help="the units (default: as the file says) or torsion bars and linear dampers in their place")
+                   help="the units, or torsion bars and linear dampers in their place (default: as the vehicle file says)")
     p.add_argument("--seed", type=int, default=None, help="the ISO 8608 road's seed (default 0)")
-    p.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver")
-    p.add_argument("--atol", type=float, default=None, help="absolute tolerance (scaled by each state's size)")
-    p.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
-    p.add_argument("--step-budget", type=int, default=None, help="most steps a run may take")
-    p.add_argument("--sample-rate", default="200 Hz", help="samples a second of the series (default 200 Hz)")
-    p.add_argument("--settle", default="0 s", help="time at the start the measures leave out (default 0 s)")
+    g = p.add_argument_group("solver")
+    g.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver (default: the core's ride default, 1e-3)")
+    g.add_argument("--atol", type=float, default=None,
+                   help="absolute tolerance, relative to each state's size (default: the core's ride default, 1e-6)")
+    g.add_argument("--method", default="rodas4p", help="the integrator: rodas4p or rodas4")
+    g.add_argument("--step-budget", type=int, default=None, help="most solver steps a run may take (default: the core's)")
+    p.add_argument("--sample-rate", default="200 Hz", help="samples a second of the series")
+    p.add_argument("--settle", default="0 s", help="time at the start that the measures leave out")
+    strict_option(p)
 
 
 def _solver(args) -> dict:
@@ -121,7 +125,7 @@ def cmd_ride_limit(args) -> int:
         written = write_ride_limit(limit, out, progress=lambda what: bar.update(1))
     print(f"{vehicle.name} ({vehicle.suspension}): absorbed power at {len(speeds)} speeds on {len(classes)} ISO 8608 classes, {d:.4g} m each")
     for _, r in limit.limits.iterrows():
-        where = f"{r['limit_speed_km_h']:.3g} km/h" if np.isfinite(r["limit_speed_km_h"]) else r["note"]
+        where = f"{r['limit_speed'] * 3.6:.3g} km/h" if np.isfinite(r["limit_speed"]) else r["note"]
         print(f"  class {r['road_class']}: {limit.limit_w:g} W at {where}")
     bad = limit.table[~limit.table["valid"].astype(bool)]
     if len(bad):
@@ -133,18 +137,18 @@ def cmd_ride_limit(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("ride", help="drive a vehicle over a road: series, ride measures, figures and report")
     _vehicle_options(p)
-    p.add_argument("--road", required=True, help="iso8608:D, sine:20mm:4m, bump:0.1m:0.5m[:START], pothole:..., step:50mm, ramp:0.1m:2m, profile:FILE.csv")
-    p.add_argument("--speed", required=True, help="e.g. 30km/h")
-    p.add_argument("--distance", required=True, help="e.g. 1km")
-    p.add_argument("--compare", action="store_true", help="also run the torsion-bar twin and report both")
-    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.add_argument("--road", required=True, help="required: iso8608:D, sine:20mm:4m, bump:0.1m:0.5m[:START], pothole:..., step:50mm, ramp:0.1m:2m, profile:FILE.csv")
+    p.add_argument("--speed", required=True, help="required: the speed, e.g. 30km/h")
+    p.add_argument("--distance", required=True, help="required: the road length, e.g. 1km")
+    p.add_argument("--compare", action="store_true", help="also run the torsion-bar twin and report both (default: off)")
+    p.add_argument("--output", required=True, help="required: the folder to write into (made if missing)")
     p.set_defaults(run=cmd_ride)
 
     p = sub.add_parser("ride-limit", help="absorbed power against speed on ISO 8608 classes: the ride-limited speed")
     _vehicle_options(p)
-    p.add_argument("--classes", default="C,D,E,F", help="ISO 8608 classes, comma-separated (default C,D,E,F)")
-    p.add_argument("--speeds", default="5..60km/h", help="a range (5..60km/h, --points speeds) or a list (10,20,30km/h)")
-    p.add_argument("--points", type=int, default=12, help="speeds in a range (default 12)")
-    p.add_argument("--distance", default="1km", help="road length a run (default 1km)")
-    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.add_argument("--classes", default="C,D,E,F", help="ISO 8608 classes, comma-separated")
+    p.add_argument("--speeds", default="5..60km/h", help="a range (from..to with a unit: --points speeds) or a list (10,20,30km/h)")
+    p.add_argument("--points", type=int, default=12, help="speeds in a range")
+    p.add_argument("--distance", default="1km", help="road length a run")
+    p.add_argument("--output", required=True, help="required: the folder to write into (made if missing)")
     p.set_defaults(run=cmd_ride_limit)

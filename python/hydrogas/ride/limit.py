@@ -21,8 +21,9 @@ LIMIT_COLUMNS = ("time", "seat_acc", "hull_pitch_acc")
 
 @dataclass(frozen=True)
 class RideLimit:
-    """``table``: one row a (class, speed): absorbed power, weighted r.m.s., validity;
-    ``limits``: one row a class: the speed (m/s) where the absorbed power reaches the
+    """``table``: one row a (class, speed (m/s)): absorbed power (W), seat weighted r.m.s.
+    (m/s^2), VDV, comfort, validity; ``limits``: one row a class: its G_d(n0) (``gd0``, m^3)
+    and the speed (``limit_speed``, m/s) where the absorbed power reaches the
     limit, interpolated linearly between the bracketing speeds (NaN when it is not
     reached in the range; ``note`` says which side)."""
 
@@ -72,9 +73,9 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
         progress("rides")
     rows = []
     for (road, s, _), res in zip(jobs, results):
-        row = {"road_class": road.road_class, "speed_m_s": s, "speed_km_h": s * 3.6}
+        row = {"road_class": road.road_class, "speed": s}
         if isinstance(res, BaseException):
-            row.update({"absorbed_power_w": math.nan, "seat_weighted_rms_m_s2": math.nan, "valid": False,
+            row.update({"absorbed_power": math.nan, "seat_weighted_rms": math.nan, "valid": False,
                         "invalid_reason": str(res)})
         else:
             from .measures import ride_measures  # only what ride-limit reads: comfort at the seat
@@ -82,7 +83,7 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
             m = ride_measures({k: res.data[k] for k in LIMIT_COLUMNS if k in res.data}, res.sample_rate, 0, [],
                               pitch="hull_pitch_acc" in res.data and v.spec["hull"].get("pitch_inertia", 0) > 0,
                               settle=settle)
-            row.update({"absorbed_power_w": m["absorbed_power"], "seat_weighted_rms_m_s2": m["seat_weighted_rms"],
+            row.update({"absorbed_power": m["absorbed_power"], "seat_weighted_rms": m["seat_weighted_rms"],
                         "seat_vdv": m["seat_vdv"], "comfort": m["comfort"], "valid": res.valid,
                         "invalid_reason": res.invalid_reason})
         rows.append(row)
@@ -90,9 +91,8 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
     limits = []
     for road in roads:
         part = table[table["road_class"] == road.road_class]
-        speed, note = limit_speed(part["speed_m_s"].to_numpy(), part["absorbed_power_w"].to_numpy(), limit_w)
-        limits.append({"road_class": road.road_class, "gd0_m3": road.g_d0, "limit_speed_m_s": speed,
-                       "limit_speed_km_h": speed * 3.6, "note": note})
+        speed, note = limit_speed(part["speed"].to_numpy(), part["absorbed_power"].to_numpy(), limit_w)
+        limits.append({"road_class": road.road_class, "gd0": road.g_d0, "limit_speed": speed, "note": note})
     return RideLimit(table, pd.DataFrame(limits), v, limit_w)
 
 

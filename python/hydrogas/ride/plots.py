@@ -146,13 +146,14 @@ def plot_ride_limit(limit):
     for k, row in limit.limits.iterrows():
         part = table[table["road_class"] == row["road_class"]]
         color = f"C{k}"
-        ap.semilogy(part["speed_km_h"], part["absorbed_power_w"], "o-", ms=3, color=color, label=f"class {row['road_class']}")
-        ar.plot(part["speed_km_h"], part["seat_weighted_rms_m_s2"], "o-", ms=3, color=color, label=f"class {row['road_class']}")
-        if np.isfinite(row["limit_speed_km_h"]):
-            ap.plot([row["limit_speed_km_h"]], [limit.limit_w], "v", color=color, ms=8)
+        kmh = part["speed"] * 3.6
+        ap.semilogy(kmh, part["absorbed_power"], "o-", ms=3, color=color, label=f"class {row['road_class']}")
+        ar.plot(kmh, part["seat_weighted_rms"], "o-", ms=3, color=color, label=f"class {row['road_class']}")
+        if np.isfinite(row["limit_speed"]):
+            ap.plot([row["limit_speed"] * 3.6], [limit.limit_w], "v", color=color, ms=8)
         bad = part[~part["valid"].astype(bool)]
         if len(bad):
-            ap.plot(bad["speed_km_h"], bad["absorbed_power_w"], "x", color="0.4", ms=7)
+            ap.plot(bad["speed"] * 3.6, bad["absorbed_power"], "x", color="0.4", ms=7, label="outside the model's validity")
     ap.axhline(limit.limit_w, color="k", ls="--", lw=1, label=f"{limit.limit_w:g} W limit")
     ap.set_ylabel("absorbed power at the driver's seat [W]")
     ar.set_ylabel("W_k weighted r.m.s. at the seat [m/s^2]")

@@ -155,19 +155,20 @@ def write_ride_limit(limit, directory: "str | Path", progress: Callable[[str], N
     written += paths
     e = html.escape
     rows = "".join(
-        f"<tr><td>{e(r['road_class'])}</td><td class=n>{r['gd0_m3'] * 1e6:g}</td><td class=n>"
-        f"{'-' if not math.isfinite(r['limit_speed_km_h']) else format(r['limit_speed_km_h'], '.3g')}</td><td>{e(r['note'])}</td></tr>"
+        f"<tr><td>{e(r['road_class'])}</td><td class=n>{r['gd0'] * 1e6:g}</td><td class=n>"
+        f"{'-' if not math.isfinite(r['limit_speed']) else format(r['limit_speed'] * 3.6, '.3g')}</td><td>{e(r['note'])}</td></tr>"
         for _, r in limit.limits.iterrows())
     bad = limit.table[~limit.table["valid"].astype(bool)]
     notes = "" if bad.empty else "<p class=warn>" + "; ".join(
-        f"class {e(r['road_class'])} at {r['speed_km_h']:.3g} km/h: {e(str(r['invalid_reason']))}" for _, r in bad.iterrows()) + "</p>"
+        f"class {e(r['road_class'])} at {r['speed'] * 3.6:.3g} km/h: {e(str(r['invalid_reason']))}" for _, r in bad.iterrows()) + "</p>"
     body = f"""<h1>Ride-limited speed of {e(limit.vehicle.name)} ({e(limit.vehicle.suspension)})</h1>
 <p>Absorbed power at the driver's seat against speed on ISO 8608 roads; the ride-limited speed is where it reaches
 {limit.limit_w:g} W (interpolated linearly between the speeds run). Made by hydrogas {e(__version__)}.</p>
 <table><thead><tr><th>class</th><th>G_d(n0) [1e-6 m^3]</th><th>ride-limited speed [km/h]</th><th>note</th></tr></thead><tbody>{rows}</tbody></table>
 {notes}
 {figures_html([item])}
-<p>Every class and speed in <code>ride_limit.csv</code>; the limits in <code>limit_speeds.csv</code>.</p>
+<p>Every class and speed in <code>ride_limit.csv</code>; the limits in <code>limit_speeds.csv</code> (SI: speeds in m/s,
+absorbed power in W, weighted r.m.s. in m/s^2, G_d(n0) in m^3).</p>
 """
     write_text_atomic(out / "report.html", html_page(f"hydrogas ride-limit: {limit.vehicle.name}", body))
     written.append(out / "report.html")

@@ -81,7 +81,7 @@ class RideResult:
 
     def _settings_row(self) -> dict:
         return {"vehicle": self.vehicle.name, "suspension": self.vehicle.suspension, "road": self.road.label(),
-                "speed_m_s": self.speed, "distance_m": self.distance, "duration_s": float(self.data["time"][-1]),
+                "speed": self.speed, "distance": self.distance, "duration": float(self.data["time"][-1]),
                 "valid": self.valid, "invalid_reason": self.invalid_reason}
 
     @property

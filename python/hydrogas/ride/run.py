@@ -13,6 +13,7 @@ from ..simulation import SolverSettings
 from .result import RideResult
 from .road import ISO8608, Road, parse
 from .vehicle import Vehicle, load_vehicle
+from ..validity import warn_if_invalid, warn_points
 
 #: Samples a second of the series (Hz): above twice the ISO 2631-1 band limit (100 Hz)
 #: would need more; 200 Hz keeps every weighting's band up to 80 Hz below Nyquist.
@@ -126,11 +127,14 @@ def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: in
 
     job = Job(vehicle, road, speed, distance, seed, sample_rate, suspension).check()
     rtol, atol, method, budget = _settings(solver)
+    where = f"{job.vehicle.name} ({job.vehicle.suspension}) on {job.road.label()} at {job.speed * 3.6:.3g} km/h"
     try:
         data = _keep(_core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, rtol, atol, method, budget), columns)
     except HydrogasError as exc:
-        raise type(exc)(f"{job.vehicle.name} on {job.road.label()} at {job.speed * 3.6:.3g} km/h: {exc}") from None
-    return job.result(data, settle)
+        raise type(exc)(f"{where}: {exc}") from None
+    result = job.result(data, settle)
+    warn_if_invalid(result, where)
+    return result
 
 
 def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None = None,
@@ -173,6 +177,8 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
             out.append(item)
             continue
         out.append(job.result(item, settle))
+    warn_points([(f"{j.road.label()} at {j.speed * 3.6:.3g} km/h", r) for j, r in zip(prepared, out)
+                 if not isinstance(r, BaseException)], f"rides of {v.name} ({v.suspension})")
     return out
 
 
