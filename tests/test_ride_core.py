@@ -180,3 +180,15 @@ def test_the_result_as_pandas_xarray_parquet_and_summary(tmp_path):
     # The seat is the hull's point at seat_x: a_seat = heave acc + seat_x pitch acc.
     x = res.vehicle.spec["hull"]["seat_x"]
     np.testing.assert_allclose(res.data["seat_acc"], res.data["hull_heave_acc"] + x * res.data["hull_pitch_acc"], atol=1e-9)
+
+
+def test_a_bump_taken_too_fast_lifts_the_wheel_and_lands_it():
+    with pytest.warns(hg.ValidityWarning):  # the paper model's rebound chamber cavitates on the landing
+        res = hg.ride("bmr-quarter", "bump:0.15m:0.6m:3m", "40 km/h", "30 m")
+    m = res.measures
+    assert m["lift_off_share_max"] > 0
+    # the share of samples off the ground, read from the core's own contact flag
+    assert m["stations"][0]["lift_off_share"] == pytest.approx(float(np.mean(res.data["contact_0"] == 0.0)), abs=1.5 / len(res))
+    assert res.data["tyre_force_0"][-1] > 0  # landed
+    for name in ("hull_heave", "wheel_0", "tyre_force_0", "unit_force_0", "seat_acc"):
+        assert np.all(np.isfinite(res.data[name]))
