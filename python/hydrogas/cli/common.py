@@ -77,9 +77,13 @@ class ValidityRecorder:
     def __enter__(self):
         import warnings
 
+        from ..simulation import AccuracyWarning
+        from ..validity import ValidityWarning
+
         self._catcher = warnings.catch_warnings()
         self._catcher.__enter__()
-        warnings.simplefilter("always")
+        for category in (ValidityWarning, AccuracyWarning):
+            warnings.simplefilter("always", category)
         warnings.showwarning = self._show
         return self
 
