@@ -21,7 +21,7 @@ def plan_from_args(args):
 
 
 def run_plan(args) -> int:
-    from ..report import validity_notes, write_test_plan
+    from ..report import figure_count, validity_notes, write_test_plan
     from ..testplan import run_test_plan
 
     from ..simulation import check_step_budget
@@ -36,7 +36,7 @@ def run_plan(args) -> int:
     check_step_budget(unit, max((s for _, s in plan.points()), key=lambda s: s.peak_velocity), plan.cycles, settings)
     out = check_output_dir(args.output)
     n_points = len(plan.frequencies) * len(plan.amplitudes)
-    n_figures = len(set(plan.frequencies)) + 4
+    n_figures = figure_count(plan)
     with progress_bar(n_points + n_figures, "test plan") as bar:
         state = {"done": 0}
 
