@@ -48,5 +48,5 @@ def register(sub) -> None:
     p.add_argument("--points-per-cycle", type=int, default=720, help="samples a period (default 720)")
     solver_options(p)
     strict_option(p)
-    p.add_argument("--output", required=True, help="folder for fv.csv and the F-v figure (made if missing)")
+    p.add_argument("--output", required=True, help="required: folder for fv.csv and the F-v figure (made if missing)")
     p.set_defaults(run=cmd_fv)

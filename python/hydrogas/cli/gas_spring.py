@@ -49,10 +49,10 @@ def register(sub) -> None:
     p.add_argument("--gamma", type=float, default=None,
                    help="heat capacity ratio of the ideal gas, in (1, 1.67] (default 1.4, nitrogen's); not with --real-gas")
     p.add_argument("--real-gas", action="store_true",
-                   help="real-gas nitrogen (reference equation of state, 200 to 700 K) instead of the ideal gas")
+                   help="real-gas nitrogen (reference equation of state, 200 to 700 K) instead of the ideal gas (off by default)")
     p.add_argument("--temperature", default="293.15 K", help="charge and wall temperature (default 293.15 K)")
     p.add_argument("--amplitude", default="25 mm", help="travel of the loops figure (default 25 mm)")
     solver_options(p)
     strict_option(p)
-    p.add_argument("--output", required=True, help="folder for gas_spring.csv and the figures")
+    p.add_argument("--output", required=True, help="required: folder for gas_spring.csv and the figures")
     p.set_defaults(run=cmd_gas_spring)

@@ -141,7 +141,7 @@ def register(sub) -> None:
     rig_options(p)
     p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
     solver_options(p)
-    p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
+    p.add_argument("--output", required=True, help="required: folder for comparison.csv and the overlay figures")
     p.set_defaults(run=cmd_compare)
 
 
@@ -153,5 +153,5 @@ def register(sub) -> None:
     p.add_argument("--loss", default="linear", help="linear, soft_l1, huber, cauchy or arctan (robust to outliers)")
     rig_options(p)
     solver_options(p)
-    p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
+    p.add_argument("--output", required=True, help="required: folder for fitted.toml, the tables and the figures")
     p.set_defaults(run=cmd_fit)

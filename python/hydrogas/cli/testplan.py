@@ -77,12 +77,12 @@ def register(sub) -> None:
     unit_options(p)
     p.add_argument("--frequencies", help="comma-separated, Hz (default the paper's 1,2,3,4,5)")
     p.add_argument("--amplitudes", default="10,20,30,40,50mm", help="comma-separated; a unit on the last applies to all (default 10,20,30,40,50mm)")
-    p.add_argument("--speeds", help="road speeds, e.g. 5,10,20km/h (with --wavelengths: f = v / a)")
-    p.add_argument("--wavelengths", help="road wavelengths, e.g. 2,4m")
+    p.add_argument("--speeds", help="road speeds, e.g. 5,10,20km/h, with --wavelengths: f = v / a (default: none, the plan is --frequencies)")
+    p.add_argument("--wavelengths", help="road wavelengths, e.g. 2,4m, with --speeds (default: none)")
     p.add_argument("--cycles", type=int, default=5, help="periods each point runs (default 5); the last is read off")
     solver_options(p)
     strict_option(p)
-    p.add_argument("--output", required=True, help="folder to write into (made if missing)")
+    p.add_argument("--output", required=True, help="required: folder to write into (made if missing)")
     p.set_defaults(run=cmd_test_plan)
 
 
