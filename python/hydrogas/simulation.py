@@ -365,9 +365,15 @@ def simulate(
     """Runs ``unit`` under ``experiment`` from its static equilibrium at the
     motion's first position (mid-stroke for a sine).
 
-    A `Sine` runs ``cycles`` periods sampled ``points_per_cycle`` times each; a
-    `Tabulated` motion runs over its own span, sampled at ``times`` (default:
-    the table's own times); ``cycles`` and ``points_per_cycle`` do not apply.
+    A `Sine` or a `Triangle` runs ``cycles`` periods sampled ``points_per_cycle``
+    times each; a `Step` runs over its duration, sampled ``points_per_cycle + 1``
+    times (or at ``times``); a `Tabulated` motion runs over its own span, sampled
+    at ``times`` (default: the table's own times); ``cycles`` and
+    ``points_per_cycle`` do not apply.
+
+    A periodic run that would need more steps than ``solver.step_budget`` is
+    refused before it starts (`check_step_budget`); a result outside the model's
+    validity issues a `ValidityWarning` (``res.valid``, ``res.invalid_reason``).
 
     Examples
     --------
