@@ -135,6 +135,10 @@ pub trait Rosenbrock {
     fn domain_error(&self, _t: f64, _y: &Self::State) -> Option<String> {
         None
     }
+    /// As [`OdeSystem::collapse_reason`].
+    fn collapse_reason(&self, _t: f64, _y: &Self::State) -> Option<String> {
+        None
+    }
 }
 
 /// An observer of a [`Rosenbrock`] system's states: [`Observer`] for any storage.
@@ -212,6 +216,9 @@ impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
     #[inline(always)]
     fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
         self.0.domain_error(t, y)
+    }
+    fn collapse_reason(&self, t: f64, y: &[f64; N]) -> Option<String> {
+        self.0.collapse_reason(t, y)
     }
 }
 
