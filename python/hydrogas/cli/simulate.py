@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import sys
+
 from ..errors import HydrogasError
-from .common import check_output_file, load_from_args, solver_from_args, solver_options, strict_option, unit_options
+from .common import check_figure_file, check_output_file, load_from_args, solver_from_args, solver_options, strict_option, unit_options
 
 
 def summary(result) -> str:
@@ -53,7 +55,7 @@ def cmd_simulate(args) -> int:
 
     output = check_output_file(args.output)
     output_format(output)  # .csv or .parquet, refused before any work otherwise
-    plot = check_output_file(args.plot, "plot") if args.plot else None
+    plot = check_figure_file(args.plot, "plot") if args.plot else None
     settings = solver_from_args(args)
     motion = motion_from_args(args)
     unit = load_from_args(args)
@@ -68,8 +70,9 @@ def cmd_simulate(args) -> int:
         from ..plotting import plot_loops
 
         plot_loops(result.last_cycle(), plot)
-    print(summary(result))
-    print(f"wrote {output}" + (f" and {plot}" if plot else ""))
+    info = sys.stderr if args.output == "-" else sys.stdout  # "-": the CSV has standard output to itself
+    print(summary(result), file=info)
+    print(f"wrote {output}" + (f" and {plot}" if plot else ""), file=info)
     return 0
 
 
@@ -89,6 +92,6 @@ def register(sub) -> None:
     solver_options(p)
     strict_option(p)
     p.add_argument("--output", required=True,
-                   help="file to write, by its suffix: .csv (a '# key: value' metadata header, then the columns) or .parquet (required)")
-    p.add_argument("--plot", help="also draw the last cycle's loops to this PNG (default: no figure)")
+                   help="file to write ('-': standard output, as CSV), by its suffix: .csv (a '# key: value' metadata header, then the columns) or .parquet (required)")
+    p.add_argument("--plot", help="also draw the last cycle's loops (PNG, SVG, PDF, ...: by its suffix; default: no figure)")
     p.set_defaults(run=cmd_simulate)

@@ -195,7 +195,7 @@ class PlanExperiment(Experiment):
 
     @staticmethod
     def _failed(sine: Sine, exc: BaseException, parsed, traces) -> dict:
-        row = summary_row(sine, _nan_result(sine))
+        row = summary_row(sine, exc) if isinstance(exc, HydrogasError) else summary_row(sine, _nan_result(sine))
         for name in traces:
             row[name] = math.nan
         if "valid" in row:
