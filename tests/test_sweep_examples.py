@@ -73,3 +73,18 @@ def test_the_tolerance_study(tmp_path):
     res = hg.simulate(unit, hg.Sine(2.0, 0.025), 5, 720)
     row = rows[rows["key"] == first["key"]].iloc[0]
     assert row["peak_damping_force_rebound"] == summary_row(hg.Sine(2.0, 0.025), res)["peak_damping_force_rebound"]
+
+
+def test_the_ride_charge_study(tmp_path):
+    import xarray as xr
+
+    out = tmp_path / "ride"
+    sweep_cli("ride-charge.toml", out)
+    ds = xr.open_dataset(out / "grid.nc", engine="h5netcdf")
+    assert dict(ds.sizes) == {"station_defaults.set.gas.pressure": 5, "speed": 3}
+    assert (ds["status"] == "ok").all()
+    rms = ds["seat_weighted_rms"]
+    assert (rms > 0).all()
+    # A rougher ride at a higher speed on the same road, for every charge.
+    assert (rms.isel(speed=-1) > rms.isel(speed=0)).all()
+    assert (out / "pareto.csv").is_file() and (out / "figures" / "curves_seat_weighted_rms.png").is_file()

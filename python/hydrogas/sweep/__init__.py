@@ -37,7 +37,7 @@ from ..errors import HydrogasError
 from . import designs as _designs
 from . import execute, sensitivity
 from .experiments import KINDS as EXPERIMENT_KINDS
-from .experiments import Experiment, PlanExperiment
+from .experiments import Experiment, PlanExperiment, RideExperiment
 from .spec import DESIGNS, DISTRIBUTIONS, Factor, SweepSpec, check, resolve
 from .spec import load as _load_spec
 from .spec import parse as _parse_spec
@@ -57,9 +57,10 @@ class Sweep:
         self.designs = _designs.generate(spec)
         if not len(self.designs):
             raise HydrogasError(f"{spec.path or 'sweep'}: empty design: no design to run")
-        model, values = self.base.model, dict(self.base.values)
+        model, values = getattr(self.base, "model", "extended"), dict(getattr(self.base, "values", {}))
         merged = {**values, **self.fixed}
-        self.overrides = [{**self.fixed, **resolve(v, merged, model)} for v in self.designs.values]
+        own = getattr(spec.experiment, "resolve", None)
+        self.overrides = [{**self.fixed, **(own(v, self.base) if own else resolve(v, merged, model))} for v in self.designs.values]
         self.keys = execute.design_keys(self.base, spec.experiment, spec.solver, spec.traces, self.overrides)
 
     @classmethod
@@ -218,8 +219,8 @@ def grid_dataset(sweep: Sweep, frame):
     for f in spec.factors:
         if f.unit and f.unit != "1":
             ds[f.key].attrs["units"] = f.unit
-    ds.attrs.update(name=spec.name, unit=str(sweep.base.name), version=execute.version_tag())
+    ds.attrs.update(name=spec.name, unit=str(getattr(sweep.base, "name", sweep.base)), version=execute.version_tag())
     return ds
 
 
-__all__ = ["DESIGNS", "DISTRIBUTIONS", "EXPERIMENT_KINDS", "Experiment", "Factor", "PlanExperiment", "Sweep", "SweepResult", "SweepSpec"]
+__all__ = ["DESIGNS", "DISTRIBUTIONS", "EXPERIMENT_KINDS", "Experiment", "Factor", "PlanExperiment", "RideExperiment", "Sweep", "SweepResult", "SweepSpec"]

@@ -44,14 +44,16 @@ def base_signature(base) -> dict:
 
 def design_keys(base, experiment, solver, traces, overrides: Iterable[dict]) -> list[str]:
     """The key of each design: a hash of what makes its rows (unit, changes, experiment, solver, model version)."""
-    common = _digest({"base": base_signature(base), "experiment": experiment.key(), "solver": asdict(solver),
+    signature = experiment.signature(base) if hasattr(experiment, "signature") else base_signature(base)
+    common = _digest({"base": signature, "experiment": experiment.key(), "solver": asdict(solver) if solver else None,
                       "traces": list(traces), "version": version_tag()})
     return [_digest({"common": common, "design": o})[:32] for o in overrides]
 
 
 def payload_of(base, experiment, solver, traces, factor_keys) -> dict:
     """What a worker needs besides the chunk (plain data: it travels to other processes)."""
-    return {"base": {**base_signature(base), "name": base.name}, "experiment": experiment, "solver": solver,
+    plain = experiment.base_payload(base) if hasattr(experiment, "base_payload") else {**base_signature(base), "name": base.name}
+    return {"base": plain, "experiment": experiment, "solver": solver,
             "traces": tuple(traces), "factors": tuple(factor_keys), "version": version_tag()}
 
 
@@ -65,8 +67,8 @@ def run_chunk(payload: dict, chunk: list[tuple[str, dict, dict]]):
     if payload["version"] != version_tag():
         raise HydrogasError(f"this worker runs hydrogas {version_tag()}, the sweep was keyed for {payload['version']}: install the same build everywhere")
     b = payload["base"]
-    base = Unit(b["values"], name=b["name"], model=b["model"], gas=b["gas"])
     exp = payload["experiment"]
+    base = exp.base_from_payload(b) if hasattr(exp, "base_from_payload") else Unit(b["values"], name=b["name"], model=b["model"], gas=b["gas"])
     subjects = []
     for _, _, overrides in chunk:
         try:

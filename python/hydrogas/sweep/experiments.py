@@ -287,3 +287,202 @@ def experiment_from_table(table: dict, where: str) -> Experiment:
     if kind not in KINDS:
         raise ParameterError(f"{where}: unknown experiment kind {kind!r} (known: {', '.join(KINDS)})", "kind")
     return KINDS[kind](table, where)
+
+
+class RideExperiment(Experiment):
+    """A vehicle over roads (docs/vehicle.md): every road at every speed over one distance.
+    The base is a vehicle (``vehicle = "bmr-quarter"`` or a vehicle file); a factor is any
+    override path of the vehicle files (``hull.mass``, ``station[*].tyre_stiffness``,
+    ``station_defaults.set.gas.pressure``); the measures are the ride's summary columns.
+    Each design's points are one batch of the core (`hydrogas.ride.ride_batch`)."""
+
+    kind = "ride"
+
+    def __init__(self, roads: list[str], speeds: list[float], distance: float, seed: int | None,
+                 sample_rate: float | None, settle: float, suspension: str | None):
+        from ..ride import road as roads_mod
+
+        self.roads = roads
+        self.road_objects = [roads_mod.parse(r, seed) for r in roads]
+        self.speeds, self.distance, self.seed = speeds, distance, seed
+        self.sample_rate, self.settle, self.suspension = sample_rate, settle, suspension
+        self.points = [(r, s) for r in range(len(roads)) for s in speeds]
+        self._measures: tuple[str, ...] | None = None
+
+    def key(self) -> dict:
+        return {"kind": "ride", "roads": self.roads, "speeds": self.speeds, "distance": self.distance, "seed": self.seed,
+                "sample_rate": self.sample_rate, "settle": self.settle, "suspension": self.suspension}
+
+    def point_count(self) -> int:
+        return len(self.points)
+
+    def point_names(self) -> tuple[str, ...]:
+        return ("road", "speed")
+
+    def measure_names(self) -> tuple[str, ...] | None:
+        """The ride's summary columns (known once `check` has run a short ride of the base)."""
+        return self._measures
+
+    def unit_of(self, key: str) -> str:
+        """The SI unit of a vehicle override path ("" for a name)."""
+        from ..parameters import DIAMETERS, spec_of
+        from ..ride import vehicle as V
+
+        path = re.sub(r"^stations?\[(\*|\d+)\]\.", "station.", key).split(".")
+        tables = {"hull": V.HULL_KEYS, "torsion_bar": V.TORSION_KEYS}
+        unit = None
+        if len(path) == 1 and path[0] in V.TOP_KEYS and V.TOP_KEYS[path[0]] not in (dict, list):
+            unit = V.TOP_KEYS[path[0]]
+        elif len(path) == 2 and path[0] in tables:
+            unit = tables[path[0]].get(path[1])
+        elif path[0] in ("station", "station_defaults") and len(path) >= 2:
+            rest = path[1:]
+            if rest[0] == "set" and len(rest) >= 2:
+                inner = ".".join(rest[1:])
+                unit = "" if inner in ("model", "gas.model") else ("m" if inner in DIAMETERS else spec_of(inner, "extended").unit)
+            elif rest[0] == "arm" and len(rest) == 2:
+                unit = V.ARM_KEYS.get(rest[1])
+            elif rest[0] in ("bump_stop", "rebound_stop") and len(rest) == 2:
+                unit = V.STOP_KEYS.get(rest[1])
+            elif len(rest) == 1:
+                unit = V.STATION_KEYS.get(rest[0])
+        if unit is None or unit in (dict, list):
+            raise ParameterError(f"parameter '{key}': not a vehicle file's value (hull.mass, station[*].tyre_stiffness, "
+                                 f"station_defaults.set.gas.pressure, ...)", key)
+        return "" if unit is str else unit
+
+    def resolve(self, values: dict, base) -> dict:
+        """Names as they are; numbers in SI (the vehicle files read a bare number as SI)."""
+        out = {}
+        for key, v in values.items():
+            unit = self.unit_of(key)
+            out[key] = v if unit == "" or not isinstance(v, str) else float(to_si(v, unit, f"parameter '{key}'"))
+        return out
+
+    def load_base(self, base: str):
+        from ..ride import load_vehicle
+
+        load_vehicle(base).check()
+        return base  # a name or a path: each design loads it with its overrides
+
+    def signature(self, base) -> dict:
+        from importlib import resources
+
+        from ..ride.vehicle import BUILT_IN
+
+        path = resources.files("hydrogas") / "data" / "vehicles" / BUILT_IN[base] if base in BUILT_IN else base
+        return {"vehicle": str(base), "file": open(str(path), encoding="utf-8").read()}
+
+    def base_payload(self, base):
+        return base
+
+    def base_from_payload(self, payload):
+        return payload
+
+    def _file(self, base) -> dict:
+        import tomllib
+
+        return tomllib.loads(self.signature(base)["file"])
+
+    def subject(self, base, overrides: dict):
+        from ..ride import load_vehicle
+
+        # A unit parameter of a station (``station_defaults.set.gas.pressure``) joins that
+        # station's ``set`` table, whose keys are themselves dotted.
+        plain, sets = {}, {}
+        for key, v in overrides.items():
+            m = re.match(r"^(station_defaults|stations?\[(?:\*|\d+)\])\.set\.(.+)$", key)
+            if m:
+                sets.setdefault(m.group(1), {})[m.group(2)] = v
+            else:
+                plain[key] = v
+        if sets:
+            data = self._file(base)
+            for prefix, inner in sets.items():
+                own = data.get("station_defaults", {}).get("set", {}) if prefix == "station_defaults" else {}
+                plain[f"{prefix}.set"] = {**own, **inner}
+        vehicle = load_vehicle(base, overrides=plain or None, suspension=self.suspension)
+        return vehicle.check()
+
+    def check(self, base, solver) -> None:
+        """Runs the base a short way on the first road to learn the ride's measure columns."""
+        import warnings
+
+        from ..ride import ride
+        from ..validity import ValidityWarning
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ValidityWarning)
+            res = ride(base, self.road_objects[0], self.speeds[0], min(self.distance, 20.0), solver=solver,
+                       settle=0.0, suspension=self.suspension, **({"sample_rate": self.sample_rate} if self.sample_rate else {}))
+        row = res.summary.iloc[0].to_dict()
+        self._measures = tuple(k for k in row if k not in self.point_names())
+
+    def run(self, subjects: list, solver, traces: tuple[str, ...]) -> list[list[dict]]:
+        import warnings
+
+        from ..ride import ride_batch
+        from ..validity import ValidityWarning
+
+        if traces:
+            raise HydrogasError("a ride experiment keeps the ride's measures, not trace statistics")
+        jobs = [(self.road_objects[r], s, self.distance) for r, s in self.points]
+        extra = {"sample_rate": self.sample_rate} if self.sample_rate else {}
+        out = []
+        for vehicle in subjects:
+            if isinstance(vehicle, Exception):
+                out.append([self._failed(r, s, vehicle) for r, s in self.points])
+                continue
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ValidityWarning)
+                try:
+                    results = ride_batch(vehicle, jobs, self.seed, solver, settle=self.settle, errors="return", **extra)
+                except HydrogasError as exc:
+                    results = [exc] * len(jobs)
+            rows = []
+            for (r, s), res in zip(self.points, results):
+                if isinstance(res, BaseException):
+                    rows.append(self._failed(r, s, res))
+                    continue
+                row = res.summary.iloc[0].to_dict()
+                row["road"], row["speed"] = self.roads[r], s
+                row["status"] = "ok" if res.valid else "invalid"
+                row["reason"] = "" if res.valid else f"{res.invalid_reason} (outside the model's validity)"
+                rows.append(row)
+            out.append(rows)
+        return out
+
+    def _failed(self, r: int, s: float, exc: BaseException) -> dict:
+        row = {m: math.nan for m in (self._measures or ())}
+        row.update(road=self.roads[r], speed=s, valid=False, status="failed", reason=f"{type(exc).__name__}: {exc}")
+        for k in ("vehicle", "suspension", "invalid_reason"):
+            if k in row:
+                row[k] = ""
+        return row
+
+
+def _ride(table: dict, where: str) -> RideExperiment:
+    keys = {"kind", "roads", "road", "speeds", "speed", "distance", "seed", "sample_rate", "settle", "suspension"}
+    extra = sorted(set(table) - keys)
+    if extra:
+        raise ParameterError(f"{where}: unknown key '{extra[0]}' for a 'ride' experiment (keys: {', '.join(sorted(keys - {'kind'}))})", extra[0])
+    roads = table.get("roads", table.get("road", "iso8608:D"))
+    roads = roads if isinstance(roads, list) else [roads]
+    speeds = _list_or_range(table, "speeds", "m/s", where, table.get("speed", "30 km/h"))
+    try:
+        speeds = [float(to_si(v, "m/s", f"{where}: speed")) for v in speeds]
+        distance = float(to_si(table.get("distance", "200 m"), "m", f"{where}: distance"))
+        sample_rate = float(to_si(table["sample_rate"], "Hz", f"{where}: sample_rate")) if "sample_rate" in table else None
+        settle = float(to_si(table.get("settle", 0.0), "s", f"{where}: settle"))
+        seed = table.get("seed")
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+            raise ParameterError(f"{where}: seed must be a whole number, got {seed!r}")
+        exp = RideExperiment([str(r) for r in roads], speeds, distance, seed, sample_rate, settle, table.get("suspension"))
+    except (ExcitationError, ParameterError) as exc:
+        raise ParameterError(f"{where}: {exc}") from None
+    if not roads or not speeds or any(s <= 0 for s in speeds) or distance <= 0:
+        raise ParameterError(f"{where}: a ride needs roads, positive speeds and a positive distance")
+    return exp
+
+
+KINDS["ride"] = _ride

@@ -165,7 +165,7 @@ class SweepSpec:
     factors: list[Factor]
     design: Design
     experiment: Experiment
-    solver: SolverSettings
+    solver: SolverSettings | None
     measures: tuple[str, ...]
     traces: tuple[str, ...]
     pareto: Pareto | None = None
@@ -173,6 +173,9 @@ class SweepSpec:
     chunk: int | None = None
     description: str = ""
     text: str = ""
+    raw: dict = field(default_factory=dict)
+    #: The measures are checked in `check` (the experiment learns its columns from the base).
+    deferred: bool = False
 
     @property
     def factor_keys(self) -> list[str]:
@@ -183,9 +186,14 @@ def _where(path: Path | None) -> str:
     return str(path) if path is not None else "sweep"
 
 
-def _factor(key: str, raw: Any, where: str, model: str) -> Factor:
+def _factor(key: str, raw: Any, where: str, model: str, unit_of=None) -> Factor:
     at = f"{where}: factor '{key}'"
-    if key in CATEGORICAL:
+    if unit_of is not None:  # the experiment's own keys (a vehicle's override paths)
+        try:
+            unit = unit_of(key)
+        except ParameterError as exc:
+            raise ParameterError(f"{where}: factor {exc}", key) from None
+    elif key in CATEGORICAL:
         unit = ""
     elif key in ALIASES and not _known_key(key, model):
         unit = ALIASES[key][1]
@@ -334,7 +342,7 @@ def _measure(name: Any, available: tuple[str, ...], where: str) -> str:
     raise ParameterError(f"{where}: unknown measure '{name}'{hint}", "measures")
 
 
-TOP = {"name", "description", "unit", "measures", "chunk", "set", "factors", "design", "experiment", "solver", "pareto", "curves"}
+TOP = {"name", "description", "unit", "vehicle", "measures", "chunk", "set", "factors", "design", "experiment", "solver", "pareto", "curves"}
 
 
 def parse(text: str, path: Path | None = None) -> SweepSpec:
@@ -348,22 +356,28 @@ def parse(text: str, path: Path | None = None) -> SweepSpec:
     if extra:
         near = difflib.get_close_matches(extra[0], sorted(TOP), n=1)
         hint = f" (did you mean '{near[0]}'?)" if near else ""
-        if extra[0] == "vehicle":
-            hint = " (vehicles come with the ride experiment, which this version does not have)"
         raise ParameterError(f"{where}: unknown key '{extra[0]}'{hint}")
-    base = data.get("unit", "bmr")
-    if not isinstance(base, str):
-        raise ParameterError(f"{where}: unit must be a built-in unit's name or a parameter file's path")
-    if base not in BUILT_IN and path is not None and not Path(base).is_absolute():
-        base = str((path.parent / base).resolve())
     experiment = experiment_from_table(data.get("experiment", {}), f"{where}: [experiment]")
+    ride = experiment.kind == "ride"
+    if ride and "unit" in data:
+        raise ParameterError(f"{where}: a ride experiment's base is a vehicle (vehicle = ...), not a unit")
+    if not ride and "vehicle" in data:
+        raise ParameterError(f"{where}: a vehicle is the base of a ride experiment ([experiment] kind = \"ride\")")
+    base = data.get("vehicle", "bmr-quarter") if ride else data.get("unit", "bmr")
+    if not isinstance(base, str):
+        raise ParameterError(f"{where}: {'vehicle' if ride else 'unit'} must be a built-in one's name or a file's path")
+    from ..ride.vehicle import BUILT_IN as VEHICLES
+
+    if base not in BUILT_IN and base not in VEHICLES and path is not None and not Path(base).is_absolute():
+        base = str((path.parent / base).resolve())
     design = _design(data.get("design"), where)
     # The keys' units come from the base model's table (the extended one if a design may switch to it).
     factors_raw = data.get("factors")
     if not isinstance(factors_raw, dict) or not factors_raw:
         raise ParameterError(f"{where}: empty design: [factors] names no factor")
     # Units of keys from the widest table; whether the base model has a key is the check's to say.
-    factors = [_factor(k, v, where, "extended") for k, v in _flat_factors(factors_raw).items()]
+    unit_of = getattr(experiment, "unit_of", None)
+    factors = [_factor(k, v, where, "extended", unit_of) for k, v in _flat_factors(factors_raw).items()]
     for f in factors:
         if design.kind == "grid":
             if f.form == "distribution":
@@ -377,16 +391,14 @@ def parse(text: str, path: Path | None = None) -> SweepSpec:
     clash = sorted(set(fixed) & {f.key for f in factors})
     if clash:
         raise ParameterError(f"{where}: '{clash[0]}' is both set and a factor")
-    available = experiment.point_names() + experiment.measure_names()
     raw_measures = data.get("measures")
-    if raw_measures is None:
-        measures = experiment.measure_names()
+    if raw_measures is not None and (not isinstance(raw_measures, list) or not raw_measures):
+        raise ParameterError(f"{where}: measures must be a non-empty list of column names")
+    if experiment.measure_names() is None:  # known once the base has run (see `check`)
+        measures, traces, pareto = tuple(raw_measures or ()), (), None
     else:
-        if not isinstance(raw_measures, list) or not raw_measures:
-            raise ParameterError(f"{where}: measures must be a non-empty list of column names")
-        measures = tuple(dict.fromkeys(_measure(m, available, where) for m in raw_measures))
-    traces = tuple(m for m in measures if m not in available)
-    pareto = _pareto(data.get("pareto"), measures, where)
+        measures, traces = _measures(raw_measures, experiment, where)
+        pareto = _pareto(data.get("pareto"), measures, where)
     curves = data.get("curves", {})
     if not isinstance(curves, dict) or set(curves) - {"x", "curves"}:
         raise ParameterError(f"{where}: [curves] takes x (a point column or factor) and curves (a factor)")
@@ -398,10 +410,21 @@ def parse(text: str, path: Path | None = None) -> SweepSpec:
         raise ParameterError(f"{where}: chunk (designs a task) must be a whole number of at least 1")
     return SweepSpec(
         name=str(data.get("name", path.stem if path else "sweep")), path=path, base=base, fixed=fixed,
-        factors=factors, design=design, experiment=experiment, solver=_solver(data.get("solver"), where),
+        factors=factors, design=design, experiment=experiment,
+        solver=None if ride and data.get("solver") is None else _solver(data.get("solver"), where),
         measures=measures, traces=traces, pareto=pareto, curves=curves, chunk=chunk,
-        description=str(data.get("description", "")), text=text,
+        description=str(data.get("description", "")), text=text, raw=data,
+        deferred=experiment.measure_names() is None,
     )
+
+
+def _measures(raw_measures, experiment, where: str) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    available = experiment.point_names() + experiment.measure_names()
+    if raw_measures is None:
+        measures = experiment.measure_names()
+    else:
+        measures = tuple(dict.fromkeys(_measure(m, available, where) for m in raw_measures))
+    return measures, tuple(m for m in measures if m not in available)
 
 
 def _flat_factors(table: dict, prefix: str = "") -> dict:
@@ -466,8 +489,10 @@ def check(spec: SweepSpec):
         raise ParameterError(f"{where}: unit: {exc}", exc.key) from None
     model = getattr(base, "model", "extended")
     values = dict(getattr(base, "values", {}))
+    own = getattr(exp, "resolve", None)
+    convert = (lambda v, b: own(v, base)) if own else (lambda v, b: resolve(v, b, model))
     try:
-        fixed = resolve(spec.fixed, values, model)
+        fixed = convert(spec.fixed, values)
         fixed_base = exp.subject(base, fixed)
     except ParameterError as exc:
         raise ParameterError(f"{where}: [set] {exc}", exc.key) from None
@@ -475,10 +500,13 @@ def check(spec: SweepSpec):
         exp.check(fixed_base, spec.solver)
     except ParameterError as exc:
         raise ParameterError(f"{where}: [solver] {exc}", exc.key) from None
+    if spec.deferred:  # the experiment knows its columns now that the base has run
+        spec.measures, spec.traces = _measures(spec.raw.get("measures"), exp, where)
+        spec.pareto = _pareto(spec.raw.get("pareto"), spec.measures, where)
     for f in spec.factors:
         for v in f.support():
             try:
-                exp.subject(base, {**fixed, **resolve({f.key: v}, {**values, **fixed}, model)})
+                exp.subject(base, {**fixed, **convert({f.key: v}, {**values, **fixed})})
             except ParameterError as exc:
                 shown = v if isinstance(v, str) else f"{v:g} {f.unit if f.unit != '1' else ''}".rstrip()
                 raise ParameterError(f"{where}: factor '{f.key}' at {shown}: {exc}", f.key) from None
