@@ -92,7 +92,7 @@ def test_orifice_diameter_sets_the_area_of_a_round_orifice():
         (('["peak_force_rebound"]', '["peak_force_rebond"]'), "did you mean 'peak_force_rebound'"),
         (('["9 MPa", "11 MPa"]', '["-1 MPa", "11 MPa"]'), "must be positive"),
         (('["9 MPa", "11 MPa"]', '["9 kg", "11 MPa"]'), "not in units of Pa"),
-        (('kind = "sine"', 'kind = "ride"'), "unknown experiment kind 'ride'"),
+        (('kind = "sine"', 'kind = "rig"'), "unknown experiment kind 'rig'"),
         (('unit = "bmr"', 'unit = "nowhere.toml"'), "neither a built-in unit"),
     ],
 )
