@@ -40,7 +40,7 @@ def test_the_loop_moves_as_the_oil_lost_says_and_the_run_is_marked_when_it_passe
     k = int(round(r.invalid["time"] * 3.0 * m))
     drift_then = -v["piston.rod_area"] / compliance * (oil[k] - oil[0])
     assert abs(drift_then) == pytest.approx(0.01 * span, rel=0.05)
-    assert "extended model" in r.invalid["reason"] and "1 %" in r.invalid["reason"]
+    assert "extended model" in r.invalid_reason and "1 %" in r.invalid_reason
 
 
 def test_valid_after_5_cycles_invalid_after_500_with_the_reason():

@@ -32,7 +32,7 @@ def test_a_fifo_is_written_through_and_stays_a_fifo(tmp_path, monkeypatch):
     assert main(RUN + ["--output", "f.csv"]) == 0
     t.join(30)
     assert stat.S_ISFIFO(os.stat("f.csv").st_mode)
-    lines = got["text"].splitlines()
+    lines = [l for l in got["text"].splitlines() if not l.startswith("#")]  # past the metadata header
     assert lines[0] == HEADER and len(lines) == 22
     assert sorted(os.listdir()) == ["f.csv"]  # no temporary left
 
@@ -46,7 +46,7 @@ def test_a_symlink_is_followed_to_its_target_which_keeps_its_mode(tmp_path, monk
     os.symlink("data/t.csv", "link.csv")
     assert main(RUN + ["--output", "link.csv"]) == 0
     assert os.path.islink("link.csv") and os.readlink("link.csv") == "data/t.csv"
-    assert target.read_text().splitlines()[0] == HEADER
+    assert HEADER in target.read_text().splitlines()
     assert stat.S_IMODE(target.stat().st_mode) == 0o600
     assert sorted(os.listdir("data")) == ["t.csv"]
 
@@ -82,8 +82,9 @@ def test_dev_null_stays_a_device_and_dev_full_is_one_line(tmp_path, monkeypatch,
 def test_dash_writes_the_csv_to_standard_output_alone(tmp_path):
     r = subprocess.run([sys.executable, "-m", "hydrogas", *RUN, "--output", "-"], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    table = np.loadtxt(r.stdout.splitlines()[1:], delimiter=",")
-    assert r.stdout.splitlines()[0] == HEADER and table.shape == (21, 9)
+    lines = [l for l in r.stdout.splitlines() if not l.startswith("#")]
+    table = np.loadtxt(lines[1:], delimiter=",")
+    assert lines[0] == HEADER and table.shape == (21, 9)
     assert "peak force" in r.stderr  # the summary goes aside
     assert os.listdir(tmp_path) == []
 
@@ -114,14 +115,15 @@ def test_an_output_folder_is_made_on_the_first_write_and_goes_if_left_empty(tmp_
 
 
 SIGTERM_SCRIPT = """
-import os, signal, sys
-import numpy as np
+import os, pathlib, signal, sys
 from hydrogas import cli
-original = np.savetxt
-def savetxt(path, *a, **k):
-    original(path, *a, **k)
-    os.kill(os.getpid(), signal.SIGTERM)  # as a user's kill would, mid-write
-np.savetxt = savetxt
+original = pathlib.Path.write_text
+def write_text(self, *a, **k):
+    done = original(self, *a, **k)
+    if self.name.startswith(".x."):  # the temporary file of x.csv, written
+        os.kill(os.getpid(), signal.SIGTERM)  # as a user's kill would, mid-write
+    return done
+pathlib.Path.write_text = write_text
 sys.exit(cli.main(sys.argv[1:]))
 """
 

@@ -124,22 +124,27 @@ def test_the_command_writes_its_files_and_names_the_invalid_points(tmp_path):
 
 
 def test_a_point_whose_solve_fails_is_a_row_marked_invalid_and_the_rest_complete(tmp_path):
-    # A step budget the slow, small points fit in and the fast, large ones do not
-    # (1 Hz / 10 mm takes about 350 steps a cycle, 5 Hz / 50 mm about 1000).
+    # 5 Hz at 97 % of the extension stroke empties the compression chamber (the
+    # solver stops); the other points run as they would alone.
+    import warnings
+
     from hydrogas.report import validity_notes, write_test_plan
 
     unit = hg.load_unit("bmr")
-    plan = hg.TestPlan(frequencies=[1, 5], amplitudes=[0.01, 0.05], cycles=1, points_per_cycle=50)
-    result = hg.run_test_plan(unit, plan, solver=hg.SolverSettings(step_budget=600))
+    a = 0.97 * unit.stroke()[1]
+    plan = hg.TestPlan(frequencies=[1, 5], amplitudes=[0.01, a], cycles=2, points_per_cycle=50)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hg.ValidityWarning)
+        result = hg.run_test_plan(unit, plan)
     s = result.summary
-    assert len(s) == 4 and len(result.results) + len(result.failures) == 4
+    assert len(s) == 4 and [r is None for r in result.results] == [False, False, False, True]
     failed = s[s["invalid_quantity"] == "solver"]
-    assert list(zip(failed["frequency_hz"], failed["amplitude_m"])) == [(5.0, 0.05)]
-    assert "step budget" in failed["invalid_reason"].iloc[0] or "steps" in failed["invalid_reason"].iloc[0]
-    ok = s.iloc[0]
-    single = hg.simulate(unit, hg.Sine(1, 0.01), cycles=1, points_per_cycle=50).last_cycle().peaks()
-    assert ok["peak_force_rebound_n"] == single["force_rebound"]  # the good points as a run alone gives them
+    assert list(zip(failed["frequency"], failed["amplitude"])) == [(5.0, a)]
+    assert "the compression chamber volume went to zero" in failed["invalid_reason"].iloc[0]
+    single = hg.simulate(unit, hg.Sine(5, 0.01), cycles=2, points_per_cycle=50).last_cycle().peaks()
+    assert s.iloc[2]["peak_force_rebound"] == single["peak_force_rebound"]  # as the point alone gives it
     assert any("the solve failed" in n for n in validity_notes(result))
     written = write_test_plan(result, tmp_path / "out")
     assert (tmp_path / "out" / "summary.csv").read_text().count("the solve failed") == 1
     assert all(p.exists() for p in written)
+    assert len(result.cycles()["point"].unique()) == 3

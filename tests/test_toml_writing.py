@@ -51,3 +51,30 @@ def test_a_thermal_unit_with_no_heat_transfer_round_trips(tmp_path):
     path.write_text(unit.to_toml(), encoding="utf-8")
     back = hg.load_unit(path)
     assert back.gas == "real" and back["gas.time_constant"] == float("inf")
+
+
+def test_csv_text_cells_that_a_spreadsheet_would_run_are_neutralised(tmp_path):
+    import pandas as pd
+
+    from hydrogas import tables
+    from hydrogas.report import write_csv
+
+    frame = pd.DataFrame({"file": ["=HYPERLINK(\"http://x\")", "+1+2", "-cmd", "@SUM(A1)", "plain.csv"], "x": [-1.5, 2.0, -3.0, 4.0, 5.0]})
+    for write, path in ((write_csv, tmp_path / "a.csv"), (tables.write_csv, tmp_path / "b.csv")):
+        write(frame, path)
+        back = pd.read_csv(path, comment="#")
+        assert list(back["file"]) == ["'=HYPERLINK(\"http://x\")", "'+1+2", "'-cmd", "'@SUM(A1)", "plain.csv"]
+        assert list(back["x"]) == [-1.5, 2.0, -3.0, 4.0, 5.0]  # numbers stay numbers
+    assert frame["file"].iloc[0].startswith("=")  # the caller's frame is untouched
+
+
+def test_fit_refuses_a_discrete_key_up_front():
+    from hydrogas.errors import ParameterError
+    from hydrogas.parameters import check_fittable
+
+    for key in ("gas.model", "orifice.count", "model", "valve.a.direction"):
+        with pytest.raises(ParameterError, match="discrete values, so it cannot be fitted"):
+            check_fittable(key)
+    assert check_fittable("orifice.discharge_coefficient").key == "orifice.discharge_coefficient"
+    with pytest.raises(ParameterError, match="did you mean 'gas.pressure'"):
+        check_fittable("gas.presure")

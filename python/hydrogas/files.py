@@ -155,6 +155,28 @@ def _write_through(path: "str | Path", write: Callable[[str], None]) -> None:
         Path(tmp).unlink(missing_ok=True)
 
 
+#: What a spreadsheet reads as the start of a formula in a cell.
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def csv_safe(df):
+    """``df`` with every text cell that a spreadsheet would run as a formula
+    (starting ``= + - @``, a tab or a carriage return: a rig file named
+    ``=HYPERLINK(...)``) prefixed with ``'``, which shows it as text. Numbers are
+    untouched; ``df`` itself is never changed (a copy is made if a cell is)."""
+    out = None
+    for column in df.columns:
+        values = df[column]
+        if values.dtype != object and str(values.dtype) not in ("string", "str"):
+            continue
+        risky = values.map(lambda v: isinstance(v, str) and v.startswith(FORMULA_STARTS)).astype(bool)
+        if risky.any():
+            out = df.copy() if out is None else out
+            out[column] = out[column].astype(object)
+            out.loc[risky, column] = "'" + values[risky].astype(str)
+    return df if out is None else out
+
+
 def write_text_atomic(path: "str | Path", text: str) -> Path:
     return write_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 

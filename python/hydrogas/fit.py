@@ -20,7 +20,7 @@ import numpy as np
 from .compare import steady_window
 from .errors import HydrogasError, ParameterError
 from .experiment import Tabulated
-from .parameters import Unit, spec_of, value_of
+from .parameters import Unit, check_fittable, spec_of, value_of
 from .rigdata import RigRecord
 from .simulation import SolverSettings, simulate
 
@@ -99,7 +99,7 @@ def fit(
     if not records:
         raise HydrogasError("fit: no rig record given")
     for key in params:
-        spec_of(key, unit.model)
+        check_fittable(key, unit.model)  # discrete keys (gas.model, orifice.count) refused up front
     lo, hi = _parse_bounds(params, bounds, unit)
     x0 = np.array([unit[k] for k in params])
     windows = [steady_window(r, skip_cycles=skip_cycles) for r in records]

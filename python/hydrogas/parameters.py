@@ -189,10 +189,24 @@ def value_of(key: str, raw, model: str) -> float:
     if key in MAY_BE_INFINITE and (raw == math.inf or (isinstance(raw, str) and raw.strip().lower() in ("inf", "infinite", "none"))):
         return math.inf
     if key.endswith(".direction") and key.startswith("valve."):
-        if raw not in DIRECTIONS:
+        if not isinstance(raw, str) or raw not in DIRECTIONS:
             raise ParameterError(f"parameter '{key}': must be \"compression\" or \"rebound\", got {raw!r}", key)
         return DIRECTIONS[raw]
     return to_si(raw, spec.unit, f"parameter '{key}'")
+
+
+#: Keys that take one of a few values, not a continuum: a fit cannot move them.
+DISCRETE_KEYS = ("model", "gas.model", "orifice.count")
+
+
+def check_fittable(key: str, model: str = "extended") -> ParameterInfo:
+    """The table row of ``key`` if a fit can vary it (a continuous parameter of
+    ``model``); `ParameterError` up front for a discrete one (``gas.model``,
+    ``orifice.count``, a valve's direction) or an unknown one."""
+    if key in DISCRETE_KEYS or (key.startswith("valve.") and key.endswith(".direction")):
+        raise ParameterError(f"parameter '{key}': takes discrete values, so it cannot be fitted; "
+                             "fit continuous parameters (areas, coefficients, pressures, volumes, frictions)", key)
+    return spec_of(key, model)
 
 
 def available_units() -> list[str]:
@@ -301,28 +315,34 @@ class Unit:
         return float(force[0]) if np.ndim(displacement) == 0 else force
 
     def to_toml(self) -> str:
-        """The unit as a parameter file (SI values with their units) that `load_unit` reads back."""
-        lines = [f'name = "{self.name}"', f'model = "{self.model}"']
+        """The unit as a parameter file (SI values with their units) that `load_unit` reads back,
+        written by a TOML writer (tomli-w): any name, description or valve name round-trips."""
+        import tomli_w
+
+        doc: dict[str, Any] = {"name": self.name, "model": self.model}
         if self.description:
-            lines.append(f'description = "{self.description}"')
-        tables: dict[str, list[str]] = {}
+            doc["description"] = self.description
+
+        def put(path: list[str], value) -> None:
+            node = doc
+            for part in path[:-1]:
+                node = node.setdefault(part, {})
+            node[path[-1]] = value
+
         if self.gas != "polytropic":
-            tables["gas"] = [f'model = "{self.gas}"']
+            put(["gas", "model"], self.gas)
         names = {v: k for k, v in DIRECTIONS.items()}
         for key, value in self._values.items():
-            table, _, leaf = key.rpartition(".")
+            parts = key.split(".")
+            if parts[0] == "valve" and len(parts) >= 3:
+                parts = ["valve", ".".join(parts[1:-1]), parts[-1]]
             unit = spec_of(key, self.model).unit
-            if key.startswith("valve.") and leaf == "direction":
-                text = f'"{names[value]}"'
+            if parts[0] == "valve" and parts[-1] == "direction":
+                text = names[value]
             else:
-                text = repr(value) if unit == "1" or math.isinf(value) else f'"{value!r} {unit}"'
-            if table:
-                tables.setdefault(table, []).append(f"{leaf} = {text}")
-            else:
-                lines.append(f"{leaf} = {text}")
-        for table, entries in tables.items():
-            lines += ["", f"[{table}]", *entries]
-        return "\n".join(lines) + "\n"
+                text = float(value) if unit == "1" or math.isinf(value) else f"{value!r} {unit}"
+            put(parts, text)
+        return tomli_w.dumps(doc)
 
 
 def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -357,9 +377,15 @@ def _line_of(text: str, dotted: str) -> int | None:
 
 def _read_file(path: Path, label: str) -> tuple[dict[str, Any], str]:
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = path.read_bytes()
     except OSError as exc:
         raise ParameterError(f"{label}: cannot read the parameter file ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8-sig")  # a byte-order mark (as some editors write) is accepted
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise ParameterError(f"{label}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+                             "save the parameter file as UTF-8") from None
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:

@@ -11,7 +11,7 @@ from typing import Callable
 
 
 from . import __version__, tables
-from .files import plan_folder, write_text_atomic
+from .files import csv_safe, plan_folder, write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
 from .testplan import PlanResult, linear_spring
@@ -41,7 +41,7 @@ def write_csv(frame, path: Path) -> None:
     if frame.attrs:
         tables.write_csv(frame, path)
     else:
-        write_text_atomic(path, frame.to_csv(index=False, float_format="%.10g"))
+        write_text_atomic(path, csv_safe(frame).to_csv(index=False, float_format="%.10g"))
 
 
 def _figures(result: PlanResult):

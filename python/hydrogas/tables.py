@@ -73,7 +73,9 @@ def write_csv(df, path: "str | Path", metadata: dict | None = None) -> Path:
     """``df`` as CSV (``%.10g``), with ``metadata`` (default ``df.attrs``) as the ``#`` header; whole or not at all."""
     meta = dict(df.attrs if metadata is None else metadata)
     meta.setdefault("units", units(df.columns))
-    body = df.to_csv(index=False, float_format="%.10g", lineterminator="\n")
+    from .files import csv_safe
+
+    body = csv_safe(df).to_csv(index=False, float_format="%.10g", lineterminator="\n")
     return write_text_atomic(path, "\n".join(header_lines(meta) + [body.rstrip("\n")]) + "\n")
 
 
