@@ -27,6 +27,9 @@ from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
 from .fv import velocity_sweep
+# The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
+from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
+from . import ride
 
 __all__ = [
     "AccuracyWarning",
@@ -61,6 +64,15 @@ __all__ = [
     "read_mts793",
     "read_table",
     "write_mts793",
+    "RideLimit",
+    "RideResult",
+    "Vehicle",
+    "available_vehicles",
+    "load_vehicle",
+    "ride",
+    "ride_batch",
+    "ride_limit",
+    "road",
     "TestPlan",
     "cycle_metrics",
     "run_test_plan",
