@@ -57,6 +57,10 @@ def test_the_gas_spring_figure_is_drawn_extension_and_tension_positive(bmr):
     # Boyle: at -25 mm the gas is smaller and the force larger in magnitude than at +25 mm.
     assert y[np.argmin(x)] < y[np.argmax(x)]
     assert "(extension +)" in ax.get_xlabel() and "(tension +)" in ax.get_ylabel()
+    changed = bmr.with_overrides({"gas.pressure": "12 MPa"})
+    loops, stiffness = gas_spring.plot_gas_spring(changed, "1.5 s", "25 mm", table)
+    assert "BMR unit (gas.pressure=12 MPa)" in loops.axes[0].get_title()
+    assert stiffness._suptitle.get_text() == "BMR unit (gas.pressure=12 MPa)"
 
 
 def _figures(bmr, curve):

@@ -83,7 +83,8 @@ def plot_gas_spring(unit: Unit, time_constant, amplitude, table, *, gamma: float
     ax.set_xlabel("displacement [mm] (extension +)")
     ax.set_ylabel("gas force on the rod [kN] (tension +)")
     gas = "real-gas nitrogen" if gamma is None else "ideal gas"
-    ax.set_title(f"The gas spring ({gas}), thermal time constant {to_si(time_constant, 's', 'time_constant'):g} s")
+    ax.set_title(f"The gas spring of the {unit.label()} ({gas}), thermal time constant {to_si(time_constant, 's', 'time_constant'):g} s",
+                 fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig2, (ak, al) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
@@ -101,4 +102,5 @@ def plot_gas_spring(unit: Unit, time_constant, amplitude, table, *, gamma: float
         axis.grid(alpha=0.3, which="both")
     ak.set_title("Dynamic stiffness of the gas alone")
     al.set_title("Loss angle of the gas alone")
+    fig2.suptitle(unit.label())
     return fig1, fig2
