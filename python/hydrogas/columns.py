@@ -67,6 +67,9 @@ TABLE: dict[str, tuple[str, str]] = {
     "peak_force_error_compression": ("N", "simulated minus measured smallest force"),
     "energy_per_cycle_measured": ("J", "measured loop area per cycle"),
     "energy_per_cycle_simulated": ("J", "simulated loop area per cycle"),
+    # The F-v test (hydrogas.fv): a sine given as the damper industry gives it.
+    "peak_velocity": ("m/s", "peak velocity of the sine, amplitude times angular frequency"),
+    "stroke": ("m", "end-to-end travel of the sine, twice its amplitude"),
 }
 
 
