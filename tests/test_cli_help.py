@@ -37,7 +37,8 @@ def test_every_option_has_help_with_its_default():
                 continue
             elif action.default not in (None, False, argparse.SUPPRESS):
                 shown = action.default if not isinstance(action.default, list) else ",".join(map(str, action.default))
-                if str(shown) not in text:
+                forms = {str(shown)} | ({f"{shown:g}"} if isinstance(shown, (int, float)) else set())
+                if not any(form in text for form in forms):
                     problems.append(f"{command} {name}: help {text!r} does not state the default {action.default!r}")
             elif action.option_strings and "default" not in text and not isinstance(action, argparse._StoreTrueAction):
                 problems.append(f"{command} {name}: help {text!r} does not say what happens without it")
@@ -50,7 +51,7 @@ def test_the_help_shows_the_default():
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     text = sub.choices["simulate"].format_help()
-    assert "(default: 720)" in re.sub(r"\s+", " ", text)
+    assert "(default: bmr)" in re.sub(r"\s+", " ", text)  # added by the parser where the help does not say
 
 
 def test_the_readme_synopsis_lists_every_option():

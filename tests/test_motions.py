@@ -62,7 +62,7 @@ def test_the_fv_command_writes_its_table_and_figure(tmp_path):
     out = tmp_path / "fv"
     r = run("fv", "--velocities", "0.1,0.3,1.2m/s", "--stroke", "50mm", "--cycles", "2", "--points-per-cycle", "100", "--output", str(out))
     assert r.returncode == 0, r.stderr
-    table = pd.read_csv(out / "fv.csv")
+    table = pd.read_csv(out / "fv.csv", comment="#")  # under its metadata header
     assert list(table["peak_velocity"]) == pytest.approx([0.1, 0.3, 1.2])
     assert list(table["valid"]) == [True, True, False]
     assert (out / "fv.png").stat().st_size > 10_000 and (out / "fv.svg").exists()

@@ -116,3 +116,16 @@ def test_the_plan_result_repr_is_short(roads):
     text = repr(roads)
     assert text.startswith("<PlanResult BMR unit (gas.pressure=10.5 MPa): 8 points (4 roads x 2 amplitudes)")
     assert "invalid" in text and "<table" in roads._repr_html_()
+
+
+def test_the_plans_validity_warning_and_reason_name_the_roads(bmr):
+    import warnings
+
+    plan = hg.TestPlan.from_roads(["18 km/h", "36 km/h"], ["1 m", "2 m"], amplitudes=["40 mm"], cycles=2, points_per_cycle=120)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = hg.run_test_plan(bmr, plan)
+    text = " ".join(str(w.message) for w in caught if issubclass(w.category, hg.ValidityWarning))
+    assert "18 km/h on 1 m (5 Hz) / 40 mm" in text and "36 km/h on 2 m (5 Hz) / 40 mm" in text
+    assert "18 km/h on 1 m (5 Hz) / 40 mm" in result.invalid_reason
+    assert result.summary.attrs["invalid_reason"] == result.invalid_reason

@@ -141,7 +141,7 @@ class PlanResult:
     @property
     def invalid_reason(self) -> str | None:
         """Every invalid point's reason, in one sentence each (None when all are valid)."""
-        bad = [(r.experiment.label(), r.invalid_reason) for r in self.results if not r.valid]
+        bad = [(self.point_label(i), r.invalid_reason) for i, r in enumerate(self.results) if not r.valid]
         return "; ".join(f"{label}: {text}" for label, text in bad) or None
 
     @property
@@ -151,8 +151,7 @@ class PlanResult:
 
     def point_label(self, i: int) -> str:
         """Point ``i`` as the plan states it: ``"2 Hz / 25 mm"``, or ``"36 km/h on 4 m (2.5 Hz) / 20 mm"``."""
-        fi = i // len(self.plan.amplitudes)
-        return f"{self.plan.frequency_label(fi)} / {self.results[i].experiment.amplitude * 1e3:g} mm"
+        return _point_label(self.plan, i // len(self.plan.amplitudes), self.results[i].experiment)
 
     def nearest_point(self, frequency: float, amplitude: float) -> int:
         """The index of the plan's point nearest (frequency, amplitude), on log scales
@@ -191,7 +190,7 @@ class PlanResult:
         from . import __version__
 
         plan, unit = self.plan, self.unit
-        solver = self.results[0].solver if self.results else None
+        solver = self.solver or (self.results[0].solver if self.results else None)
         bad = int((~self.summary["valid"]).sum()) if len(self.summary) else 0
         return {
             "hydrogas_version": __version__,
@@ -209,6 +208,7 @@ class PlanResult:
                                                    "step_budget": solver.step_budget},
             "valid": bad == 0,
             "invalid_points": bad,
+            "invalid_reason": self.invalid_reason,
         }
 
     def __repr__(self) -> str:
@@ -314,10 +314,8 @@ def run_test_plan(
 
 
 def _point_label(plan: TestPlan, fi: int, sine: Sine) -> str:
-    if plan.roads:
-        road = plan.roads[fi]
-        return f"{sine.label()} ({road.speed * 3.6:g} km/h on {road.wavelength:g} m)"
-    return sine.label()
+    """``"2 Hz / 25 mm"``, or a road's ``"36 km/h on 4 m (2.5 Hz) / 20 mm"`` (as `PlanResult.point_label`)."""
+    return f"{plan.frequency_label(fi)} / {sine.amplitude * 1e3:g} mm"
 
 
 def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:

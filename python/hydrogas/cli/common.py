@@ -23,11 +23,18 @@ class Parser(argparse.ArgumentParser):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message}\n")
 
     def add_argument(self, *args, **kwargs):
-        """As argparse's; a help text that does not state its default gets ``(default: %(default)s)``."""
+        """As argparse's; a help text that does not state its default gets ``(default: %(default)s)``,
+        a required option's ``(required)``, a switch's ``(default: off)``."""
         text, default = kwargs.get("help"), kwargs.get("default")
-        if (text and text is not argparse.SUPPRESS and "%(default)" not in text
-                and default not in (None, False, argparse.SUPPRESS) and kwargs.get("action") not in ("help", "version")):
-            kwargs["help"] = f"{text} (default: %(default)s)"
+        if text and text is not argparse.SUPPRESS and kwargs.get("action") not in ("help", "version"):
+            says_default = "default" in text.lower()
+            if kwargs.get("required") and "required" not in text:
+                text += " (required)"
+            elif kwargs.get("action") == "store_true" and not says_default:
+                text += " (default: off)"
+            elif default not in (None, False, argparse.SUPPRESS) and not says_default:
+                text += " (default: %(default)s)"
+            kwargs["help"] = text
         return super().add_argument(*args, **kwargs)
 
 

@@ -76,10 +76,10 @@ def cmd_simulate(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="run a sine (or triangle) test and write its traces (CSV or Parquet, with their metadata)")
     unit_options(p)
-    p.add_argument("--frequency", help="Hz (a unit may follow: 2Hz); with --amplitude")
-    p.add_argument("--amplitude", help="m, or with a unit: 25mm; with --frequency")
-    p.add_argument("--peak-velocity", help="the damper industry's way: peak velocity, e.g. 0.5m/s (with --stroke; f = v / (pi stroke))")
-    p.add_argument("--stroke", help="end-to-end travel (twice the amplitude), e.g. 50mm; with --peak-velocity")
+    p.add_argument("--frequency", help="Hz (a unit may follow: 2Hz); with --amplitude (default: none, then --peak-velocity and --stroke)")
+    p.add_argument("--amplitude", help="m, or with a unit: 25mm; with --frequency (default: none)")
+    p.add_argument("--peak-velocity", help="the damper industry's way: peak velocity, e.g. 0.5m/s (with --stroke; f = v / (pi stroke); default: none)")
+    p.add_argument("--stroke", help="end-to-end travel (twice the amplitude), e.g. 50mm; with --peak-velocity (default: none)")
     p.add_argument("--motion", choices=["sine", "triangle"], default="sine",
                    help="sine (default) or triangle: constant --peak-velocity over the --stroke, turning on a quarter-sine")
     p.add_argument("--rounding", type=float, default=0.1,
@@ -90,5 +90,5 @@ def register(sub) -> None:
     strict_option(p)
     p.add_argument("--output", required=True,
                    help="file to write, by its suffix: .csv (a '# key: value' metadata header, then the columns) or .parquet")
-    p.add_argument("--plot", help="also draw the last cycle's loops to this PNG")
+    p.add_argument("--plot", help="also draw the last cycle's loops to this PNG (default: no figure)")
     p.set_defaults(run=cmd_simulate)
