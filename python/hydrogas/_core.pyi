@@ -25,6 +25,7 @@ def simulate_sine(
     atol: float | None = None,
     step_budget: int = 2_000_000,
     method: str = "rodas4p",
+    keep_cycles: int | None = None,
 ) -> dict[str, Any]: ...
 def simulate_sine_batch(
     unit: CoreUnit,
@@ -35,6 +36,7 @@ def simulate_sine_batch(
     atol: float | None = None,
     step_budget: int = 2_000_000,
     method: str = "rodas4p",
+    keep_cycles: int | None = None,
 ) -> list[dict[str, Any] | BaseException]: ...
 def simulate_table(
     unit: CoreUnit,
@@ -65,3 +67,30 @@ def nitrogen_properties(
 def parameter_table(which: str) -> list[tuple[str, str, str, str, float, float]]: ...
 def default_tolerances() -> tuple[float, float]: ...
 def solver_methods() -> list[str]: ...
+
+class CoreVehicle:
+    """A vehicle from its spec dict (SI units; the vehicle interface), settled to static equilibrium."""
+    def __init__(self, spec: dict[str, Any]) -> None: ...
+    def static_state(self) -> dict[str, Any]: ...
+    def positions(self) -> list[float]: ...
+    def __len__(self) -> int: ...
+
+def ride(
+    vehicle: CoreVehicle,
+    road: dict[str, Any],
+    speed: float,
+    times: npt.NDArray[np.float64],
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "rodas4p",
+    step_budget: int | None = None,
+) -> dict[str, Any]: ...
+def ride_batch(
+    vehicle: CoreVehicle,
+    jobs: list[tuple[dict[str, Any], float, npt.NDArray[np.float64]]],
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "rodas4p",
+    step_budget: int | None = None,
+) -> list[Any]: ...
+def road_profile(road: dict[str, Any], distance: npt.NDArray[np.float64]) -> dict[str, npt.NDArray[np.float64]]: ...

@@ -21,7 +21,8 @@ from .experiment import Sine
 from .metrics import cycle_metrics
 from .parameters import Unit
 from .quantities import to_si
-from .simulation import SimulationResult, SolverSettings, _batch, check_step_budget
+from .memory import check_memory
+from .simulation import SimulationResult, SolverSettings, _batch, check_step_budget, run_bytes
 from .validity import warn_points
 from .static import StaticCurve, static_curve
 from .tables import set_attrs
@@ -81,6 +82,9 @@ class TestPlan:
     cycles: int = 5
     points_per_cycle: int = 720
     roads: tuple[RoadPoint, ...] | None = field(default=None)
+    #: How many last cycles of each point the result keeps (None: every cycle).
+    #: The outputs need the last one; a long plan holds only that.
+    keep_cycles: int | None = 1
 
     def __post_init__(self):
         object.__setattr__(self, "frequencies", _values(self.frequencies, "Hz", "frequencies", True))
@@ -123,8 +127,12 @@ class PlanResult:
 
     ``summary`` is a DataFrame, one row a point (the columns of `cycle_metrics`,
     frequency, amplitude, road speed and wavelength where given, and validity);
-    ``results`` the runs; ``static`` the unit's static curve over the plan's travel;
-    ``solver`` the settings every point ran with. ``valid`` is False when any point left the model's validity.
+    ``results`` the runs, one a point (None for a point whose solve failed);
+    ``static`` the unit's static curve over the plan's travel; ``solver`` the
+    settings every point ran with; ``failures`` the points whose solve failed,
+    with the error (their rows in ``summary`` are invalid, ``invalid_quantity``
+    "solver", ``invalid_reason`` saying why). ``valid`` is False when any point
+    left the model's validity.
     """
 
     unit: Unit
@@ -133,6 +141,7 @@ class PlanResult:
     summary: "object"
     static: StaticCurve
     solver: SolverSettings | None = None
+    failures: list = field(default_factory=list)
 
     @property
     def valid(self) -> bool:
@@ -141,7 +150,8 @@ class PlanResult:
     @property
     def invalid_reason(self) -> str | None:
         """Every invalid point's reason, in one sentence each (None when all are valid)."""
-        bad = [(self.point_label(i), r.invalid_reason) for i, r in enumerate(self.results) if not r.valid]
+        bad = [(self.point_label(i), r.invalid_reason) for i, r in enumerate(self.results) if r is not None and not r.valid]
+        bad += [(sine.label(), f"the solve failed: {error}") for sine, error in self.failures]
         return "; ".join(f"{label}: {text}" for label, text in bad) or None
 
     @property
@@ -151,13 +161,16 @@ class PlanResult:
 
     def point_label(self, i: int) -> str:
         """Point ``i`` as the plan states it: ``"2 Hz / 25 mm"``, or ``"36 km/h on 4 m (2.5 Hz) / 20 mm"``."""
-        return _point_label(self.plan, i // len(self.plan.amplitudes), self.results[i].experiment)
+        fi = i // len(self.plan.amplitudes)
+        return f"{self.plan.frequency_label(fi)} / {self.plan.amplitudes[i % len(self.plan.amplitudes)] * 1e3:g} mm"
 
     def nearest_point(self, frequency: float, amplitude: float) -> int:
         """The index of the plan's point nearest (frequency, amplitude), on log scales
         (a zero amplitude only where the plan has no other)."""
         best, pick = math.inf, 0
         for i, r in enumerate(self.results):
+            if r is None:
+                continue
             f, a = r.experiment.frequency, r.experiment.amplitude
             d = math.log(f / frequency) ** 2 + (math.log(a / amplitude) ** 2 if a > 0 else 1e6)
             if d < best:
@@ -171,6 +184,8 @@ class PlanResult:
 
         frames = []
         for i, r in enumerate(self.results):
+            if r is None:  # its solve failed: no cycle to give
+                continue
             df = r.last_cycle().to_pandas()
             df.insert(0, "amplitude", r.experiment.amplitude)
             df.insert(0, "frequency", r.experiment.frequency)
@@ -181,6 +196,8 @@ class PlanResult:
             df.insert(0, "point", i)
             df.attrs.clear()
             frames.append(df)
+        if not frames:
+            return set_attrs(pd.DataFrame(columns=["point", "frequency", "amplitude"]), self.metadata())
         return set_attrs(pd.concat(frames, ignore_index=True), self.metadata())
 
     def metadata(self) -> dict:
@@ -190,7 +207,7 @@ class PlanResult:
         from . import __version__
 
         plan, unit = self.plan, self.unit
-        solver = self.solver or (self.results[0].solver if self.results else None)
+        solver = self.solver or next((r.solver for r in self.results if r is not None), None)
         bad = int((~self.summary["valid"]).sum()) if len(self.summary) else 0
         return {
             "hydrogas_version": __version__,
@@ -283,20 +300,32 @@ def run_test_plan(
         unit._core.check_sine(sine.frequency, sine.amplitude)
     check_step_budget(unit, max((s for _, s in points), key=lambda s: s.peak_velocity), plan.cycles, solver)
     chunk = max(2 * (os.cpu_count() or 1), 1)
-    results: list[SimulationResult] = []
+    kept = plan.cycles if plan.keep_cycles is None else min(plan.keep_cycles, plan.cycles)
+    check_memory(run_bytes(plan.cycles, plan.points_per_cycle, kept, len(points), min(chunk, len(points))), "the test plan")
+    runs: list = []
     for start in range(0, len(points), chunk):
         sines = [s for _, s in points[start : start + chunk]]
-        results += _batch(unit, sines, plan.cycles, plan.points_per_cycle, solver, "raise")
+        # A point whose solve fails is a row marked invalid with its reason; the rest complete.
+        runs += _batch(unit, sines, plan.cycles, plan.points_per_cycle, solver, "return", plan.keep_cycles)
         if progress:
-            progress(len(results), len(points))
-    warn_points(((_point_label(plan, fi, sine), r) for (fi, sine), r in zip(points, results)), "points of the test plan")
+            progress(len(runs), len(points))
+    failures = [(sine, r) for (_, sine), r in zip(points, runs) if isinstance(r, BaseException)]
+    results = [None if isinstance(r, BaseException) else r for r in runs]
+    warn_points(((_point_label(plan, fi, sine), r if r is not None else f"the solve failed: {e}")
+                 for ((fi, sine), r, e) in zip(points, results, runs)), "points of the test plan")
     rows = []
-    for (fi, sine), res in zip(points, results):
-        c = res.last_cycle()
+    for (fi, sine), res, raw in zip(points, results, runs):
         row = {"frequency": sine.frequency, "amplitude": sine.amplitude}
         if plan.roads:
             row["speed"] = plan.roads[fi].speed
             row["wavelength"] = plan.roads[fi].wavelength
+        if res is None:
+            row.update({k: math.nan for k in METRIC_COLUMNS})
+            row.update(min_p1=math.nan, min_p2=math.nan, valid=False, invalid_time=getattr(raw, "time", None) or math.nan,
+                       invalid_quantity="solver", invalid_value=math.nan, invalid_reason=f"the solve failed: {raw}")
+            rows.append(row)
+            continue
+        c = res.last_cycle()
         row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
         row["min_p1"] = float(res.p1.min())
         row["min_p2"] = float(res.p2.min())
@@ -305,12 +334,17 @@ def run_test_plan(
         row["invalid_time"] = bad["time"] if bad else math.nan
         row["invalid_quantity"] = bad["quantity"] if bad else ""
         row["invalid_value"] = bad["value"] if bad else math.nan
+        row["invalid_reason"] = res.invalid_reason or ""
         rows.append(row)
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
-    out = PlanResult(unit, plan, results, pd.DataFrame(rows), curve, solver)
+    out = PlanResult(unit, plan, results, pd.DataFrame(rows), curve, solver, failures)
     set_attrs(out.summary, out.metadata())
     return out
+
+
+#: The columns `cycle_metrics` gives, NaN in the row of a point whose solve failed.
+METRIC_COLUMNS = tuple(cycle_metrics(*(np.array([0.0, 0.25, 0.5, 0.75, 1.0]),) * 5, 1.0, 1.0))
 
 
 def _point_label(plan: TestPlan, fi: int, sine: Sine) -> str:

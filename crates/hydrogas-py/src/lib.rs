@@ -14,6 +14,8 @@ use pyo3::types::{PyDict, PyList};
 use std::collections::BTreeMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod vehicle;
+
 /// Raises `hydrogas.errors.<name>(message, *extra)`.
 fn raise(py: Python<'_>, name: &str, message: String, extra: Vec<PyObject>) -> PyErr {
     let build = || -> PyResult<PyErr> {
@@ -26,7 +28,7 @@ fn raise(py: Python<'_>, name: &str, message: String, extra: Vec<PyObject>) -> P
     build().unwrap_or_else(|e| e)
 }
 
-fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
+pub(crate) fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
     let message = err.to_string();
     match err {
         Error::Parameter { key, .. } => raise(py, "ParameterError", message, vec![key.into_pyobject(py).unwrap().into_any().unbind()]),
@@ -36,11 +38,26 @@ fn to_py_err(py: Python<'_>, err: Error) -> PyErr {
             let state = PyList::new(py, f.state).unwrap().into_any().unbind();
             raise(py, "SolverError", message, vec![time, state])
         }
+        Error::Resource { .. } => pyo3::exceptions::PyMemoryError::new_err(message),
     }
 }
 
+/// A sine's sample times, allocated without aborting when memory runs out.
+fn sine_times(sine: &Sine, cycles: usize, points_per_cycle: usize) -> Result<Vec<f64>, Error> {
+    let n = cycles.checked_mul(points_per_cycle).and_then(|n| n.checked_add(1)).ok_or_else(|| Error::excitation("too many samples"))?;
+    let dt = sine.period() / points_per_cycle as f64;
+    let mut times = hydrogas_core::error::try_vec(n, "the sample times")?;
+    times.extend((0..n).map(|k| k as f64 * dt));
+    Ok(times)
+}
+
+/// The first sample index kept when only the last `keep_cycles` cycles are recorded.
+fn record_from(cycles: usize, points_per_cycle: usize, keep_cycles: Option<usize>) -> usize {
+    keep_cycles.map_or(0, |k| cycles.saturating_sub(k) * points_per_cycle)
+}
+
 /// Runs `work` without the GIL and turns a panic into a `HydrogasError`.
-fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+pub(crate) fn run_released<T: Send>(py: Python<'_>, work: impl FnOnce() -> T + Send) -> PyResult<T> {
     py.allow_threads(|| catch_unwind(AssertUnwindSafe(work))).map_err(|panic| {
         let what = panic
             .downcast_ref::<String>()
@@ -173,7 +190,7 @@ fn solver_methods() -> Vec<String> {
 /// Runs one sine of `cycles` periods sampled `points_per_cycle` times a period;
 /// returns the traces as a dict of arrays (plus `stats`).
 #[pyfunction]
-#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
+#[pyo3(signature = (unit, frequency, amplitude, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p", keep_cycles=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_sine<'py>(
     py: Python<'py>,
@@ -186,12 +203,14 @@ fn simulate_sine<'py>(
     atol: Option<f64>,
     step_budget: usize,
     method: &str,
+    keep_cycles: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sine = Sine { frequency, amplitude };
     let opts = run_options(rtol, atol, step_budget, method)?;
+    let from = record_from(cycles, points_per_cycle, keep_cycles);
     let result = run_released(py, || {
         sine.validate()?;
-        simulate::simulate(unit.model(), &sine, &sine.sample_times(cycles, points_per_cycle), &opts)
+        simulate::simulate_recording(unit.model(), &sine, &sine_times(&sine, cycles, points_per_cycle)?, &opts, from)
     })?;
     trace_to_dict(py, result.map_err(|e| to_py_err(py, e))?)
 }
@@ -355,7 +374,8 @@ fn gas_loop<'py>(
 /// Runs many sines in parallel over the cores; a list of dicts, or of the
 /// exception each failed point raised.
 #[pyfunction]
-#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p"))]
+#[pyo3(signature = (unit, sines, cycles, points_per_cycle, rtol, atol=None, step_budget=2_000_000, method="rodas4p", keep_cycles=None))]
+#[allow(clippy::too_many_arguments)]
 fn simulate_sine_batch<'py>(
     py: Python<'py>,
     unit: &CoreUnit,
@@ -366,16 +386,25 @@ fn simulate_sine_batch<'py>(
     atol: Option<f64>,
     step_budget: usize,
     method: &str,
+    keep_cycles: Option<usize>,
 ) -> PyResult<Vec<PyObject>> {
     let opts = run_options(rtol, atol, step_budget, method)?;
     let sines: Vec<Sine> = sines.into_iter().map(|(frequency, amplitude)| Sine { frequency, amplitude }).collect();
     let results = run_released(py, || {
-        let checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
-        let jobs: Vec<Job> = sines
-            .iter()
-            .map(|s| Job { excitation: s as &dyn Excitation, times: if s.frequency > 0.0 { s.sample_times(cycles, points_per_cycle) } else { vec![] } })
-            .collect();
-        let runs = simulate::simulate_batch(unit.model(), &jobs, &opts);
+        let mut checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
+        let mut jobs: Vec<Job> = Vec::with_capacity(sines.len());
+        for (s, c) in sines.iter().zip(checked.iter_mut()) {
+            let times = match c {
+                Ok(()) => sine_times(s, cycles, points_per_cycle).unwrap_or_else(|e| {
+                    *c = Err(e);
+                    vec![]
+                }),
+                Err(_) => vec![],
+            };
+            jobs.push(Job { excitation: s as &dyn Excitation, times });
+        }
+        let from = record_from(cycles, points_per_cycle, keep_cycles);
+        let runs = simulate::simulate_batch_recording(unit.model(), &jobs, &opts, from);
         checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
     })?;
     results
@@ -439,6 +468,10 @@ fn default_tolerances() -> (f64, f64) {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CoreUnit>()?;
+    m.add_class::<vehicle::CoreVehicle>()?;
+    m.add_function(wrap_pyfunction!(vehicle::ride, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicle::ride_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(vehicle::road_profile, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_sine_batch, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;

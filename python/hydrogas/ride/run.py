@@ -1,0 +1,185 @@
+"""Driving a vehicle over a road: `ride` and `ride_batch` (the whole run in the core)."""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import ExcitationError, HydrogasError, ParameterError
+from ..quantities import to_si
+from ..simulation import SolverSettings
+from .result import RideResult
+from .road import ISO8608, Road, parse
+from .vehicle import Vehicle, load_vehicle
+from ..validity import warn_if_invalid, warn_points
+
+#: Samples a second of the series (Hz): above twice the ISO 2631-1 band limit (100 Hz)
+#: would need more; 200 Hz keeps every weighting's band up to 80 Hz below Nyquist.
+DEFAULT_SAMPLE_RATE = 200.0
+#: Road generated beyond the run (m), so that the rear station never runs off its end.
+ROAD_MARGIN = 10.0
+#: Series a `ride_batch` call holds at once before it hands them over (bytes).
+CHUNK_BYTES = 6e8
+
+
+def speed_si(speed) -> float:
+    v = to_si(speed, "m/s", "speed")
+    if not v > 0:
+        raise ExcitationError(f"speed: must be positive, got {speed!r}")
+    return v
+
+
+def distance_si(distance) -> float:
+    d = to_si(distance, "m", "distance")
+    if not d > 0:
+        raise ExcitationError(f"distance: must be positive, got {distance!r}")
+    return d
+
+
+def _road(road, seed) -> Road:
+    r = parse(road, seed=seed) if isinstance(road, str) else road
+    if not isinstance(r, Road):
+        raise ExcitationError(f"road: expected a road object or a form such as 'iso8608:D', got {road!r}")
+    if seed is not None and isinstance(r, ISO8608) and r.seed != seed:
+        r = r.with_seed(seed)
+    return r
+
+
+def wheelbase(vehicle: Vehicle) -> float:
+    xs = [s["x"] for s in vehicle.spec["stations"]]
+    return max(xs) - min(xs)
+
+
+def sample_times(speed: float, distance: float, sample_rate: float) -> np.ndarray:
+    duration = distance / speed
+    n = int(math.floor(duration * sample_rate + 1e-9))
+    if n < 8:
+        raise ExcitationError(f"distance: {distance:g} m at {speed:g} m/s is {duration:.3g} s, too short a run to sample")
+    if n > 20_000_000:
+        raise ExcitationError(f"distance: {n} samples is more than 2e7; shorten the run or lower sample_rate")
+    return np.arange(n + 1) / sample_rate
+
+
+class Job:
+    """One ride, checked and ready for the core: vehicle, road dict, speed, times."""
+
+    def __init__(self, vehicle, road, speed, distance, seed=None, sample_rate=DEFAULT_SAMPLE_RATE, suspension=None):
+        self.vehicle = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
+        self.road = _road(road, seed)
+        self.speed = speed_si(speed)
+        self.distance = distance_si(distance)
+        if not (isinstance(sample_rate, (int, float)) and sample_rate > 0):
+            raise ParameterError(f"sample_rate: must be positive, got {sample_rate!r}", "sample_rate")
+        self.sample_rate = float(sample_rate)
+        self.times = sample_times(self.speed, self.distance, self.sample_rate)
+        self.road_spec = self.road.to_spec(length=self.distance + wheelbase(self.vehicle) + ROAD_MARGIN)
+
+    def check(self) -> "Job":
+        self.vehicle.check()
+        return self
+
+    def result(self, data: dict, settle: float) -> RideResult:
+        meta = data.pop("meta", {}) or {}
+        return RideResult(data, self.vehicle, self.road, self.speed, self.distance, self.sample_rate, meta, settle)
+
+
+def _settings(solver) -> tuple:
+    """``(rtol, atol, method, step_budget)`` for the core; None leaves the core's ride defaults."""
+    if solver is None:
+        return None, None, "rodas4p", None
+    if isinstance(solver, SolverSettings):
+        return solver.rtol, solver.atol, solver.method, solver.step_budget
+    if isinstance(solver, dict):
+        unknown = set(solver) - {"rtol", "atol", "method", "step_budget"}
+        if unknown:
+            raise HydrogasError(f"solver: unknown setting {sorted(unknown)[0]!r} (known: rtol, atol, method, step_budget)")
+        SolverSettings(**solver)  # the same checks
+        return solver.get("rtol"), solver.get("atol"), solver.get("method", "rodas4p"), solver.get("step_budget")
+    raise HydrogasError(f"solver: expected SolverSettings or a dict of its fields, got {solver!r}")
+
+
+def _keep(data: dict, columns) -> dict:
+    if columns is None:
+        return data
+    return {k: v for k, v in data.items() if k in columns or k == "meta"}
+
+
+def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: int | None = None,
+         solver: SolverSettings | dict | None = None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
+         suspension: str | None = None, settle: float = 0.0, columns: Sequence[str] | None = None) -> RideResult:
+    """Drives ``vehicle`` over ``road`` at ``speed`` for ``distance`` (values may carry
+    units: ``"30 km/h"``, ``"1 km"``), from its static equilibrium.
+
+    ``road`` is a road object or the command line's form (``"iso8608:D"``); ``seed``
+    sets an ISO 8608 road's. ``suspension`` swaps the units for torsion bars
+    (``"torsion-bar"``). The series are sampled at ``sample_rate`` Hz; the measures
+    skip the first ``settle`` seconds.
+
+    Examples
+    --------
+    >>> import hydrogas as hg
+    >>> res = hg.ride("bmr-quarter", hg.road.ISO8608("D", seed=1), "30 km/h", "200 m")  # doctest: +SKIP
+    >>> res.summary[["seat_weighted_rms", "absorbed_power"]]                              # doctest: +SKIP
+    """
+    from .. import _core
+
+    job = Job(vehicle, road, speed, distance, seed, sample_rate, suspension).check()
+    rtol, atol, method, budget = _settings(solver)
+    where = f"{job.vehicle.name} ({job.vehicle.suspension}) on {job.road.label()} at {job.speed * 3.6:.3g} km/h"
+    try:
+        data = _keep(_core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, rtol, atol, method, budget), columns)
+    except HydrogasError as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+    result = job.result(data, settle)
+    warn_if_invalid(result, where)
+    return result
+
+
+def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None = None,
+               solver: SolverSettings | dict | None = None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
+               suspension: str | None = None, settle: float = 0.0, errors: str = "raise",
+               columns: Sequence[str] | None = None) -> list:
+    """Every ``(road, speed, distance)`` in ``jobs`` on ``vehicle``, in parallel over the
+    cores in the core. ``errors="return"`` puts a failed run's exception in its place."""
+    from .. import _core
+
+    if errors not in ("raise", "return"):
+        raise HydrogasError(f"errors: must be 'raise' or 'return', got {errors!r}")
+    if not jobs:
+        raise ExcitationError("jobs: the list is empty")
+    v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
+    prepared = [Job(v, road, speed, distance, seed, sample_rate) for road, speed, distance in jobs]
+    v.check()
+    rtol, atol, method, budget = _settings(solver)
+    # In chunks of about CHUNK_BYTES of series each, so that a long batch's series never sit in memory
+    # all at once (each chunk runs in parallel over the cores; only ``columns`` of it are kept).
+    chunks, current, size = [], [], 0.0
+    width = 8.0 * (12 + 20 * v.n_stations)
+    for job in prepared:
+        need = len(job.times) * width
+        if current and size + need > CHUNK_BYTES:
+            chunks.append(current)
+            current, size = [], 0.0
+        current.append(job)
+        size += need
+    chunks.append(current)
+    raw = []
+    for chunk in chunks:
+        got = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in chunk], rtol, atol, method, budget)
+        raw += [item if isinstance(item, BaseException) else _keep(item, columns) for item in got]
+    out = []
+    for job, item in zip(prepared, raw):
+        if isinstance(item, BaseException):
+            if errors == "raise":
+                raise type(item)(f"{job.road.label()} at {job.speed * 3.6:.3g} km/h: {item}")
+            out.append(item)
+            continue
+        out.append(job.result(item, settle))
+    warn_points([(f"{j.road.label()} at {j.speed * 3.6:.3g} km/h", r) for j, r in zip(prepared, out)
+                 if not isinstance(r, BaseException)], f"rides of {v.name} ({v.suspension})")
+    return out
+
+
+__all__ = ["DEFAULT_SAMPLE_RATE", "Job", "ride", "ride_batch"]
