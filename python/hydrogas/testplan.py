@@ -150,7 +150,7 @@ class PlanResult:
     @property
     def invalid_reason(self) -> str | None:
         """Every invalid point's reason, in one sentence each (None when all are valid)."""
-        bad = [(r.experiment.label(), r.invalid_reason) for r in self.results if r is not None and not r.valid]
+        bad = [(self.point_label(i), r.invalid_reason) for i, r in enumerate(self.results) if r is not None and not r.valid]
         bad += [(sine.label(), f"the solve failed: {error}") for sine, error in self.failures]
         return "; ".join(f"{label}: {text}" for label, text in bad) or None
 
@@ -207,7 +207,7 @@ class PlanResult:
         from . import __version__
 
         plan, unit = self.plan, self.unit
-        solver = next((r.solver for r in self.results if r is not None), None)
+        solver = self.solver or next((r.solver for r in self.results if r is not None), None)
         bad = int((~self.summary["valid"]).sum()) if len(self.summary) else 0
         return {
             "hydrogas_version": __version__,
@@ -225,6 +225,7 @@ class PlanResult:
                                                    "step_budget": solver.step_budget},
             "valid": bad == 0,
             "invalid_points": bad,
+            "invalid_reason": self.invalid_reason,
         }
 
     def __repr__(self) -> str:
@@ -347,10 +348,8 @@ METRIC_COLUMNS = tuple(cycle_metrics(*(np.array([0.0, 0.25, 0.5, 0.75, 1.0]),) *
 
 
 def _point_label(plan: TestPlan, fi: int, sine: Sine) -> str:
-    if plan.roads:
-        road = plan.roads[fi]
-        return f"{sine.label()} ({road.speed * 3.6:g} km/h on {road.wavelength:g} m)"
-    return sine.label()
+    """``"2 Hz / 25 mm"``, or a road's ``"36 km/h on 4 m (2.5 Hz) / 20 mm"`` (as `PlanResult.point_label`)."""
+    return f"{plan.frequency_label(fi)} / {sine.amplitude * 1e3:g} mm"
 
 
 def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:
