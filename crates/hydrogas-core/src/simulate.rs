@@ -305,6 +305,40 @@ mod tests {
     }
 
     #[test]
+    fn a_run_continued_from_its_state_in_steps_follows_the_run_in_one_piece() {
+        use crate::params::ExtendedParameters;
+        use crate::unit::ExtendedUnit;
+        struct Last(Vec<f64>);
+        impl Observe for Last {
+            fn sample(&mut self, _k: usize, _t: f64, y: &[f64]) {
+                self.0 = y.to_vec();
+            }
+            fn step(&mut self, _t: f64, _y: &[f64]) {}
+        }
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let paper = bmr();
+        let extended = ExtendedUnit::new(ExtendedParameters::neutral(PaperParameters::bmr()));
+        for unit in [&paper as &dyn Model, &extended as &dyn Model] {
+            let atol = unit.absolute_tolerances(&sine, 1e-9, 1e-8);
+            let opts = SolverOptions { rtol: 1e-8, ..SolverOptions::default() };
+            let mut whole = Last(Vec::new());
+            unit.solve(&sine, &atol, &[0.7], &opts, &mut whole).unwrap();
+            let mut y = unit.rest_state(0.0);
+            assert_eq!(y.len(), unit.state_count());
+            for k in 0..70 {
+                let mut piece = Last(Vec::new());
+                let t0 = k as f64 * 0.01;
+                unit.solve_from(&sine, t0, &y, &atol, &[t0 + 0.01], &opts, &mut piece).unwrap();
+                y = piece.0;
+            }
+            let f = |y: &[f64]| unit.outputs(y, sine.kinematics(0.7)).force;
+            assert!((f(&y) - f(&whole.0)).abs() < 0.05, "{} vs {}", f(&y), f(&whole.0));
+            // A state of the wrong length is a failure, not a panic.
+            assert!(unit.solve_from(&sine, 0.0, &[1.0], &atol, &[0.1], &opts, &mut Last(Vec::new())).is_err());
+        }
+    }
+
+    #[test]
     fn travel_past_the_stroke_is_refused_before_any_work() {
         let sine = Sine { frequency: 1.0, amplitude: 0.25 };
         let err = simulate(&bmr(), &sine, &sine.sample_times(1, 10), &RunOptions::default()).unwrap_err();

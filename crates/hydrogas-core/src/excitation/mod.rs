@@ -4,9 +4,11 @@
 
 use crate::error::Error;
 
+mod cubic;
 mod sine;
 mod tabulated;
 
+pub use cubic::Cubic;
 pub use sine::Sine;
 pub use tabulated::Tabulated;
 

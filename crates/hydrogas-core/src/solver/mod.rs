@@ -88,11 +88,15 @@ pub struct SolverOptions {
     pub h_max: f64,
     /// The Rosenbrock method's coefficients (one of [`METHODS`]; RODAS4P by default).
     pub method: &'static Tableau,
+    /// The first step to try (s); 0 for the solver's own estimate. A solve
+    /// that continues an earlier one (a co-simulation step) passes the step
+    /// the earlier one had reached, so the controller need not find it again.
+    pub first_step: f64,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY, method: &RODAS4P }
+        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY, method: &RODAS4P, first_step: 0.0 }
     }
 }
 

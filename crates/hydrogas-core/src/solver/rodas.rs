@@ -118,7 +118,8 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
     let mut f0 = [0.0; N];
     sys.rhs(t, &y, &mut f0);
     stats.rhs_evals += 1;
-    let mut h = initial_step(&y, &f0, atol, &rtol).min(opts.h_max).min(span);
+    let guess = if opts.first_step > 0.0 { opts.first_step } else { initial_step(&y, &f0, atol, &rtol) };
+    let mut h = guess.min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
     let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step

@@ -21,7 +21,7 @@
 //! With no air, no valves, no stops and `Re_cr = 0` it is the paper's model
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
-use super::{check_travel, fixed, float_tolerances, stroke, Model, Observe, Observing, Outputs};
+use super::{check_travel, fixed, float_tolerances, state_array, stroke, Model, Observe, Observing, Outputs};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::{Charge, PolytropicGas};
@@ -471,6 +471,34 @@ impl Model for ExtendedUnit {
         match self.gas.states() {
             0 => solver::solve::<4, _>(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
             _ => solver::solve::<5, _>(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
+        }
+    }
+
+    fn state_count(&self) -> usize {
+        4 + self.gas.states()
+    }
+
+    fn rest_state(&self, s: f64) -> Vec<f64> {
+        match self.gas.states() {
+            0 => self.initial_state_at::<4>(-s).to_vec(),
+            _ => self.initial_state_at::<5>(-s).to_vec(),
+        }
+    }
+
+    fn solve_from(
+        &self,
+        excitation: &dyn Excitation,
+        t0: f64,
+        y0: &[f64],
+        atol: &[f64],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut dyn Observe,
+    ) -> Result<SolverStats, SolverFailure> {
+        let observer = Observing(observer);
+        match self.gas.states() {
+            0 => solver::solve::<4, _>(&ExtendedSystem::new(self, excitation), t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
+            _ => solver::solve::<5, _>(&ExtendedSystem::new(self, excitation), t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
         }
     }
 }

@@ -81,6 +81,31 @@ pub trait Model: Sync {
         opts: &SolverOptions,
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure>;
+    /// How many states a solve of this unit carries (4, or 5 with a thermal charge).
+    fn state_count(&self) -> usize;
+    /// The state at rest in static equilibrium at displacement `s` (m,
+    /// extension positive): where [`Model::solve`] starts for a motion that starts at `s`.
+    fn rest_state(&self, s: f64) -> Vec<f64>;
+    /// Integrates the unit under `excitation` from state `y0` (of
+    /// [`Model::state_count`] values) at time `t0` through `times` (all `>= t0`):
+    /// a run continued from where another left it (a co-simulation step).
+    #[allow(clippy::too_many_arguments)]
+    fn solve_from(
+        &self,
+        excitation: &dyn Excitation,
+        t0: f64,
+        y0: &[f64],
+        atol: &[f64],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut dyn Observe,
+    ) -> Result<SolverStats, SolverFailure>;
+}
+
+/// A state of `N` values from a slice of any length (a wrong length is the caller's
+/// error, reported as a failure at `t0`, not a panic).
+pub(crate) fn state_array<const N: usize>(t0: f64, y0: &[f64]) -> Result<[f64; N], SolverFailure> {
+    y0.try_into().map_err(|_| SolverFailure { time: t0, state: y0.to_vec(), reason: format!("a state of {} values, not {N}", y0.len()) })
 }
 
 /// A unit of either model, as the parameter file chose.

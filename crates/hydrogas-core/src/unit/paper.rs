@@ -12,7 +12,7 @@ use crate::excitation::{Excitation, Kinematics};
 use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
-use super::{fixed, float_tolerances, Model, Observe, Observing, Outputs};
+use super::{fixed, float_tolerances, state_array, Model, Observe, Observing, Outputs};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
@@ -354,6 +354,35 @@ impl Model for PaperUnit {
         match self.gas.states() {
             0 => solver::solve::<4, _>(&system, 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
             _ => solver::solve::<5, _>(&system, 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
+        }
+    }
+
+    fn state_count(&self) -> usize {
+        4 + self.gas.states()
+    }
+
+    fn rest_state(&self, s: f64) -> Vec<f64> {
+        match self.gas.states() {
+            0 => self.initial_state_at::<4>(-s).to_vec(),
+            _ => self.initial_state_at::<5>(-s).to_vec(),
+        }
+    }
+
+    fn solve_from(
+        &self,
+        excitation: &dyn Excitation,
+        t0: f64,
+        y0: &[f64],
+        atol: &[f64],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut dyn Observe,
+    ) -> Result<SolverStats, SolverFailure> {
+        let system = PaperSystem::new(self, excitation);
+        let observer = Observing(observer);
+        match self.gas.states() {
+            0 => solver::solve::<4, _>(&system, t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
+            _ => solver::solve::<5, _>(&system, t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
         }
     }
 }
