@@ -23,6 +23,7 @@ from . import examples
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from .fmu import export_fmu
 
 __all__ = [
     "COLUMNS",
@@ -55,6 +56,7 @@ __all__ = [
     "Unit",
     "__version__",
     "examples",
+    "export_fmu",
     "available_units",
     "load_unit",
     "parameter_table",

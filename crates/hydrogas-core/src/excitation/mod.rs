@@ -4,12 +4,12 @@
 
 use crate::error::Error;
 
-mod cubic;
 mod sine;
+mod step_motion;
 mod tabulated;
 
-pub use cubic::Cubic;
 pub use sine::Sine;
+pub use step_motion::StepMotion;
 pub use tabulated::Tabulated;
 
 /// Displacement `s` (m), velocity `ds/dt` (m/s) and acceleration (m/s^2) at one instant.

@@ -1,0 +1,736 @@
+//! One FMU instance, whatever the FMI version: its parameters, its inputs,
+//! the unit built from them at the end of initialisation, and its run from
+//! communication point to communication point. Between two points the unit
+//! integrates itself with the core's stiff solver (`Model::solve_from`)
+//! under the input motion over the step (`excitation::StepMotion`), so the
+//! host's step does not limit its accuracy.
+
+use crate::variables::{self, Group, Param, OUTPUTS, VR_DISPLACEMENT, VR_GAS_MODEL, VR_MODEL, VR_OUTPUTS, VR_PARAMETERS, VR_TIME, VR_VALID, VR_VELOCITY};
+use hydrogas_core::excitation::{Excitation, Kinematics, StepMotion};
+use hydrogas_core::params::GAS_MODELS;
+use hydrogas_core::simulate::{DEFAULT_ATOL, DEFAULT_RTOL};
+use hydrogas_core::solver::SolverOptions;
+use hydrogas_core::unit::{AnyUnit, Observe};
+use std::collections::BTreeMap;
+
+/// The FMI status codes (the same numbers in FMI 2 and 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+/// Where an instance is in the standard's state machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Instantiated,
+    Configuration,
+    Initialization,
+    Step,
+    Terminated,
+}
+
+/// The unit as the FMU's resources state it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    pub name: String,
+    pub token: String,
+    pub model: String,
+    pub gas: String,
+    pub values: BTreeMap<String, f64>,
+    pub valves: Vec<String>,
+}
+
+impl Config {
+    /// Reads `key = value` lines (`#` starts a comment): `token`, `name`,
+    /// `model`, `gas.model`, and the parameters in SI.
+    pub fn parse(text: &str) -> Result<Config, String> {
+        let mut c = Config { name: "unit".into(), token: String::new(), model: "paper".into(), gas: "polytropic".into(), values: BTreeMap::new(), valves: Vec::new() };
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let (key, value) = line.split_once('=').ok_or_else(|| format!("line {}: expected key = value", n + 1))?;
+            let (key, value) = (key.trim(), value.trim());
+            match key {
+                "token" => c.token = value.into(),
+                "name" => c.name = value.into(),
+                "model" => c.model = value.into(),
+                "gas.model" => c.gas = value.into(),
+                _ => {
+                    let v: f64 = value.parse().map_err(|_| format!("line {}: '{value}' is not a number", n + 1))?;
+                    if let Some(name) = key.strip_prefix("valve.").and_then(|r| r.rsplit_once('.')).map(|(name, _)| name.to_string()) {
+                        if !c.valves.contains(&name) {
+                            c.valves.push(name);
+                        }
+                    }
+                    c.values.insert(key.into(), v);
+                }
+            }
+        }
+        Ok(c)
+    }
+
+    /// The resource text of this configuration (what [`Config::parse`] reads back).
+    pub fn to_text(&self) -> String {
+        let mut s = format!("# hydrogas FMU: the unit\ntoken = {}\nname = {}\nmodel = {}\ngas.model = {}\n", self.token, self.name, self.model, self.gas);
+        for (k, v) in &self.values {
+            s.push_str(&format!("{k} = {v:e}\n"));
+        }
+        s
+    }
+}
+
+/// The input motion as the host set it, with the input derivatives it gave for the next step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inputs {
+    pub s: f64,
+    pub v: f64,
+    pub a: Option<f64>,
+    pub j: Option<f64>,
+}
+
+/// Everything that changes as the unit runs: what an FMU state holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dynamic {
+    pub mode: Mode,
+    pub inputs: Inputs,
+    pub t: f64,
+    pub y: Vec<f64>,
+    /// The last two communication points' `(t, s, v)`, oldest first, for the Hermite interpolant.
+    pub prev: Vec<(f64, f64, f64)>,
+    /// The motion at `t`, as the outputs see it.
+    pub now: Kinematics,
+    /// Displacement and velocity at `t` of the motion the states have followed
+    /// (the last step's end), where the next step's motion starts.
+    pub joined: Option<(f64, f64)>,
+    /// The step the solver reached in the last communication step (s).
+    pub h_next: f64,
+    /// When and where the run first left the model's validity.
+    pub invalid: Option<(f64, String, f64)>,
+}
+
+/// The unit built for a run, with its tolerances.
+pub struct Sim {
+    pub unit: AnyUnit,
+    pub atol: Vec<f64>,
+    pub opts: SolverOptions,
+    pub stroke: (f64, f64),
+    gas_pressure: f64,
+    kappa: f64,
+    reference_temperature: f64,
+}
+
+/// What a log message goes out through: `(status, category, message)`.
+pub type Logger = Box<dyn Fn(Status, &str, &str)>;
+
+pub struct Instance {
+    pub config: Config,
+    pub params: Vec<Param>,
+    values: Vec<f64>,
+    /// Whether a parameter was given (resources or host) rather than left at the core's default.
+    given: Vec<bool>,
+    pub model: String,
+    pub gas: String,
+    pub logging_on: bool,
+    logger: Logger,
+    rtol: f64,
+    start_time: f64,
+    pub dynamic: Dynamic,
+    sim: Option<Sim>,
+}
+
+fn fresh_dynamic() -> Dynamic {
+    Dynamic {
+        mode: Mode::Instantiated,
+        inputs: Inputs { s: 0.0, v: 0.0, a: None, j: None },
+        t: 0.0,
+        y: Vec::new(),
+        prev: Vec::new(),
+        now: Kinematics { s: 0.0, v: 0.0, a: 0.0 },
+        joined: None,
+        h_next: 0.0,
+        invalid: None,
+    }
+}
+
+/// The parameters' start values for `config`: given ones, else the core's defaults.
+pub fn start_values(config: &Config, params: &[Param]) -> Result<(Vec<f64>, Vec<bool>), String> {
+    let mut values = Vec::new();
+    let mut given = Vec::new();
+    for p in params {
+        match config.values.get(&p.key) {
+            Some(v) => {
+                values.push(*v);
+                given.push(true);
+            }
+            None => {
+                let d = if p.key == "gas.polytropic_index" && p.default.is_nan() {
+                    1.35
+                } else if p.key == "gas.wall_temperature" {
+                    config.values.get("gas.temperature").copied().unwrap_or(293.15)
+                } else {
+                    p.default
+                };
+                if d.is_nan() {
+                    return Err(format!("parameter '{}' is missing from the unit", p.key));
+                }
+                values.push(d);
+                given.push(false);
+            }
+        }
+    }
+    Ok((values, given))
+}
+
+impl Instance {
+    pub fn new(config: Config, logging_on: bool, logger: Logger) -> Result<Instance, String> {
+        if !matches!(config.model.as_str(), "paper" | "extended") {
+            return Err(format!("unknown model '{}'", config.model));
+        }
+        if !GAS_MODELS.contains(&config.gas.as_str()) {
+            return Err(format!("unknown gas model '{}'", config.gas));
+        }
+        let params = variables::parameters(&config.valves);
+        let (values, given) = start_values(&config, &params)?;
+        Ok(Instance {
+            model: config.model.clone(),
+            gas: config.gas.clone(),
+            config,
+            params,
+            values,
+            given,
+            logging_on,
+            logger,
+            rtol: DEFAULT_RTOL,
+            start_time: 0.0,
+            dynamic: fresh_dynamic(),
+            sim: None,
+        })
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.dynamic.mode
+    }
+
+    /// Logs `message` (errors and warnings always; the rest with logging on).
+    pub fn log(&self, status: Status, message: &str) {
+        let category = match status {
+            Status::Ok => "logAll",
+            Status::Warning => "logStatusWarning",
+            Status::Discard => "logStatusDiscard",
+            Status::Error | Status::Fatal => "logStatusError",
+        };
+        if status != Status::Ok || self.logging_on {
+            (self.logger)(status, category, message);
+        }
+    }
+
+    /// Logs `message` with `status` and returns the status.
+    pub fn fail(&self, status: Status, message: &str) -> Status {
+        self.log(status, message);
+        status
+    }
+
+    fn param_index(&self, vr: u32) -> Option<usize> {
+        vr.checked_sub(VR_PARAMETERS).map(|i| i as usize).filter(|i| *i < self.params.len())
+    }
+
+    fn before_initialisation(&self) -> bool {
+        matches!(self.mode(), Mode::Instantiated | Mode::Configuration | Mode::Initialization)
+    }
+
+    /// The unit's parameter values as the core takes them for the current model and gas model.
+    pub fn unit_values(&self) -> BTreeMap<String, f64> {
+        let mut out = BTreeMap::new();
+        for ((p, v), given) in self.params.iter().zip(&self.values).zip(&self.given) {
+            let used = match p.group {
+                Group::Paper => !(p.key == "gas.polytropic_index" && self.gas != "polytropic" && !given),
+                Group::Extended | Group::Valve => self.model == "extended" && *given,
+                Group::Gas => self.gas != "polytropic" && *given,
+            };
+            if used {
+                out.insert(p.key.clone(), *v);
+            }
+        }
+        out
+    }
+
+    fn build(&self) -> Result<Sim, String> {
+        let values = self.unit_values();
+        let unit = AnyUnit::build(&values, &self.model, &self.gas).map_err(|e| e.to_string())?;
+        let probe = StepMotion::taylor(0.0, 1.0, 0.0, 0.0, 0.0, 0.0);
+        let rtol = self.rtol;
+        let atol = unit.model().absolute_tolerances(&probe, DEFAULT_ATOL * rtol / DEFAULT_RTOL, rtol);
+        let opts = SolverOptions { rtol, ..SolverOptions::default() };
+        let stroke = unit.model().stroke();
+        let get = |k: &str| self.params.iter().position(|p| p.key == k).map(|i| self.values[i]).unwrap_or(f64::NAN);
+        Ok(Sim { stroke, atol, opts, gas_pressure: get("gas.pressure"), kappa: get("gas.polytropic_index"), reference_temperature: get("gas.temperature"), unit })
+    }
+
+    /// Sets a Float64 (FMI 2: Real) variable.
+    pub fn set_real(&mut self, vr: u32, value: f64) -> Status {
+        match vr {
+            VR_DISPLACEMENT | VR_VELOCITY => {
+                let name = if vr == VR_DISPLACEMENT { "displacement" } else { "velocity" };
+                if !value.is_finite() {
+                    return self.fail(Status::Error, &format!("input {name}: must be a finite number, got {value}"));
+                }
+                if self.mode() == Mode::Terminated {
+                    return self.fail(Status::Error, &format!("input {name}: the instance is terminated"));
+                }
+                if vr == VR_DISPLACEMENT {
+                    if let Some(sim) = &self.sim {
+                        let (lo, hi) = sim.stroke;
+                        if !(value > lo && value < hi) {
+                            return self.fail(Status::Error, &format!("input displacement {value} m lies beyond the stroke ({lo:.4} m to {hi:.4} m)"));
+                        }
+                    }
+                    self.dynamic.inputs.s = value;
+                    self.dynamic.now.s = value;
+                } else {
+                    self.dynamic.inputs.v = value;
+                    self.dynamic.now.v = value;
+                }
+                Status::Ok
+            }
+            _ => match self.param_index(vr) {
+                Some(i) => {
+                    let key = self.params[i].key.clone();
+                    if !self.before_initialisation() {
+                        return self.fail(Status::Error, &format!("parameter '{key}' can be set only before initialisation ends"));
+                    }
+                    if let Some(why) = variables::check(&self.params[i], value) {
+                        return self.fail(Status::Error, &format!("parameter '{key}': {why}"));
+                    }
+                    self.values[i] = value;
+                    self.given[i] = true;
+                    Status::Ok
+                }
+                None if vr == VR_TIME || (VR_OUTPUTS..VR_VALID).contains(&vr) => {
+                    self.fail(Status::Error, &format!("value reference {vr} is not an input or a parameter"))
+                }
+                None => self.fail(Status::Error, &format!("unknown Float64 value reference {vr}")),
+            },
+        }
+    }
+
+    /// Gets a Float64 variable.
+    pub fn get_real(&mut self, vr: u32) -> Result<f64, Status> {
+        match vr {
+            VR_TIME => Ok(self.dynamic.t),
+            VR_DISPLACEMENT => Ok(self.dynamic.inputs.s),
+            VR_VELOCITY => Ok(self.dynamic.inputs.v),
+            _ if (VR_OUTPUTS..VR_VALID).contains(&vr) => {
+                let o = self.outputs()?;
+                Ok(o[(vr - VR_OUTPUTS) as usize])
+            }
+            _ => match self.param_index(vr) {
+                Some(i) => Ok(self.values[i]),
+                None => Err(self.fail(Status::Error, &format!("unknown Float64 value reference {vr}"))),
+            },
+        }
+    }
+
+    pub fn get_bool(&mut self, vr: u32) -> Result<bool, Status> {
+        if vr != VR_VALID {
+            return Err(self.fail(Status::Error, &format!("unknown Boolean value reference {vr}")));
+        }
+        let o = self.outputs()?;
+        Ok(o[7] != 0.0)
+    }
+
+    pub fn get_string(&self, vr: u32) -> Result<String, Status> {
+        match vr {
+            VR_MODEL => Ok(self.model.clone()),
+            VR_GAS_MODEL => Ok(self.gas.clone()),
+            _ => Err(self.fail(Status::Error, &format!("unknown String value reference {vr}"))),
+        }
+    }
+
+    pub fn set_string(&mut self, vr: u32, value: &str) -> Status {
+        if !self.before_initialisation() {
+            return self.fail(Status::Error, "the model and gas model can be set only before initialisation");
+        }
+        match vr {
+            VR_MODEL if matches!(value, "paper" | "extended") => self.model = value.into(),
+            VR_GAS_MODEL if GAS_MODELS.contains(&value) => self.gas = value.into(),
+            VR_MODEL => return self.fail(Status::Error, &format!("model: unknown model '{value}' (known: paper, extended)")),
+            VR_GAS_MODEL => return self.fail(Status::Error, &format!("gas.model: unknown gas model '{value}' (known: {})", GAS_MODELS.join(", "))),
+            _ => return self.fail(Status::Error, &format!("unknown String value reference {vr}")),
+        }
+        Status::Ok
+    }
+
+    /// Sets the input derivative of `order` of input `vr` (FMI 2's
+    /// `fmi2SetRealInputDerivatives`): the acceleration and jerk of the next step.
+    pub fn set_input_derivative(&mut self, vr: u32, order: i32, value: f64) -> Status {
+        if !value.is_finite() {
+            return self.fail(Status::Error, &format!("input derivative of value reference {vr}: must be finite, got {value}"));
+        }
+        // Derivative of the displacement of order n is that of the velocity of order n - 1.
+        let order_of_s = match vr {
+            VR_DISPLACEMENT => order,
+            VR_VELOCITY => order + 1,
+            _ => return self.fail(Status::Error, &format!("value reference {vr} is not an input")),
+        };
+        match order_of_s {
+            1 if vr == VR_DISPLACEMENT => {} // the velocity input already says it
+            2 => self.dynamic.inputs.a = Some(value),
+            3 => self.dynamic.inputs.j = Some(value),
+            _ => return self.fail(Status::Error, &format!("input derivative of order {order} is not taken")),
+        }
+        Status::Ok
+    }
+
+    pub fn enter_configuration(&mut self) -> Status {
+        if self.mode() != Mode::Instantiated {
+            return self.fail(Status::Error, "configuration mode is entered from the instantiated state only");
+        }
+        self.dynamic.mode = Mode::Configuration;
+        Status::Ok
+    }
+
+    pub fn exit_configuration(&mut self) -> Status {
+        if self.mode() != Mode::Configuration {
+            return self.fail(Status::Error, "not in configuration mode");
+        }
+        self.dynamic.mode = Mode::Instantiated;
+        Status::Ok
+    }
+
+    pub fn enter_initialisation(&mut self, tolerance: Option<f64>, start_time: f64) -> Status {
+        if self.mode() != Mode::Instantiated {
+            return self.fail(Status::Error, "initialisation mode is entered once, from the instantiated state");
+        }
+        if !start_time.is_finite() {
+            return self.fail(Status::Error, &format!("start time must be finite, got {start_time}"));
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
+                return self.fail(Status::Error, &format!("tolerance must lie in (0, 1), got {tol}"));
+            }
+            self.rtol = tol.clamp(1e-10, 1e-3);
+        }
+        self.start_time = start_time;
+        self.dynamic.t = start_time;
+        self.dynamic.mode = Mode::Initialization;
+        Status::Ok
+    }
+
+    /// Builds the unit and puts it at rest in equilibrium at the input's displacement.
+    pub fn exit_initialisation(&mut self) -> Status {
+        if self.mode() != Mode::Initialization {
+            return self.fail(Status::Error, "not in initialisation mode");
+        }
+        let sim = match self.build() {
+            Ok(sim) => sim,
+            Err(e) => return self.fail(Status::Error, &e),
+        };
+        let s = self.dynamic.inputs.s;
+        let (lo, hi) = sim.stroke;
+        if !(s > lo && s < hi) {
+            return self.fail(Status::Error, &format!("input displacement {s} m lies beyond the stroke ({lo:.4} m to {hi:.4} m)"));
+        }
+        let d = &mut self.dynamic;
+        d.y = sim.unit.model().rest_state(s);
+        d.t = self.start_time;
+        d.now = Kinematics { s, v: d.inputs.v, a: d.inputs.a.unwrap_or(0.0) };
+        d.prev.clear();
+        d.joined = None;
+        d.h_next = 0.0;
+        d.invalid = None;
+        d.mode = Mode::Step;
+        self.sim = Some(sim);
+        Status::Ok
+    }
+
+    /// The outputs in value-reference order (`valid` as 1 or 0).
+    pub fn outputs(&mut self) -> Result<[f64; 8], Status> {
+        let temporary;
+        let (sim, y, now, invalid) = match self.mode() {
+            Mode::Step | Mode::Terminated => {
+                let sim = self.sim.as_ref().expect("a built unit in step mode");
+                (sim, self.dynamic.y.clone(), self.dynamic.now, self.dynamic.invalid.is_some())
+            }
+            Mode::Initialization => {
+                temporary = match self.build() {
+                    Ok(s) => s,
+                    Err(e) => return Err(self.fail(Status::Error, &e)),
+                };
+                let s = self.dynamic.inputs.s;
+                let (lo, hi) = temporary.stroke;
+                if !(s > lo && s < hi) {
+                    return Err(self.fail(Status::Error, &format!("input displacement {s} m lies beyond the stroke ({lo:.4} m to {hi:.4} m)")));
+                }
+                let y = temporary.unit.model().rest_state(s);
+                (&temporary, y, Kinematics { s, v: self.dynamic.inputs.v, a: 0.0 }, false)
+            }
+            _ => return Err(self.fail(Status::Error, "outputs are known from initialisation mode on")),
+        };
+        let model = sim.unit.model();
+        let out = model.outputs(&y, now);
+        let temperature = out.gas_temperature.unwrap_or_else(|| {
+            sim.reference_temperature * (out.p_gas / sim.gas_pressure).powf((sim.kappa - 1.0) / sim.kappa)
+        });
+        let valid = !invalid && out.invalid.is_none();
+        Ok([out.force, out.force - model.static_force(now.s), out.p1, out.p2, out.p_gas, out.x_float, temperature, if valid { 1.0 } else { 0.0 }])
+    }
+
+    /// The motions over `[t, t + h]` from the inputs, the preferred first:
+    /// the host's derivatives where it gave them, else the Hermite
+    /// interpolants through the last points (quintic, cubic), carried on;
+    /// the lower orders follow as fallbacks (for an input so rough that a
+    /// higher one would carry it past the stroke).
+    fn motions(&self, h: f64) -> Vec<StepMotion> {
+        let d = &self.dynamic;
+        let (t, s, v) = (d.t, d.inputs.s, d.inputs.v);
+        let mut out = Vec::new();
+        if d.inputs.a.is_some() || d.inputs.j.is_some() {
+            out.push(StepMotion::taylor(t, t + h, s, v, d.inputs.a.unwrap_or(0.0), d.inputs.j.unwrap_or(0.0)));
+        }
+        let mut points: Vec<(f64, f64, f64)> = d.prev.iter().copied().filter(|p| p.0 < t).collect();
+        points.push((t, s, v));
+        for k in (1..=points.len()).rev() {
+            out.extend(StepMotion::hermite(&points[points.len() - k..], t + h));
+        }
+        match d.joined {
+            Some((sj, vj)) => out.into_iter().map(|m| m.joined_from(sj, vj)).collect(),
+            None => out,
+        }
+    }
+
+    /// Integrates from the current communication point `t` over `h`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        if self.mode() != Mode::Step {
+            return self.fail(Status::Error, &format!("doStep in {:?} mode: the instance must be initialised first", self.mode()));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.fail(Status::Error, &format!("communication step size must be positive and finite, got {h}"));
+        }
+        let d_t = self.dynamic.t;
+        if !t.is_finite() || (t - d_t).abs() > 1e-9 * d_t.abs().max(1.0) {
+            return self.fail(Status::Error, &format!("communication point {t} s is not the instance's time {d_t} s"));
+        }
+        let sim = self.sim.as_ref().expect("a built unit in step mode");
+        let model = sim.unit.model();
+        let mut checked = Err(String::from("no motion"));
+        for m in self.motions(h) {
+            checked = m.validate().and_then(|_| model.check_travel(&m)).map(|_| m).map_err(|e| e.to_string());
+            if checked.is_ok() {
+                break;
+            }
+        }
+        let motion = match checked {
+            Ok(m) => m,
+            Err(e) => return self.fail(Status::Discard, &format!("step from {t} s over {h} s: {e}")),
+        };
+        let opts = SolverOptions { first_step: self.dynamic.h_next, ..sim.opts };
+        let mut watch = Watch { model, motion: &motion, t0: t, last_t: t, y: Vec::new(), largest: 0.0, invalid: None };
+        let result = model.solve_from(&motion, t, &self.dynamic.y, &sim.atol, &[t + h], &opts, &mut watch);
+        if let Err(failure) = result {
+            return self.fail(Status::Discard, &format!("step from {t} s over {h} s: {failure}"));
+        }
+        let Watch { y, largest, invalid, .. } = watch;
+        let d = &mut self.dynamic;
+        d.y = y;
+        d.prev.push((t, d.inputs.s, d.inputs.v));
+        if d.prev.len() > 2 {
+            d.prev.remove(0);
+        }
+        d.t = t + h;
+        d.now = motion.kinematics(t + h);
+        d.joined = Some((d.now.s, d.now.v));
+        d.inputs.a = None;
+        d.inputs.j = None;
+        d.h_next = largest;
+        if d.invalid.is_none() {
+            if let Some((when, quantity, value)) = invalid {
+                d.invalid = Some((when, quantity.to_string(), value));
+                let message = format!("at t = {when} s the run left the model's validity: {quantity} = {value:.6e}; output 'valid' is false from here");
+                self.log(Status::Warning, &message);
+            }
+        }
+        Status::Ok
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        if !matches!(self.mode(), Mode::Step | Mode::Initialization) {
+            return self.fail(Status::Error, &format!("terminate in {:?} mode", self.mode()));
+        }
+        self.dynamic.mode = Mode::Terminated;
+        Status::Ok
+    }
+
+    /// Back to the state after instantiation, with the resources' parameters.
+    pub fn reset(&mut self) -> Status {
+        let (values, given) = start_values(&self.config, &self.params).expect("checked at instantiation");
+        self.values = values;
+        self.given = given;
+        self.model = self.config.model.clone();
+        self.gas = self.config.gas.clone();
+        self.rtol = DEFAULT_RTOL;
+        self.start_time = 0.0;
+        self.dynamic = fresh_dynamic();
+        self.sim = None;
+        Status::Ok
+    }
+
+    /// The state to restore with [`Instance::set_state`].
+    pub fn get_state(&self) -> Result<Dynamic, Status> {
+        if self.mode() != Mode::Step && self.mode() != Mode::Terminated {
+            return Err(self.fail(Status::Error, "an FMU state is taken after initialisation"));
+        }
+        Ok(self.dynamic.clone())
+    }
+
+    pub fn set_state(&mut self, state: &Dynamic) -> Status {
+        let n = self.sim.as_ref().map(|s| s.unit.model().state_count());
+        if n != Some(state.y.len()) {
+            return self.fail(Status::Error, "the FMU state does not belong to this instance's unit (initialise it with the same model first)");
+        }
+        self.dynamic = state.clone();
+        Status::Ok
+    }
+}
+
+/// Watches a communication step: the state at its end, the largest step, validity.
+struct Watch<'a> {
+    model: &'a dyn hydrogas_core::unit::Model,
+    motion: &'a StepMotion,
+    t0: f64,
+    last_t: f64,
+    y: Vec<f64>,
+    largest: f64,
+    invalid: Option<(f64, &'static str, f64)>,
+}
+
+impl Observe for Watch<'_> {
+    fn sample(&mut self, _k: usize, t: f64, y: &[f64]) {
+        self.y = y.to_vec();
+        if self.invalid.is_none() {
+            self.invalid = self.model.invalid_quantity(-self.motion.kinematics(t).s, y).map(|(q, v)| (t, q, v));
+        }
+    }
+
+    fn step(&mut self, t: f64, y: &[f64]) {
+        self.largest = self.largest.max(t - self.last_t.max(self.t0));
+        self.last_t = t;
+        if self.invalid.is_none() {
+            self.invalid = self.model.invalid_quantity(-self.motion.kinematics(t).s, y).map(|(q, v)| (t, q, v));
+        }
+    }
+}
+
+const MAGIC: &[u8; 8] = b"HGFMUST1";
+
+/// The state as bytes: a tag, then little-endian numbers.
+pub fn serialize(d: &Dynamic) -> Vec<u8> {
+    let mut b = MAGIC.to_vec();
+    let mut f = |x: f64| b.extend_from_slice(&x.to_le_bytes());
+    let mode = match d.mode {
+        Mode::Instantiated => 0.0,
+        Mode::Configuration => 1.0,
+        Mode::Initialization => 2.0,
+        Mode::Step => 3.0,
+        Mode::Terminated => 4.0,
+    };
+    f(mode);
+    f(d.inputs.s);
+    f(d.inputs.v);
+    f(d.inputs.a.unwrap_or(f64::NAN));
+    f(d.inputs.j.unwrap_or(f64::NAN));
+    f(d.t);
+    f(d.now.s);
+    f(d.now.v);
+    f(d.now.a);
+    f(d.h_next);
+    f(d.prev.len() as f64);
+    for k in 0..2 {
+        let p = d.prev.get(k).copied().unwrap_or((0.0, 0.0, 0.0));
+        f(p.0);
+        f(p.1);
+        f(p.2);
+    }
+    let (has_joined, joined) = match d.joined {
+        Some(j) => (1.0, j),
+        None => (0.0, (0.0, 0.0)),
+    };
+    f(has_joined);
+    f(joined.0);
+    f(joined.1);
+    f(d.y.len() as f64);
+    for v in &d.y {
+        f(*v);
+    }
+    let (has_bad, bad) = match &d.invalid {
+        Some((t, q, v)) => (1.0, (*t, q.clone(), *v)),
+        None => (0.0, (0.0, String::new(), 0.0)),
+    };
+    f(has_bad);
+    f(bad.0);
+    f(bad.2);
+    f(bad.1.len() as f64);
+    b.extend_from_slice(bad.1.as_bytes());
+    b
+}
+
+/// Reads back what [`serialize`] wrote; `None` for anything else.
+pub fn deserialize(bytes: &[u8]) -> Option<Dynamic> {
+    let rest = bytes.strip_prefix(MAGIC.as_slice())?;
+    let mut pos = 0;
+    let mut f = || -> Option<f64> {
+        let v = f64::from_le_bytes(rest.get(pos..pos + 8)?.try_into().ok()?);
+        pos += 8;
+        Some(v)
+    };
+    let mode = match f()? as i32 {
+        0 => Mode::Instantiated,
+        1 => Mode::Configuration,
+        2 => Mode::Initialization,
+        3 => Mode::Step,
+        4 => Mode::Terminated,
+        _ => return None,
+    };
+    let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
+    let inputs = Inputs { s: f()?, v: f()?, a: opt(f()?), j: opt(f()?) };
+    let t = f()?;
+    let now = Kinematics { s: f()?, v: f()?, a: f()? };
+    let h_next = f()?;
+    let n_prev = f()?;
+    if !(0.0..=2.0).contains(&n_prev) {
+        return None;
+    }
+    let mut prev = vec![(f()?, f()?, f()?), (f()?, f()?, f()?)];
+    prev.truncate(n_prev as usize);
+    let has_joined = f()?;
+    let j = (f()?, f()?);
+    let joined = if has_joined == 1.0 { Some(j) } else { None };
+    let n = f()?;
+    if !(0.0..=16.0).contains(&n) {
+        return None;
+    }
+    let y = (0..n as usize).map(|_| f()).collect::<Option<Vec<f64>>>()?;
+    let has_bad = f()?;
+    let (bt, bv, len) = (f()?, f()?, f()?);
+    if !(0.0..=256.0).contains(&len) {
+        return None;
+    }
+    let start = 8 * (25 + n as usize);
+    let name = String::from_utf8(rest.get(start..start + len as usize)?.to_vec()).ok()?;
+    if rest.len() != start + len as usize {
+        return None;
+    }
+    let invalid = if has_bad == 1.0 { Some((bt, name, bv)) } else { None };
+    Some(Dynamic { mode, inputs, t, y, prev, now, joined, h_next, invalid })
+}
+
+/// The output names in value-reference order.
+pub fn output_names() -> Vec<&'static str> {
+    OUTPUTS.iter().map(|o| o.0).collect()
+}
