@@ -7,7 +7,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-stamp
-PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm pytest hypothesis playwright pillow coolprop
+PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm pytest hypothesis playwright pillow coolprop fmpy==0.3.32
 
 .PHONY: setup build browser demo test test-rust test-python bench clean
 
@@ -20,8 +20,12 @@ $(STAMP): pyproject.toml Makefile
 setup: $(STAMP)
 
 # Cargo rebuilds only what changed; maturin installs the extension into the venv.
+# The FMU library (crates/hydrogas-fmu) is copied beside python/hydrogas/fmu, where export_fmu finds it.
 build: setup
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
+	cargo build --release --quiet -p hydrogas-fmu
+	mkdir -p python/hydrogas/fmu/binaries
+	cp target/release/libhydrogas_fmu.so python/hydrogas/fmu/binaries/
 
 # The report's browser test drives Debian's chromium (Playwright's own browser download is not used).
 browser:
@@ -33,7 +37,7 @@ demo: build
 test: build browser test-rust test-python
 
 test-rust:
-	cargo test --release -p hydrogas-core
+	cargo test --release -p hydrogas-core -p hydrogas-fmu
 
 test-python: build
 	$(PY) -m pytest tests
@@ -42,4 +46,4 @@ bench: build
 	$(PY) benchmarks/run.py
 
 clean:
-	rm -rf target $(VENV) out benchmarks/cvode/build
+	rm -rf target $(VENV) out benchmarks/cvode/build python/hydrogas/fmu/binaries

@@ -113,7 +113,35 @@ pub struct Dynamic {
     pub h_next: f64,
     /// When and where the run first left the model's validity.
     pub invalid: Option<(f64, String, f64)>,
+    /// How many communication steps the next solve looks ahead.
+    pub horizon: usize,
+    /// The states the last solve reached at the communication points beyond this one.
+    pub ahead: Option<Lookahead>,
 }
+
+/// A solve carried on past the communication point under the same
+/// extrapolated motion, as far as the solver's own step reached: while the
+/// host's inputs keep agreeing with that motion, the next communication
+/// steps take their states from it and cost no solve. Its states at a
+/// point are those a solve ending there would give (the same motion from
+/// the same points), so the host's step does not set the solver's step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lookahead {
+    pub motion: StepMotion,
+    /// `(time, state)` at the communication points still ahead, in order.
+    pub samples: Vec<(f64, Vec<f64>)>,
+    /// The first instant in the horizon outside the model's validity.
+    pub invalid: Option<(f64, String, f64)>,
+}
+
+/// Inputs that differ from the look-ahead's motion by less than these
+/// (m, m/s) agree with it: 1e-6 m/s moves the BMR unit's orifice force by
+/// about 0.04 N at the 2 Hz / 25 mm point, 1e-8 m its gas spring by 3 mN.
+const AGREE_S: f64 = 1e-8;
+const AGREE_V: f64 = 1e-6;
+/// The longest look-ahead, in communication steps and in seconds.
+const MAX_HORIZON: usize = 64;
+const MAX_HORIZON_TIME: f64 = 0.02;
 
 /// The unit built for a run, with its tolerances.
 pub struct Sim {
@@ -143,6 +171,11 @@ pub struct Instance {
     start_time: f64,
     pub dynamic: Dynamic,
     sim: Option<Sim>,
+    /// The outputs at the current point, once worked out (the damping force on its own, when asked).
+    outputs_cache: Option<[f64; 8]>,
+    damping_cache: Option<f64>,
+    /// Solver steps (accepted and rejected) since initialisation, for the benchmark.
+    pub solver_steps: usize,
 }
 
 fn fresh_dynamic() -> Dynamic {
@@ -156,6 +189,8 @@ fn fresh_dynamic() -> Dynamic {
         joined: None,
         h_next: 0.0,
         invalid: None,
+        horizon: 1,
+        ahead: None,
     }
 }
 
@@ -211,6 +246,9 @@ impl Instance {
             start_time: 0.0,
             dynamic: fresh_dynamic(),
             sim: None,
+            outputs_cache: None,
+            damping_cache: None,
+            solver_steps: 0,
         })
     }
 
@@ -293,9 +331,13 @@ impl Instance {
                     }
                     self.dynamic.inputs.s = value;
                     self.dynamic.now.s = value;
+                    self.outputs_cache = None;
+        self.damping_cache = None;
                 } else {
                     self.dynamic.inputs.v = value;
                     self.dynamic.now.v = value;
+                    self.outputs_cache = None;
+        self.damping_cache = None;
                 }
                 Status::Ok
             }
@@ -326,6 +368,7 @@ impl Instance {
             VR_TIME => Ok(self.dynamic.t),
             VR_DISPLACEMENT => Ok(self.dynamic.inputs.s),
             VR_VELOCITY => Ok(self.dynamic.inputs.v),
+            _ if vr == VR_OUTPUTS + 1 => self.damping(),
             _ if (VR_OUTPUTS..VR_VALID).contains(&vr) => {
                 let o = self.outputs()?;
                 Ok(o[(vr - VR_OUTPUTS) as usize])
@@ -445,6 +488,8 @@ impl Instance {
         d.joined = None;
         d.h_next = 0.0;
         d.invalid = None;
+        d.horizon = 1;
+        d.ahead = None;
         d.mode = Mode::Step;
         self.sim = Some(sim);
         Status::Ok
@@ -452,11 +497,45 @@ impl Instance {
 
     /// The outputs in value-reference order (`valid` as 1 or 0).
     pub fn outputs(&mut self) -> Result<[f64; 8], Status> {
+        if let Some(o) = self.outputs_cache {
+            return Ok(o);
+        }
+        let o = self.work_out_outputs()?;
+        if self.mode() == Mode::Step || self.mode() == Mode::Terminated {
+            self.outputs_cache = Some(o);
+        }
+        Ok(o)
+    }
+
+    /// The damping force: the force less the static force at the same displacement.
+    pub fn damping(&mut self) -> Result<f64, Status> {
+        if let Some(d) = self.damping_cache {
+            return Ok(d);
+        }
+        let o = self.outputs()?;
+        let s = if matches!(self.mode(), Mode::Step | Mode::Terminated) { self.dynamic.now.s } else { self.dynamic.inputs.s };
+        let stat = match &self.sim {
+            Some(sim) if matches!(self.mode(), Mode::Step | Mode::Terminated) => sim.unit.model().static_force(s),
+            _ => match self.build() {
+                Ok(sim) => sim.unit.model().static_force(s),
+                Err(e) => return Err(self.fail(Status::Error, &e)),
+            },
+        };
+        let d = o[0] - stat;
+        if matches!(self.mode(), Mode::Step | Mode::Terminated) {
+            self.damping_cache = Some(d);
+        }
+        Ok(d)
+    }
+
+    /// The outputs but the damping force (NaN in its place: [`Instance::damping`]).
+    fn work_out_outputs(&self) -> Result<[f64; 8], Status> {
         let temporary;
+        let y_rest;
         let (sim, y, now, invalid) = match self.mode() {
             Mode::Step | Mode::Terminated => {
                 let sim = self.sim.as_ref().expect("a built unit in step mode");
-                (sim, self.dynamic.y.clone(), self.dynamic.now, self.dynamic.invalid.is_some())
+                (sim, self.dynamic.y.as_slice(), self.dynamic.now, self.dynamic.invalid.is_some())
             }
             Mode::Initialization => {
                 temporary = match self.build() {
@@ -469,40 +548,47 @@ impl Instance {
                     return Err(self.fail(Status::Error, &format!("input displacement {s} m lies beyond the stroke ({lo:.4} m to {hi:.4} m)")));
                 }
                 let y = temporary.unit.model().rest_state(s);
-                (&temporary, y, Kinematics { s, v: self.dynamic.inputs.v, a: 0.0 }, false)
+                y_rest = y;
+                (&temporary, y_rest.as_slice(), Kinematics { s, v: self.dynamic.inputs.v, a: 0.0 }, false)
             }
             _ => return Err(self.fail(Status::Error, "outputs are known from initialisation mode on")),
         };
         let model = sim.unit.model();
-        let out = model.outputs(&y, now);
+        let out = model.outputs(y, now);
         let temperature = out.gas_temperature.unwrap_or_else(|| {
             sim.reference_temperature * (out.p_gas / sim.gas_pressure).powf((sim.kappa - 1.0) / sim.kappa)
         });
         let valid = !invalid && out.invalid.is_none();
-        Ok([out.force, out.force - model.static_force(now.s), out.p1, out.p2, out.p_gas, out.x_float, temperature, if valid { 1.0 } else { 0.0 }])
+        Ok([out.force, f64::NAN, out.p1, out.p2, out.p_gas, out.x_float, temperature, if valid { 1.0 } else { 0.0 }])
     }
 
-    /// The motions over `[t, t + h]` from the inputs, the preferred first:
-    /// the host's derivatives where it gave them, else the Hermite
-    /// interpolants through the last points (quintic, cubic), carried on;
-    /// the lower orders follow as fallbacks (for an input so rough that a
-    /// higher one would carry it past the stroke).
-    fn motions(&self, h: f64) -> Vec<StepMotion> {
+    /// Candidate `i` of the motions over `[t, t + h]` from the inputs, the
+    /// preferred first: the host's derivatives where it gave them, else the
+    /// Hermite interpolants through the last points (quintic, cubic, line),
+    /// carried on and joined to the run; the lower orders are fallbacks (for
+    /// an input so rough that a higher one would carry it past the stroke).
+    /// `None` past the last.
+    fn motion(&self, t: f64, h: f64, i: usize) -> Option<StepMotion> {
         let d = &self.dynamic;
-        let (t, s, v) = (d.t, d.inputs.s, d.inputs.v);
-        let mut out = Vec::new();
-        if d.inputs.a.is_some() || d.inputs.j.is_some() {
-            out.push(StepMotion::taylor(t, t + h, s, v, d.inputs.a.unwrap_or(0.0), d.inputs.j.unwrap_or(0.0)));
-        }
-        let mut points: Vec<(f64, f64, f64)> = d.prev.iter().copied().filter(|p| p.0 < t).collect();
-        points.push((t, s, v));
-        for k in (1..=points.len()).rev() {
-            out.extend(StepMotion::hermite(&points[points.len() - k..], t + h));
-        }
-        match d.joined {
-            Some((sj, vj)) => out.into_iter().map(|m| m.joined_from(sj, vj)).collect(),
-            None => out,
-        }
+        let (s, v) = (d.inputs.s, d.inputs.v);
+        let host = usize::from(d.inputs.a.is_some() || d.inputs.j.is_some());
+        let m = if i < host {
+            StepMotion::taylor(t, t + h, s, v, d.inputs.a.unwrap_or(0.0), d.inputs.j.unwrap_or(0.0))
+        } else {
+            let mut points = [(t, s, v); 3];
+            let mut n = 0;
+            for p in d.prev.iter().filter(|p| p.0 < t) {
+                points[n] = *p;
+                n += 1;
+            }
+            points[n] = (t, s, v);
+            let k = (n + 1).checked_sub(i - host)?;
+            StepMotion::hermite(&points[n + 1 - k..=n], t + h)?
+        };
+        Some(match d.joined {
+            Some((sj, vj)) => m.joined_from(sj, vj),
+            None => m,
+        })
     }
 
     /// Integrates from the current communication point `t` over `h`.
@@ -517,46 +603,102 @@ impl Instance {
         if !t.is_finite() || (t - d_t).abs() > 1e-9 * d_t.abs().max(1.0) {
             return self.fail(Status::Error, &format!("communication point {t} s is not the instance's time {d_t} s"));
         }
+        self.outputs_cache = None;
+        self.damping_cache = None;
+        if self.step_ahead(t, h) {
+            return Status::Ok;
+        }
+        self.dynamic.ahead = None;
         let sim = self.sim.as_ref().expect("a built unit in step mode");
         let model = sim.unit.model();
-        let mut checked = Err(String::from("no motion"));
-        for m in self.motions(h) {
-            checked = m.validate().and_then(|_| model.check_travel(&m)).map(|_| m).map_err(|e| e.to_string());
-            if checked.is_ok() {
-                break;
+        let k_max = (MAX_HORIZON_TIME / h).floor().clamp(1.0, MAX_HORIZON as f64) as usize;
+        let mut horizon = self.dynamic.horizon.clamp(1, k_max);
+        // The preferred motion over the horizon; a shorter horizon, then
+        // lower orders, where it would leave the stroke.
+        let mut chosen = None;
+        let mut why = String::new();
+        'search: for k in [horizon, 1] {
+            for m in (0..).map_while(|i| self.motion(t, k as f64 * h, i)) {
+                match m.validate().and_then(|_| model.check_travel(&m)) {
+                    Ok(()) => {
+                        chosen = Some((m, k));
+                        break 'search;
+                    }
+                    Err(e) => why = e.to_string(),
+                }
             }
         }
-        let motion = match checked {
-            Ok(m) => m,
-            Err(e) => return self.fail(Status::Discard, &format!("step from {t} s over {h} s: {e}")),
+        let Some((motion, k)) = chosen else {
+            return self.fail(Status::Discard, &format!("step from {t} s over {h} s: {why}"));
         };
+        horizon = k;
+        let times: Vec<f64> = (1..=horizon).map(|i| t + i as f64 * h).collect();
         let opts = SolverOptions { first_step: self.dynamic.h_next, ..sim.opts };
-        let mut watch = Watch { model, motion: &motion, t0: t, last_t: t, y: Vec::new(), largest: 0.0, invalid: None };
-        let result = model.solve_from(&motion, t, &self.dynamic.y, &sim.atol, &[t + h], &opts, &mut watch);
-        if let Err(failure) = result {
-            return self.fail(Status::Discard, &format!("step from {t} s over {h} s: {failure}"));
+        let mut watch = Watch { model, motion: &motion, samples: Vec::with_capacity(horizon), invalid: None };
+        let result = model.solve_from(&motion, t, &self.dynamic.y, &sim.atol, &times, &opts, &mut watch);
+        let stats = match result {
+            Ok(stats) => stats,
+            Err(failure) => return self.fail(Status::Discard, &format!("step from {t} s over {h} s: {failure}")),
+        };
+        self.solver_steps += stats.accepted_steps + stats.rejected_steps;
+        let Watch { samples, invalid, .. } = watch;
+        let mut samples = samples.into_iter().zip(times);
+        let (y, t1) = samples.next().expect("one sample a communication point");
+        let invalid = invalid.map(|(w, q, v)| (w, q.to_string(), v));
+        let d = &mut self.dynamic;
+        d.h_next = stats.next_step;
+        // The next solve looks as far ahead as the solver's next step reaches.
+        d.horizon = ((stats.next_step / h).floor() as usize).clamp(1, k_max);
+        let rest: Vec<(f64, Vec<f64>)> = samples.map(|(y, t)| (t, y)).collect();
+        if !rest.is_empty() {
+            d.ahead = Some(Lookahead { motion, samples: rest, invalid: invalid.clone() });
         }
-        let Watch { y, largest, invalid, .. } = watch;
+        self.arrive(t, t1, y, &motion, invalid);
+        Status::Ok
+    }
+
+    /// Takes the state at `t + h` from the look-ahead if the inputs at `t` agree with its motion.
+    fn step_ahead(&mut self, t: f64, h: f64) -> bool {
+        let d = &self.dynamic;
+        let Some(ahead) = &d.ahead else { return false };
+        let Some((t1, _)) = ahead.samples.first() else { return false };
+        let k = ahead.motion.kinematics(t);
+        let agrees = (k.s - d.inputs.s).abs() <= AGREE_S && (k.v - d.inputs.v).abs() <= AGREE_V;
+        let same_point = (t1 - (t + h)).abs() <= 1e-9 * t1.abs().max(1.0);
+        if !(agrees && same_point && d.inputs.a.is_none() && d.inputs.j.is_none()) {
+            return false;
+        }
+        let mut ahead = self.dynamic.ahead.take().expect("checked");
+        let (t1, y) = ahead.samples.remove(0);
+        let motion = ahead.motion;
+        let invalid = ahead.invalid.clone().filter(|(w, _, _)| *w <= t1);
+        if !ahead.samples.is_empty() {
+            self.dynamic.ahead = Some(ahead);
+        }
+        self.arrive(t, t1, y, &motion, invalid);
+        true
+    }
+
+    /// The instance at the next communication point `t1`, reached from `t` under `motion`.
+    fn arrive(&mut self, t: f64, t1: f64, y: Vec<f64>, motion: &StepMotion, invalid: Option<(f64, String, f64)>) {
         let d = &mut self.dynamic;
         d.y = y;
         d.prev.push((t, d.inputs.s, d.inputs.v));
         if d.prev.len() > 2 {
             d.prev.remove(0);
         }
-        d.t = t + h;
-        d.now = motion.kinematics(t + h);
+        d.t = t1;
+        d.now = motion.kinematics(t1);
         d.joined = Some((d.now.s, d.now.v));
         d.inputs.a = None;
         d.inputs.j = None;
-        d.h_next = largest;
         if d.invalid.is_none() {
-            if let Some((when, quantity, value)) = invalid {
-                d.invalid = Some((when, quantity.to_string(), value));
+            if let Some((when, quantity, value)) = invalid.filter(|(w, _, _)| *w <= t1) {
                 let message = format!("at t = {when} s the run left the model's validity: {quantity} = {value:.6e}; output 'valid' is false from here");
+                d.invalid = Some((when, quantity, value));
                 self.log(Status::Warning, &message);
             }
         }
-        Status::Ok
     }
 
     pub fn terminate(&mut self) -> Status {
@@ -578,6 +720,9 @@ impl Instance {
         self.start_time = 0.0;
         self.dynamic = fresh_dynamic();
         self.sim = None;
+        self.outputs_cache = None;
+        self.damping_cache = None;
+        self.solver_steps = 0;
         Status::Ok
     }
 
@@ -595,139 +740,186 @@ impl Instance {
             return self.fail(Status::Error, "the FMU state does not belong to this instance's unit (initialise it with the same model first)");
         }
         self.dynamic = state.clone();
+        self.outputs_cache = None;
+        self.damping_cache = None;
         Status::Ok
     }
 }
 
-/// Watches a communication step: the state at its end, the largest step, validity.
+/// Watches a solve: the states at the communication points, and validity at every step and point.
 struct Watch<'a> {
     model: &'a dyn hydrogas_core::unit::Model,
     motion: &'a StepMotion,
-    t0: f64,
-    last_t: f64,
-    y: Vec<f64>,
-    largest: f64,
+    samples: Vec<Vec<f64>>,
     invalid: Option<(f64, &'static str, f64)>,
 }
 
 impl Observe for Watch<'_> {
     fn sample(&mut self, _k: usize, t: f64, y: &[f64]) {
-        self.y = y.to_vec();
+        self.samples.push(y.to_vec());
         if self.invalid.is_none() {
             self.invalid = self.model.invalid_quantity(-self.motion.kinematics(t).s, y).map(|(q, v)| (t, q, v));
         }
     }
 
     fn step(&mut self, t: f64, y: &[f64]) {
-        self.largest = self.largest.max(t - self.last_t.max(self.t0));
-        self.last_t = t;
         if self.invalid.is_none() {
             self.invalid = self.model.invalid_quantity(-self.motion.kinematics(t).s, y).map(|(q, v)| (t, q, v));
         }
     }
 }
 
-const MAGIC: &[u8; 8] = b"HGFMUST1";
+const MAGIC: &[u8; 8] = b"HGFMUST2";
 
-/// The state as bytes: a tag, then little-endian numbers.
-pub fn serialize(d: &Dynamic) -> Vec<u8> {
-    let mut b = MAGIC.to_vec();
-    let mut f = |x: f64| b.extend_from_slice(&x.to_le_bytes());
-    let mode = match d.mode {
+/// Little-endian numbers, appended.
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn f(&mut self, x: f64) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn opt(&mut self, x: Option<f64>) {
+        self.f(x.unwrap_or(f64::NAN));
+    }
+    fn vec(&mut self, v: &[f64]) {
+        self.f(v.len() as f64);
+        v.iter().for_each(|x| self.f(*x));
+    }
+    fn invalid(&mut self, i: &Option<(f64, String, f64)>) {
+        match i {
+            Some((t, q, v)) => {
+                self.f(1.0);
+                self.f(*t);
+                self.f(*v);
+                self.f(q.len() as f64);
+                self.0.extend_from_slice(q.as_bytes());
+            }
+            None => self.f(0.0),
+        }
+    }
+}
+
+/// Reads what [`Writer`] wrote; `None` past the end or on a malformed count.
+struct Reader<'a>(&'a [u8]);
+
+impl Reader<'_> {
+    fn f(&mut self) -> Option<f64> {
+        let (head, rest) = self.0.split_at_checked(8)?;
+        self.0 = rest;
+        Some(f64::from_le_bytes(head.try_into().ok()?))
+    }
+    fn count(&mut self, most: usize) -> Option<usize> {
+        let n = self.f()?;
+        (n >= 0.0 && n <= most as f64 && n.fract() == 0.0).then_some(n as usize)
+    }
+    fn opt(&mut self) -> Option<Option<f64>> {
+        let x = self.f()?;
+        Some(if x.is_nan() { None } else { Some(x) })
+    }
+    fn vec(&mut self) -> Option<Vec<f64>> {
+        let n = self.count(16)?;
+        (0..n).map(|_| self.f()).collect()
+    }
+    fn invalid(&mut self) -> Option<Option<(f64, String, f64)>> {
+        if self.count(1)? == 0 {
+            return Some(None);
+        }
+        let (t, v) = (self.f()?, self.f()?);
+        let n = self.count(256)?;
+        let (name, rest) = self.0.split_at_checked(n)?;
+        self.0 = rest;
+        Some(Some((t, String::from_utf8(name.to_vec()).ok()?, v)))
+    }
+}
+
+fn mode_number(m: Mode) -> f64 {
+    match m {
         Mode::Instantiated => 0.0,
         Mode::Configuration => 1.0,
         Mode::Initialization => 2.0,
         Mode::Step => 3.0,
         Mode::Terminated => 4.0,
-    };
-    f(mode);
-    f(d.inputs.s);
-    f(d.inputs.v);
-    f(d.inputs.a.unwrap_or(f64::NAN));
-    f(d.inputs.j.unwrap_or(f64::NAN));
-    f(d.t);
-    f(d.now.s);
-    f(d.now.v);
-    f(d.now.a);
-    f(d.h_next);
-    f(d.prev.len() as f64);
-    for k in 0..2 {
-        let p = d.prev.get(k).copied().unwrap_or((0.0, 0.0, 0.0));
-        f(p.0);
-        f(p.1);
-        f(p.2);
     }
-    let (has_joined, joined) = match d.joined {
-        Some(j) => (1.0, j),
-        None => (0.0, (0.0, 0.0)),
-    };
-    f(has_joined);
-    f(joined.0);
-    f(joined.1);
-    f(d.y.len() as f64);
-    for v in &d.y {
-        f(*v);
+}
+
+/// The state as bytes: a tag, then little-endian numbers.
+pub fn serialize(d: &Dynamic) -> Vec<u8> {
+    let mut w = Writer(MAGIC.to_vec());
+    w.f(mode_number(d.mode));
+    for x in [d.inputs.s, d.inputs.v] {
+        w.f(x);
     }
-    let (has_bad, bad) = match &d.invalid {
-        Some((t, q, v)) => (1.0, (*t, q.clone(), *v)),
-        None => (0.0, (0.0, String::new(), 0.0)),
-    };
-    f(has_bad);
-    f(bad.0);
-    f(bad.2);
-    f(bad.1.len() as f64);
-    b.extend_from_slice(bad.1.as_bytes());
-    b
+    w.opt(d.inputs.a);
+    w.opt(d.inputs.j);
+    for x in [d.t, d.now.s, d.now.v, d.now.a, d.h_next, d.horizon as f64] {
+        w.f(x);
+    }
+    w.f(d.prev.len() as f64);
+    for p in &d.prev {
+        for x in [p.0, p.1, p.2] {
+            w.f(x);
+        }
+    }
+    w.opt(d.joined.map(|j| j.0));
+    w.opt(d.joined.map(|j| j.1));
+    w.vec(&d.y);
+    w.invalid(&d.invalid);
+    match &d.ahead {
+        Some(a) => {
+            w.f(a.samples.len() as f64);
+            for x in [a.motion.t0, a.motion.t1].iter().chain(&a.motion.c) {
+                w.f(*x);
+            }
+            for (t, y) in &a.samples {
+                w.f(*t);
+                w.vec(y);
+            }
+            w.invalid(&a.invalid);
+        }
+        None => w.f(0.0),
+    }
+    w.0
 }
 
 /// Reads back what [`serialize`] wrote; `None` for anything else.
 pub fn deserialize(bytes: &[u8]) -> Option<Dynamic> {
-    let rest = bytes.strip_prefix(MAGIC.as_slice())?;
-    let mut pos = 0;
-    let mut f = || -> Option<f64> {
-        let v = f64::from_le_bytes(rest.get(pos..pos + 8)?.try_into().ok()?);
-        pos += 8;
-        Some(v)
-    };
-    let mode = match f()? as i32 {
+    let mut r = Reader(bytes.strip_prefix(MAGIC.as_slice())?);
+    let mode = match r.count(4)? {
         0 => Mode::Instantiated,
         1 => Mode::Configuration,
         2 => Mode::Initialization,
         3 => Mode::Step,
-        4 => Mode::Terminated,
-        _ => return None,
+        _ => Mode::Terminated,
     };
-    let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
-    let inputs = Inputs { s: f()?, v: f()?, a: opt(f()?), j: opt(f()?) };
-    let t = f()?;
-    let now = Kinematics { s: f()?, v: f()?, a: f()? };
-    let h_next = f()?;
-    let n_prev = f()?;
-    if !(0.0..=2.0).contains(&n_prev) {
+    let inputs = Inputs { s: r.f()?, v: r.f()?, a: r.opt()?, j: r.opt()? };
+    let t = r.f()?;
+    let now = Kinematics { s: r.f()?, v: r.f()?, a: r.f()? };
+    let h_next = r.f()?;
+    let horizon = r.count(MAX_HORIZON)?.max(1);
+    let n_prev = r.count(2)?;
+    let prev = (0..n_prev).map(|_| Some((r.f()?, r.f()?, r.f()?))).collect::<Option<Vec<_>>>()?;
+    let joined = match (r.opt()?, r.opt()?) {
+        (Some(s), Some(v)) => Some((s, v)),
+        _ => None,
+    };
+    let y = r.vec()?;
+    let invalid = r.invalid()?;
+    let n_ahead = r.count(MAX_HORIZON)?;
+    let ahead = if n_ahead == 0 {
+        None
+    } else {
+        let (t0, t1) = (r.f()?, r.f()?);
+        let mut c = [0.0; 6];
+        for x in c.iter_mut() {
+            *x = r.f()?;
+        }
+        let samples = (0..n_ahead).map(|_| Some((r.f()?, r.vec()?))).collect::<Option<Vec<_>>>()?;
+        Some(Lookahead { motion: StepMotion { t0, t1, c }, samples, invalid: r.invalid()? })
+    };
+    if !r.0.is_empty() {
         return None;
     }
-    let mut prev = vec![(f()?, f()?, f()?), (f()?, f()?, f()?)];
-    prev.truncate(n_prev as usize);
-    let has_joined = f()?;
-    let j = (f()?, f()?);
-    let joined = if has_joined == 1.0 { Some(j) } else { None };
-    let n = f()?;
-    if !(0.0..=16.0).contains(&n) {
-        return None;
-    }
-    let y = (0..n as usize).map(|_| f()).collect::<Option<Vec<f64>>>()?;
-    let has_bad = f()?;
-    let (bt, bv, len) = (f()?, f()?, f()?);
-    if !(0.0..=256.0).contains(&len) {
-        return None;
-    }
-    let start = 8 * (25 + n as usize);
-    let name = String::from_utf8(rest.get(start..start + len as usize)?.to_vec()).ok()?;
-    if rest.len() != start + len as usize {
-        return None;
-    }
-    let invalid = if has_bad == 1.0 { Some((bt, name, bv)) } else { None };
-    Some(Dynamic { mode, inputs, t, y, prev, now, joined, h_next, invalid })
+    Some(Dynamic { mode, inputs, t, y, prev, now, joined, h_next, invalid, horizon, ahead })
 }
 
 /// The output names in value-reference order.

@@ -42,20 +42,25 @@ impl StepMotion {
         let n = 2 * points.len();
         // In u = tau / h, so the system stays well scaled.
         let h = t1 - t0;
-        let mut m = vec![vec![0.0; n + 1]; n];
+        let mut m = [[0.0; 7]; 6];
         for (i, &(t, s, v)) in points.iter().enumerate() {
             let u = (t - t0) / h;
-            for k in 0..n {
-                m[2 * i][k] = u.powi(k as i32);
-                m[2 * i + 1][k] = if k == 0 { 0.0 } else { k as f64 * u.powi(k as i32 - 1) };
+            let mut power = 1.0; // u^(k-1) for the derivative's row
+            m[2 * i][0] = 1.0;
+            for k in 1..n {
+                m[2 * i + 1][k] = k as f64 * power;
+                power *= u;
+                m[2 * i][k] = power;
             }
             m[2 * i][n] = s;
             m[2 * i + 1][n] = v * h;
         }
-        let x = gauss(m)?;
+        let x = gauss(&mut m, n)?;
         let mut c = [0.0; 6];
+        let mut scale = 1.0;
         for k in 0..n {
-            c[k] = x[k] / h.powi(k as i32);
+            c[k] = x[k] / scale;
+            scale *= h;
         }
         // The step's own point exactly, not as the elimination rounds it.
         (c[0], c[1]) = (s0, v0);
@@ -88,9 +93,9 @@ impl StepMotion {
     }
 }
 
-/// Solves the augmented system `m` (n rows, n + 1 columns) by elimination with partial pivoting.
-fn gauss(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
-    let n = m.len();
+/// Solves the first `n` rows of the augmented system `m` (columns `0..n`
+/// and the right-hand side in column `n`) by elimination with partial pivoting.
+fn gauss(m: &mut [[f64; 7]; 6], n: usize) -> Option<[f64; 6]> {
     for col in 0..n {
         let pivot = (col..n).max_by(|a, b| m[*a][col].abs().total_cmp(&m[*b][col].abs()))?;
         if !(m[pivot][col].abs() > 1e-300) {
@@ -104,7 +109,7 @@ fn gauss(mut m: Vec<Vec<f64>>) -> Option<Vec<f64>> {
             }
         }
     }
-    let mut x = vec![0.0; n];
+    let mut x = [0.0; 6];
     for row in (0..n).rev() {
         let sum: f64 = (row + 1..n).map(|k| m[row][k] * x[k]).sum();
         x[row] = (m[row][n] - sum) / m[row][row];
@@ -117,11 +122,11 @@ impl Excitation for StepMotion {
         self.at(t - self.t0)
     }
 
-    /// The lowest and highest displacement over the step, from a fine sampling
-    /// and the ends (the step is short beside the motion's own scale).
+    /// The lowest and highest displacement over the step, from the ends and
+    /// 15 points between (the step is short beside the motion's own scale).
     fn travel(&self) -> (f64, f64) {
         let h = self.t1 - self.t0;
-        (0..=64).map(|i| self.at(h * i as f64 / 64.0).s).fold((f64::MAX, f64::MIN), |(lo, hi), s| (lo.min(s), hi.max(s)))
+        (0..=16).map(|i| self.at(h * i as f64 / 16.0).s).fold((f64::MAX, f64::MIN), |(lo, hi), s| (lo.min(s), hi.max(s)))
     }
 
     fn rate_scale(&self) -> f64 {

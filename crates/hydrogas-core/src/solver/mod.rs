@@ -101,7 +101,7 @@ impl Default for SolverOptions {
 }
 
 /// Work counters of one solve.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolverStats {
     pub accepted_steps: usize,
     pub rejected_steps: usize,
@@ -109,6 +109,10 @@ pub struct SolverStats {
     pub jacobian_evals: usize,
     pub decompositions: usize,
     pub linear_solves: usize,
+    /// The step (s) the controller would take next, had the solve gone on
+    /// (the last step's own size where it was cut short to end on the last sample):
+    /// where a solve continued from the end ([`SolverOptions::first_step`]) can start.
+    pub next_step: f64,
 }
 
 /// A solve that could not go on: where it stopped, in what state, and why.

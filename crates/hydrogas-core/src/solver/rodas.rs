@@ -136,6 +136,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             return Err(fail(t, &y, format!("step size fell below {h_min:.1e} s ({why})")));
         }
         let last = t + h >= t_end - 1e-12 * span;
+        let wanted = h;
         if last {
             h = t_end - t;
         }
@@ -204,6 +205,7 @@ pub fn solve<const N: usize, S: OdeSystem<N>>(
             rejected_before = None;
             last_domain_error = None;
             h = h_new;
+            stats.next_step = if last { h_new.max(wanted.min(opts.h_max)) } else { h_new };
         } else {
             stats.rejected_steps += 1;
             let h_tried = h;
