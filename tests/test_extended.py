@@ -1,4 +1,4 @@
-"""The extended model (MODEL.md section 7): it reduces to the paper's, conserves
+"""The extended model (docs/physics.md section 7): it reduces to the paper's, conserves
 oil mass, never falls below the vapour pressure, and shows the asymmetry the
 paper measured."""
 
@@ -37,7 +37,7 @@ def third_cycle_gaps(bmr, beta):
 
 def test_with_neutral_extras_it_is_the_paper_model_but_for_the_paper_s_mass_loss(bmr):
     # The paper's volume balance loses oil mass at a rate proportional to 1/beta
-    # (MODEL.md section 6); the extended model does not. So the two must agree
+    # (docs/physics.md section 6); the extended model does not. So the two must agree
     # once that loss is small, and their gap must shrink as 1/beta.
     gap_bmr, offset_bmr = third_cycle_gaps(bmr, 1.3e9)
     gap_stiff, offset_stiff = third_cycle_gaps(bmr, 1.3e10)
@@ -76,7 +76,7 @@ def test_oil_mass_is_conserved_over_a_hundred_cycles_and_the_cycle_settles(exten
 
 
 def test_the_paper_model_loses_mass_where_the_extended_does_not(bmr):
-    # MODEL.md section 6: the paper's mean pressure drifts ~1.8 kPa a cycle at 2 Hz / 25 mm.
+    # docs/physics.md section 6: the paper's mean pressure drifts ~1.8 kPa a cycle at 2 Hz / 25 mm.
     res = hg.simulate(bmr, hg.Sine(2.0, 0.025), cycles=10, points_per_cycle=200)
     drift = (res.cycle(9).p1.mean() - res.cycle(1).p1.mean()) / 8
     assert -3e3 < drift < -1e3
@@ -86,7 +86,7 @@ def test_no_pressure_below_the_vapour_pressure_over_the_paper_plan(extended):
     plan = hg.run_test_plan(extended, hg.TestPlan())
     pv = extended["oil.vapour_pressure"]
     assert plan.summary["valid"].all()
-    assert (plan.summary[["min_p1_pa", "min_p2_pa"]] > pv).all().all()
+    assert (plan.summary[["min_p1", "min_p2"]] > pv).all().all()
     for r in plan.results:
         assert np.all(np.isfinite(r.force)) and min(r.p1.min(), r.p2.min()) > pv
 
@@ -116,10 +116,10 @@ def test_random_units_and_sines_never_cross_the_floor(extended, air, vapour, ori
 
 def test_rebound_damping_exceeds_compression_damping_at_5hz_50mm(extended, bmr):
     ext = hg.simulate(extended, hg.Sine(5.0, 0.05)).last_cycle().peaks()
-    assert ext["damping_force_rebound"] > 1.5 * -ext["damping_force_compression"]
+    assert ext["peak_damping_force_rebound"] > 1.5 * -ext["peak_damping_force_compression"]
     # The paper model, symmetric, cannot show it.
     paper = hg.simulate(bmr, hg.Sine(5.0, 0.05)).last_cycle().peaks()
-    assert paper["damping_force_rebound"] < 1.1 * -paper["damping_force_compression"]
+    assert paper["peak_damping_force_rebound"] < 1.1 * -paper["peak_damping_force_compression"]
 
 
 def test_work_done_on_the_unit_is_the_energy_dissipated(extended):
@@ -139,7 +139,7 @@ def test_a_blow_off_valve_flattens_the_rebound_damping(extended):
     amplitudes = [0.02, 0.03, 0.04, 0.05]
     def rebound_peaks(unit):
         runs = hg.simulate_batch(unit, [hg.Sine(4.0, a) for a in amplitudes], cycles=4)
-        return np.array([(r.last_cycle().peaks()["velocity_rebound"], r.last_cycle().peaks()["damping_force_rebound"]) for r in runs])
+        return np.array([(r.last_cycle().peaks()["peak_velocity_rebound"], r.last_cycle().peaks()["peak_damping_force_rebound"]) for r in runs])
     plain, capped = rebound_peaks(extended), rebound_peaks(valved)
     slope_plain = np.diff(plain[:, 1]) / np.diff(plain[:, 0])
     slope_capped = np.diff(capped[:, 1]) / np.diff(capped[:, 0])
@@ -154,8 +154,8 @@ def test_a_compression_check_valve_leaves_rebound_alone(extended):
     plain = hg.simulate(extended, hg.Sine(3.0, 0.03)).last_cycle().peaks()
     checked = hg.simulate(valved, hg.Sine(3.0, 0.03)).last_cycle().peaks()
     # It opens in compression (less damping there) and stays shut in rebound.
-    assert -checked["damping_force_compression"] < 0.5 * -plain["damping_force_compression"]
-    assert checked["damping_force_rebound"] == pytest.approx(plain["damping_force_rebound"], rel=0.05)
+    assert -checked["peak_damping_force_compression"] < 0.5 * -plain["peak_damping_force_compression"]
+    assert checked["peak_damping_force_rebound"] == pytest.approx(plain["peak_damping_force_rebound"], rel=0.05)
 
 
 @pytest.mark.parametrize(

@@ -19,7 +19,8 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
-from . import examples
+from . import columns, examples, plot
+from .tables import read as load_table
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
@@ -55,11 +56,14 @@ __all__ = [
     "run_test_plan",
     "Unit",
     "__version__",
+    "columns",
     "examples",
     "export_fmu",
     "available_units",
+    "load_table",
     "load_unit",
     "parameter_table",
+    "plot",
     "simulate",
     "simulate_batch",
     "static_curve",

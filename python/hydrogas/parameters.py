@@ -1,4 +1,4 @@
-"""Parameter sets: TOML files keyed by MODEL.md's dotted names, units accepted.
+"""Parameter sets: TOML files keyed by docs/physics.md's dotted names, units accepted.
 
 A file holds metadata (``name``, ``model``, ``description``), the gas model
 (``gas.model``: ``polytropic``, ``thermal`` or ``real``) and the parameters
@@ -48,7 +48,7 @@ class ParameterInfo:
 
 
 def parameter_table(model: str = "paper") -> list[ParameterInfo]:
-    """Every parameter of ``model``, in MODEL.md order (the extended model's extras after the paper's)."""
+    """Every parameter of ``model``, in docs/physics.md order (the extended model's extras after the paper's)."""
     rows = [ParameterInfo(*row) for row in _core.parameter_table("paper")]
     if model == "extended":
         rows += [ParameterInfo(*row) for row in _core.parameter_table("extended")]
@@ -147,6 +147,8 @@ class Unit:
         self.gas = gas
         self.description = description
         self.source = source
+        #: What was changed from the loaded set, as given (``{"gas.pressure": "12 MPa"}``): titles and metadata name it.
+        self.overrides: dict[str, str] = {}
         self._core = _core.CoreUnit(dict(self._values), model, gas)
         self._gas_values = self._core.gas_values()
 
@@ -174,7 +176,14 @@ class Unit:
         for key, raw in overrides.items():
             if key not in ("model", "gas.model"):
                 values[key] = value_of(key, raw, model)
-        return Unit(values, name=self.name, model=model, gas=gas, description=self.description, source=self.source)
+        changed = Unit(values, name=self.name, model=model, gas=gas, description=self.description, source=self.source)
+        changed.overrides = {**self.overrides, **{k: (v if isinstance(v, str) else repr(v)) for k, v in overrides.items()}}
+        return changed
+
+    def label(self) -> str:
+        """``"BMR unit"``, with its overrides where it has some: ``"BMR unit (gas.pressure=12 MPa)"``."""
+        changes = ", ".join(f"{k}={v}" for k, v in self.overrides.items())
+        return f"{self.name} unit" + (f" ({changes})" if changes else "")
 
     def stroke(self) -> tuple[float, float]:
         """``(s_min, s_max)``: travel (m, extension positive) before a chamber or the gas empties."""
