@@ -356,3 +356,33 @@ def test_export_refuses_what_is_not_an_fmu(bmr, tmp_path):
     with pytest.raises(hg.HydrogasError):
         hg.export_fmu(bmr, tmp_path / "u.zip")
     assert not list(tmp_path.iterdir())
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "hydrogas", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("version", ["3", "2"])
+def test_the_command_line_writes_the_unit_with_its_overrides_as_an_fmu(tmp_path, version):
+    out = tmp_path / "unit.fmu"
+    r = _cli("fmu", "--unit", "bmr", "--set", "gas.pressure=12 MPa", "--fmi", version, "--output", str(out))
+    assert r.returncode == 0, r.stderr
+    assert str(out) in r.stdout
+    md = read_model_description(str(out))
+    assert md.fmiVersion == f"{version}.0"
+    start = {v.name: v.start for v in md.modelVariables}
+    assert float(start["gas.pressure"]) == 12e6 and float(start["oil.density"]) == 870.0
+    assert validate_fmu(str(out)) == []
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--output", "unit.zip"], "ends in .fmu"),
+    (["--fmi", "1", "--output", "unit.fmu"], "invalid choice"),
+    (["--set", "oil.density=-1", "--output", "unit.fmu"], "oil.density"),
+    (["--unit", "nosuch", "--output", "unit.fmu"], "nosuch"),
+])
+def test_bad_fmu_commands_are_one_line_with_exit_2_and_no_file(tmp_path, args, says):
+    r = subprocess.run([sys.executable, "-m", "hydrogas", "fmu", *args], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2
+    assert says in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not list(tmp_path.iterdir())

@@ -14,11 +14,11 @@ import sys
 
 from .. import __version__
 from ..errors import HydrogasError, SolverError
-from . import gas_spring, params, rig, simulate, testplan
+from . import fmu, gas_spring, params, rig, simulate, testplan
 from .common import EXIT_INPUT, EXIT_INTERNAL, EXIT_SOLVER, Parser
 
 # The command groups, in the order `hydrogas --help` lists them.
-COMMANDS = [simulate, testplan, rig, gas_spring, params]
+COMMANDS = [simulate, testplan, rig, gas_spring, params, fmu]
 
 
 def _version() -> str:
