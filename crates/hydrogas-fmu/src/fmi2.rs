@@ -32,12 +32,12 @@ fn with(p: *mut c_void, f: impl FnOnce(&mut Instance) -> Status) -> c_int {
 
 #[no_mangle]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
-    b"default\0".as_ptr() as *const c_char
+    c"default".as_ptr()
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
-    b"2.0\0".as_ptr() as *const c_char
+    c"2.0".as_ptr()
 }
 
 /// # Safety

@@ -12,7 +12,6 @@ use std::path::PathBuf;
 type Env = *mut c_void;
 type LogCallback = Option<unsafe extern "C" fn(Env, i32, *const c_char, *const c_char)>;
 
-const FMI3_VERSION: &[u8] = b"3.0\0";
 
 pub struct Fmi3Instance {
     inner: Instance,
@@ -31,7 +30,7 @@ fn with(p: *mut c_void, f: impl FnOnce(&mut Instance) -> Status) -> i32 {
 
 #[no_mangle]
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
-    FMI3_VERSION.as_ptr() as *const c_char
+    c"3.0".as_ptr()
 }
 
 /// # Safety

@@ -926,3 +926,108 @@ pub fn deserialize(bytes: &[u8]) -> Option<Dynamic> {
 pub fn output_names() -> Vec<&'static str> {
     OUTPUTS.iter().map(|o| o.0).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::VR_PARAMETERS;
+    use hydrogas_core::params::PaperParameters;
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    fn bmr_config() -> Config {
+        Config { name: "bmr".into(), token: "{t}".into(), model: "paper".into(), gas: "polytropic".into(), values: PaperParameters::bmr().to_map(), valves: vec![] }
+    }
+
+    fn instance() -> (Instance, Rc<RefCell<Vec<(Status, String)>>>) {
+        let log = Rc::new(RefCell::new(Vec::new()));
+        let sink = log.clone();
+        let i = Instance::new(bmr_config(), false, Box::new(move |s, _, m| sink.borrow_mut().push((s, m.to_string())))).unwrap();
+        (i, log)
+    }
+
+    fn vr_of(i: &Instance, key: &str) -> u32 {
+        VR_PARAMETERS + i.params.iter().position(|p| p.key == key).unwrap() as u32
+    }
+
+    fn started() -> Instance {
+        let (mut i, _) = instance();
+        assert_eq!(i.enter_initialisation(None, 0.0), Status::Ok);
+        assert_eq!(i.set_real(VR_VELOCITY, 0.1), Status::Ok);
+        assert_eq!(i.exit_initialisation(), Status::Ok);
+        i
+    }
+
+    #[test]
+    fn the_resource_text_round_trips() {
+        let c = bmr_config();
+        assert_eq!(Config::parse(&c.to_text()).unwrap(), c);
+        assert!(Config::parse("gas.pressure = ten").is_err());
+    }
+
+    #[test]
+    fn at_rest_the_outputs_are_the_static_equilibrium() {
+        let mut i = started();
+        let o = i.outputs().unwrap();
+        let p = PaperParameters::bmr();
+        let expected = -(p.gas_pressure + p.float_mass * p.gravity / p.float_area) * p.rod_area;
+        assert!((o[0] / expected - 1.0).abs() < 1e-6, "{} {expected}", o[0]);
+        assert!(i.damping().unwrap().abs() < 1.0); // only the piston friction's 0.025 N
+        assert_eq!(o[7], 1.0);
+    }
+
+    #[test]
+    fn bad_calls_answer_error_or_discard_and_say_why() {
+        let (mut i, log) = instance();
+        assert_eq!(i.do_step(0.0, 1e-3), Status::Error);
+        let cd = vr_of(&i, "orifice.discharge_coefficient");
+        assert_eq!(i.set_real(cd, 1.5), Status::Error);
+        assert_eq!(i.set_real(9999, 1.0), Status::Error);
+        assert_eq!(i.set_string(crate::variables::VR_MODEL, "nosuch"), Status::Error);
+        // Each value fine alone, the pair impossible: refused when the unit is built.
+        assert_eq!(i.set_real(vr_of(&i, "piston.rod_area"), 0.008), Status::Ok);
+        assert_eq!(i.enter_initialisation(None, 0.0), Status::Ok);
+        assert_eq!(i.exit_initialisation(), Status::Error);
+        let messages = log.borrow();
+        assert!(messages.iter().all(|(s, _)| *s == Status::Error));
+        for word in ["initialised", "orifice.discharge_coefficient", "9999", "nosuch", "piston.area"] {
+            assert!(messages.iter().any(|(_, m)| m.contains(word)), "{word}: {messages:?}");
+        }
+        let mut i = started();
+        assert_eq!(i.set_real(VR_DISPLACEMENT, f64::NAN), Status::Error);
+        assert_eq!(i.set_real(VR_DISPLACEMENT, 0.3), Status::Error);
+        assert_eq!(i.do_step(0.0, 0.0), Status::Error);
+        assert_eq!(i.do_step(0.0, -1.0), Status::Error);
+        assert_eq!(i.do_step(0.5, 1e-3), Status::Error);
+        assert_eq!(i.set_real(VR_VELOCITY, 200.0), Status::Ok);
+        assert_eq!(i.do_step(0.0, 1e-3), Status::Discard);
+        assert_eq!(i.dynamic.t, 0.0);
+    }
+
+    #[test]
+    fn a_serialised_state_with_its_look_ahead_reads_back_the_same() {
+        let mut i = started();
+        // A slow ramp: the solver soon looks ahead of the host.
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            i.set_real(VR_DISPLACEMENT, 0.1 * t);
+            i.set_real(VR_VELOCITY, 0.1);
+            assert_eq!(i.do_step(t, 1e-3), Status::Ok);
+            if k > 20 && i.dynamic.ahead.is_some() {
+                break;
+            }
+        }
+        let mut d = i.get_state().unwrap();
+        d.invalid = Some((0.01, "p1".into(), -1.0));
+        d.inputs.a = Some(2.0);
+        assert!(d.ahead.is_some(), "a slow ramp lets the solver look ahead");
+        assert!(d.prev.len() == 2 && d.joined.is_some());
+        let bytes = serialize(&d);
+        assert_eq!(deserialize(&bytes).unwrap(), d);
+        assert!(deserialize(&bytes[..bytes.len() - 1]).is_none());
+        assert!(deserialize(b"not a state").is_none());
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(deserialize(&longer).is_none());
+    }
+}

@@ -123,3 +123,34 @@ mod tests {
         assert!(uri_to_path("http://x").is_none());
     }
 }
+
+#[cfg(test)]
+mod guard_tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_the_fallback_and_a_message() {
+        let mut said = String::new();
+        let r = guarded(3, |m| said = m.to_string(), || -> i32 { panic!("boom") });
+        assert_eq!(r, 3);
+        assert!(said.contains("boom"), "{said}");
+    }
+
+    #[test]
+    fn the_model_descriptions_name_every_parameter() {
+        let text = "token = {x}\nname = bmr\nmodel = paper\n".to_string()
+            + &hydrogas_core::params::PaperParameters::bmr().to_map().iter().map(|(k, v)| format!("{k} = {v:e}\n")).collect::<String>();
+        let config = instance::Config::parse(&text).unwrap();
+        for xml in [description::fmi3(&config).unwrap(), description::fmi2(&config).unwrap()] {
+            for p in variables::parameters(&[]) {
+                assert!(xml.contains(&format!("name=\"{}\"", p.key)), "{}", p.key);
+            }
+            assert!(xml.contains("{x}"));
+        }
+        let c = c_message(&text);
+        let xml = unsafe { hydrogas_fmu_model_description(4, c.as_ptr()) };
+        let s = unsafe { CStr::from_ptr(xml) }.to_str().unwrap().to_string();
+        unsafe { hydrogas_fmu_free_string(xml) };
+        assert!(s.starts_with("error: "), "{s}");
+    }
+}

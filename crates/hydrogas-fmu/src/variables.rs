@@ -82,7 +82,9 @@ pub fn parameters(valves: &[String]) -> Vec<Param> {
 
 /// Why `value` cannot be parameter `p`, if it cannot.
 pub fn check(p: &Param, value: f64) -> Option<String> {
-    if !value.is_finite() && !(value == f64::INFINITY && matches!(p.kind, Kind::Positive | Kind::NonNegative)) {
+    // Infinity is a value for the open-ended keys (an end stop that is absent).
+    let open_ended = value == f64::INFINITY && matches!(p.kind, Kind::Positive | Kind::NonNegative);
+    if !value.is_finite() && !open_ended {
         return Some(format!("must be a number, got {value}"));
     }
     match p.kind {
