@@ -19,7 +19,7 @@ import pytest
 
 import hydrogas as hg
 
-fmpy = pytest.importorskip("fmpy")
+import fmpy  # noqa: E402
 from fmpy import extract, read_model_description  # noqa: E402
 from fmpy.fmi2 import FMU2Slave  # noqa: E402
 from fmpy.fmi3 import FMU3Slave  # noqa: E402
@@ -386,3 +386,18 @@ def test_bad_fmu_commands_are_one_line_with_exit_2_and_no_file(tmp_path, args, s
     assert r.returncode == 2
     assert says in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_a_unit_with_a_named_valve_carries_its_keys_and_runs_as_simulate(tmp_path):
+    unit = hg.load_unit("bmr-extended", overrides={
+        "valve.blow.direction": "rebound", "valve.blow.area": "1e-5 m^2",
+        "valve.blow.cracking_pressure": "1 MPa", "valve.blow.full_open_pressure": "2 MPa"})
+    path = hg.export_fmu(unit, tmp_path / "valve.fmu")
+    assert validate_fmu(str(path)) == []
+    start = {v.name: float(v.start) for v in read_model_description(str(path)).modelVariables if v.name.startswith("valve.")}
+    assert start["valve.blow.direction"] == -1 and start["valve.blow.cracking_pressure"] == 1e6
+    assert start["valve.blow.discharge_coefficient"] == unit["valve.blow.discharge_coefficient"]  # the core's default
+    h = 1e-3
+    res = fmpy.simulate_fmu(str(path), stop_time=1.0, output_interval=h, input=sine_input(h), output=["force"])
+    ref = hg.simulate(unit, hg.Sine(F, A), cycles=2, points_per_cycle=500)
+    assert np.abs(res["force"] - ref.force).max() / np.ptp(ref.force) < 1e-3
