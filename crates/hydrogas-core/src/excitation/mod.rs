@@ -5,12 +5,16 @@
 use crate::error::Error;
 
 mod sine;
+mod step;
 mod step_motion;
 mod tabulated;
+mod triangle;
 
 pub use sine::Sine;
+pub use step::Step;
 pub use step_motion::StepMotion;
 pub use tabulated::Tabulated;
+pub use triangle::Triangle;
 
 /// Displacement `s` (m), velocity `ds/dt` (m/s) and acceleration (m/s^2) at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
