@@ -24,5 +24,5 @@ def register(sub) -> None:
     p = sub.add_parser("fmu", help="export the unit as a co-simulation FMU (FMI 3.0 or 2.0) for Simulink, Dymola, OpenModelica, FMPy ...")
     unit_options(p)
     p.add_argument("--fmi", type=int, choices=(3, 2), default=3, help="FMI version (default 3)")
-    p.add_argument("--output", required=True, help="the FMU file to write (unit.fmu)")
+    p.add_argument("--output", required=True, help="the FMU file to write, ending in .fmu (required)")
     p.set_defaults(run=cmd_fmu)
