@@ -5,10 +5,10 @@ compiled importer (crates/hydrogas-fmu/c/harness.c, built here against the
 standard's headers that FMPy ships) with 1 ms and 10 ms communication
 steps, FMI 3 and FMI 2, against hydrogas.simulate of the same run (the same
 output times); FMPy's time for the same run beside them (its Python loop
-dominates there). Best of several runs each, one core. Writes
+dominates there). Each the best of 8 alternating rounds of 5 runs, one core. Writes
 benchmarks/fmu_results.json.
 
-    python benchmarks/fmu.py [--repeats N]
+    python benchmarks/fmu.py [--repeats N] [--rounds R]
 """
 
 from __future__ import annotations
@@ -86,7 +86,8 @@ def fmpy_time(path: Path, h: float, repeats: int) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--repeats", type=int, default=5, help="runs a round takes the best of")
+    ap.add_argument("--rounds", type=int, default=8, help="alternating rounds, the best kept")
     args = ap.parse_args()
     results = {"machine": lscpu(), "point": "2 Hz / 25 mm, 5 cycles", "runs": []}
     print(json.dumps(results["machine"]))
@@ -97,16 +98,21 @@ def main() -> None:
             unit = make()
             for h in (1e-3, 1e-2):
                 ppc = int(round(1 / (F * h)))
-                sim = best(lambda: hg.simulate(unit, hg.Sine(F, A), cycles=CYCLES, points_per_cycle=ppc), args.repeats)
+                paths = {v: hg.export_fmu(unit, tmp / f"u{v}.fmu", fmi_version=v) for v in (3, 2)}
+                # Rounds that alternate the runs, each the best of a few: a burst of load on
+                # the (shared) machine then spoils one round, not one side of the ratio.
+                sim, compiled = math.inf, {3: math.inf, 2: math.inf}
+                for _ in range(args.rounds):
+                    sim = min(sim, best(lambda: hg.simulate(unit, hg.Sine(F, A), cycles=CYCLES, points_per_cycle=ppc), args.repeats))
+                    for v in (3, 2):
+                        compiled[v] = min(compiled[v], harness_time(exe, paths[v], v, h, args.repeats))
                 for version in (3, 2):
-                    path = hg.export_fmu(unit, tmp / f"u{version}.fmu", fmi_version=version)
-                    compiled = harness_time(exe, path, version, h, args.repeats)
-                    py = fmpy_time(path, h, max(3, args.repeats // 5))
-                    row = {"unit": name, "fmi": version, "step_s": h, "simulate_s": sim, "fmu_compiled_s": compiled,
-                           "ratio": compiled / sim, "fmpy_s": py}
+                    py = fmpy_time(paths[version], h, 3)
+                    row = {"unit": name, "fmi": version, "step_s": h, "simulate_s": sim, "fmu_compiled_s": compiled[version],
+                           "ratio": compiled[version] / sim, "fmpy_s": py}
                     results["runs"].append(row)
                     print(f"{name:26s} FMI {version}  step {h * 1e3:4.0f} ms  simulate {sim * 1e3:7.3f} ms  "
-                          f"FMU (C importer) {compiled * 1e3:7.3f} ms  = {compiled / sim:4.2f}x  FMPy {py * 1e3:8.1f} ms")
+                          f"FMU (C importer) {compiled[version] * 1e3:7.3f} ms  = {compiled[version] / sim:4.2f}x  FMPy {py * 1e3:8.1f} ms")
     out = ROOT / "benchmarks" / "fmu_results.json"
     out.write_text(json.dumps(results, indent=2) + "\n")
     print(f"wrote {out}")
