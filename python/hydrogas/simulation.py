@@ -20,6 +20,7 @@ from .display import human
 from .errors import ExcitationError, HydrogasError, ParameterError, SolverError
 from .experiment import Sine, Tabulated
 from .files import write_atomic
+from .memory import check_memory
 from .metrics import peaks
 from .parameters import Unit
 from .validity import reason as _reason
@@ -153,6 +154,8 @@ class SimulationResult:
     solver: SolverSettings | None = None
     #: The unit it ran (model, gas model, overrides), where known.
     unit: Unit | None = None
+    #: The index of the first cycle ``data`` holds (a run that kept only its last cycles).
+    first_cycle: int = 0
 
     @property
     def valid(self) -> bool:
@@ -231,7 +234,7 @@ class SimulationResult:
         k = k % self.cycles
         m = self.points_per_cycle
         part = {name: values[k * m : (k + 1) * m + 1] for name, values in self.data.items()}
-        return replace(self, data=part, cycles=1)
+        return replace(self, data=part, cycles=1, first_cycle=self.first_cycle + k)
 
     def last_cycle(self) -> "SimulationResult":
         """The steady cycle the paper reads off a test: the last one."""
@@ -343,7 +346,26 @@ def _check_counts(cycles: int, points_per_cycle: int) -> None:
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
             raise ExcitationError(f"{name}: must be a whole number of at least {least}, got {v!r}")
     if cycles * points_per_cycle > 50_000_000:
-        raise ExcitationError(f"cycles x points_per_cycle = {cycles * points_per_cycle} samples is more than 5e7")
+        raise ExcitationError(f"cycles x points_per_cycle = {cycles * points_per_cycle:.3g} samples is more than 5e7")
+
+
+def _check_keep(keep_cycles, cycles: int) -> int:
+    """The number of last cycles a run records (all of them for None)."""
+    if keep_cycles is None:
+        return cycles
+    if isinstance(keep_cycles, bool) or not isinstance(keep_cycles, (int, np.integer)) or keep_cycles < 1:
+        raise ExcitationError(f"keep_cycles: must be a whole number of at least 1, or None for all, got {keep_cycles!r}")
+    return min(int(keep_cycles), cycles)
+
+
+def run_bytes(cycles: int, points_per_cycle: int, kept: int | None = None, points: int = 1, at_once: int = 1) -> int:
+    """Bytes a sine run (or ``points`` of them, ``at_once`` in flight) holds at
+    its peak: the sample times of every sample, the traces and the rig's motion
+    of each kept one in the core, and the copy a CSV or DataFrame makes."""
+    kept = cycles if kept is None else kept
+    samples, recorded = cycles * points_per_cycle + 1, kept * points_per_cycle + 1
+    core = 8 * samples + (13 * 8 + 24) * recorded
+    return at_once * core + points * recorded * 14 * 8 + recorded * 10 * 8
 
 
 def _settings(solver: SolverSettings | None, rtol: float | None) -> SolverSettings:
@@ -361,13 +383,24 @@ def simulate(
     rtol: float | None = None,
     solver: SolverSettings | None = None,
     times=None,
+    keep_cycles: int | None = None,
 ) -> SimulationResult:
     """Runs ``unit`` under ``experiment`` from its static equilibrium at the
     motion's first position (mid-stroke for a sine).
 
-    A `Sine` runs ``cycles`` periods sampled ``points_per_cycle`` times each; a
-    `Tabulated` motion runs over its own span, sampled at ``times`` (default:
-    the table's own times); ``cycles`` and ``points_per_cycle`` do not apply.
+    A `Sine` or a `Triangle` runs ``cycles`` periods sampled ``points_per_cycle``
+    times each; a `Step` runs over its duration, sampled ``points_per_cycle + 1``
+    times (or at ``times``); a `Tabulated` motion runs over its own span, sampled
+    at ``times`` (default: the table's own times); ``cycles`` and
+    ``points_per_cycle`` do not apply.
+
+    A periodic run that would need more steps than ``solver.step_budget`` is
+    refused before it starts (`check_step_budget`); a result outside the model's
+    validity issues a `ValidityWarning` (``res.valid``, ``res.invalid_reason``).
+
+    ``keep_cycles`` records only a periodic run's last so many cycles (the run still
+    watches every sample). The memory a run needs is estimated first and a run
+    past the limit refused (`hydrogas.memory`).
 
     Examples
     --------
@@ -382,12 +415,14 @@ def simulate(
         result = _simulate_table(unit, experiment, settings, times)
     elif isinstance(experiment, Sine):
         _check_counts(cycles, points_per_cycle)
+        kept = _check_keep(keep_cycles, cycles)
+        check_memory(run_bytes(cycles, points_per_cycle, kept), "the run")
         check_step_budget(unit, experiment, cycles, settings)
         data = _core.simulate_sine(
             unit._core, experiment.frequency, experiment.amplitude, int(cycles), int(points_per_cycle),
-            settings.rtol, settings.atol, settings.step_budget, settings.method,
+            settings.rtol, settings.atol, settings.step_budget, settings.method, None if kept == cycles else kept,
         )
-        result = _result(data, experiment, cycles, points_per_cycle, unit, settings)
+        result = _result(data, experiment, kept, points_per_cycle, unit, settings, cycles - kept)
     else:
         result = _simulate_motion(unit, experiment, cycles, points_per_cycle, settings, times)
     warn_if_invalid(result, f"{unit.name} unit, {_label(experiment)}")
@@ -416,6 +451,7 @@ def _simulate_motion(unit: Unit, motion, cycles: int, points_per_cycle: int, set
             if sample.ndim != 1 or len(sample) < 2 or np.any(np.diff(sample) <= 0) or not np.all(np.isfinite(sample)) or sample[0] < 0:
                 raise ExcitationError("times: must be an increasing 1-d array of at least 2 finite times from 0")
         n_cycles, per = 1, len(sample) - 1
+    check_memory(run_bytes(1, len(sample) - 1), "the run")
     data = _core.simulate_motion(unit._core, kind, params, np.ascontiguousarray(sample, dtype=float),
                                  settings.rtol, settings.atol, settings.step_budget, settings.method)
     return _result(data, motion, n_cycles, per, unit, settings)
@@ -434,11 +470,11 @@ def _simulate_table(unit: Unit, table: Tabulated, settings: SolverSettings, time
     return _result(data, table, 1, len(sample) - 1, unit, settings)
 
 
-def _result(data: dict, experiment, cycles: int, points_per_cycle: int, unit: Unit, settings: SolverSettings) -> SimulationResult:
+def _result(data: dict, experiment, cycles: int, points_per_cycle: int, unit: Unit, settings: SolverSettings, first_cycle: int = 0) -> SimulationResult:
     stats = data.pop("stats")
     bad = data.pop("invalid")
     invalid = None if bad is None else {"time": bad[0], "quantity": bad[1], "value": bad[2]}
-    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid, settings, unit)
+    return SimulationResult(data, experiment, int(cycles), int(points_per_cycle), unit.name, stats, invalid, settings, unit, first_cycle)
 
 
 #: Steps per period the probe-free guess allows for at the default tolerances: the
@@ -471,7 +507,7 @@ def estimate_steps(unit: Unit, experiment, cycles: int, settings: SolverSettings
         except SolverError as exc:
             if "budget" in str(exc):
                 return budget + 1
-            raise
+            return 0  # the probe failed otherwise: the run itself will say why (a plan's other points still run)
         return int(data["stats"]["accepted_steps"] + data["stats"]["rejected_steps"])
 
     first = steps(1)
@@ -505,34 +541,52 @@ def simulate_batch(
     rtol: float | None = None,
     solver: SolverSettings | None = None,
     errors: str = "raise",
+    keep_cycles: int | None = None,
 ) -> list:
     """Runs every experiment on ``unit`` in parallel over the cores, in the core.
 
-    ``errors="raise"`` raises the first failure (naming its experiment);
-    ``errors="return"`` puts the exception in that experiment's place.
+    An experiment is a `Sine` or a ``(frequency, amplitude)`` pair (values may
+    carry units). ``errors="raise"`` raises the first failure (naming its
+    experiment); ``errors="return"`` puts the exception in that experiment's
+    place. ``keep_cycles`` records only each run's last so many cycles.
     """
     if errors not in ("raise", "return"):
         raise HydrogasError(f"errors: must be 'raise' or 'return', got {errors!r}")
     _check_counts(cycles, points_per_cycle)
     settings = _settings(solver, rtol)
-    experiments = list(experiments)
+    if isinstance(experiments, (str, bytes, Sine)) or not hasattr(experiments, "__iter__"):
+        raise ExcitationError(f"experiments: expected a list of Sine or (frequency, amplitude) pairs, got {type(experiments).__name__}")
+    experiments = [_as_sine(e, i) for i, e in enumerate(experiments)]
     if not experiments:
         raise ExcitationError("experiments: the list is empty")
-    results = _batch(unit, experiments, cycles, points_per_cycle, settings, errors)
+    results = _batch(unit, experiments, cycles, points_per_cycle, settings, errors, keep_cycles)
     warn_points(((f"{unit.name} unit, {_label(e)}", r) for e, r in zip(experiments, results)), "runs")
     return results
 
 
-def _batch(unit: Unit, experiments: list, cycles: int, points_per_cycle: int, settings: SolverSettings, errors: str) -> list:
+def _as_sine(e, i: int) -> Sine:
+    if isinstance(e, Sine):
+        return e
+    if isinstance(e, (tuple, list)) and len(e) == 2:
+        return Sine(*e)
+    raise ExcitationError(f"experiments[{i}]: expected a Sine or a (frequency, amplitude) pair, got {e!r:.60}")
+
+
+def _batch(unit: Unit, experiments: list, cycles: int, points_per_cycle: int, settings: SolverSettings, errors: str,
+           keep_cycles: int | None = None) -> list:
     """`simulate_batch` without its warning (the test plan warns once for the whole plan)."""
+    import os
+
     for e in experiments:
         if not isinstance(e, Sine):
             raise ExcitationError(f"experiments: a batch runs sines, got {type(e).__name__}")
+    kept = _check_keep(keep_cycles, cycles)
+    check_memory(run_bytes(cycles, points_per_cycle, kept, len(experiments), min(len(experiments), os.cpu_count() or 1)), "the batch")
     worst = max(experiments, key=lambda e: e.peak_velocity)
     check_step_budget(unit, worst, cycles, settings)
     raw = _core.simulate_sine_batch(
         unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method,
+        settings.rtol, settings.atol, settings.step_budget, settings.method, None if kept == cycles else kept,
     )
     results = []
     for experiment, item in zip(experiments, raw):
@@ -542,5 +596,5 @@ def _batch(unit: Unit, experiments: list, cycles: int, points_per_cycle: int, se
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, cycles, points_per_cycle, unit, settings))
+        results.append(_result(item, experiment, kept, points_per_cycle, unit, settings, cycles - kept))
     return results
