@@ -26,6 +26,7 @@ from .tables import read as load_table
 from .fit import Estimate, FitResult, fit
 from .compare import Comparison, compare, dominant_frequency, steady_window
 from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from .fmu import export_fmu
 from .fv import velocity_sweep
 # The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
 from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
@@ -80,6 +81,7 @@ __all__ = [
     "__version__",
     "columns",
     "examples",
+    "export_fmu",
     "available_units",
     "load_table",
     "load_unit",

@@ -231,7 +231,7 @@ pub fn ride(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts:
     let mut rec = Recorder { sys: &sys, cols: vec![Vec::with_capacity(times.len()); ncols], invalid: None, dy: vec![0.0; sys.dim], evals: Vec::with_capacity(n) };
     // A step at most an eighth of the time a wheel takes to cross the road's shortest feature.
     let h_max = road.shortest_feature() / (8.0 * speed);
-    let solver = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, h_max };
+    let solver = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, h_max, ..SolverOptions::default() };
     let stats = integrate(&sys, 0.0, sys.initial_state(), &atol, times, &solver, &mut rec)?;
     let mut names: Vec<String> = VEHICLE_COLUMNS.iter().map(|s| s.to_string()).collect();
     for i in 0..n {
