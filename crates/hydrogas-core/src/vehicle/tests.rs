@@ -416,3 +416,31 @@ fn the_road_s_work_is_the_dissipation_and_the_change_of_stored_energy() {
     eprintln!("energy: road {road} J, dissipated {lost} J, stored {stored} J, off by {balance} J");
     assert!(balance.abs() < 1e-3 * lost, "road {road} J, dissipated {lost} J, stored {stored} J: off by {balance} J");
 }
+
+#[test]
+fn the_wheel_force_through_the_arm_does_the_unit_s_work() {
+    // Virtual work: int F_w dw over a travel equals int F ds of the unit over the stroke it moves,
+    // F_w = r F the static wheel force of the paper's Fig. 1 through the arm.
+    let unit = PaperUnit::new(PaperParameters::bmr());
+    let m = arm();
+    let f = |s: f64| unit.static_force(s);
+    let n = 4000;
+    let (w0, w1) = (-0.08, 0.1);
+    let (mut by_wheel, mut by_unit) = (0.0, 0.0);
+    for k in 0..n {
+        let (a, b) = (w0 + (w1 - w0) * k as f64 / n as f64, w0 + (w1 - w0) * (k + 1) as f64 / n as f64);
+        let (la, lb, lm) = (m.at(a).unwrap(), m.at(b).unwrap(), m.at(0.5 * (a + b)).unwrap());
+        by_wheel += lm.ratio * f(lm.s) * (b - a);
+        by_unit += f(0.5 * (la.s + lb.s)) * (lb.s - la.s);
+    }
+    assert!((by_wheel / by_unit - 1.0).abs() < 1e-5, "{by_wheel} vs {by_unit}");
+    // And a ride's columns keep F_w = r F + F_stop at every sample.
+    let v = pitch_plane(3, bmr);
+    let r = ride(&v, &Obstacle::new("bump", 0.08, Some(0.8), 2.0).unwrap(), 8.0, &times(1.5, 400.0), &RideOptions::default()).unwrap();
+    for i in 0..3 {
+        let (fw, ratio, force, stop) = (r.column(&format!("wheel_force_{i}")).unwrap(), r.column(&format!("motion_ratio_{i}")).unwrap(), r.column(&format!("unit_force_{i}")).unwrap(), r.column(&format!("stop_force_{i}")).unwrap());
+        for k in 0..fw.len() {
+            assert!((fw[k] - (ratio[k] * force[k] + stop[k])).abs() <= 1e-9 * fw[k].abs());
+        }
+    }
+}
