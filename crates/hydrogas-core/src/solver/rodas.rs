@@ -417,20 +417,21 @@ fn rodas_step<S: Rosenbrock>(
         sys.solve_factored(&w.lu, first);
     }
     let (a, c) = (&tab.a, &tab.cc);
-    let mut st = Stage { sys, t, h, inv_h, y, dfdt, stats, w };
-    st.run(1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
-    st.run(2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
-    st.run(3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
-    st.run(4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
+    let Work { k, yi, fi, y_new, lu, .. } = w;
+    let mut st = Stage { sys, lu, t, h, inv_h, y, dfdt, stats, yi, fi };
+    st.run(k, 1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
+    st.run(k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
+    st.run(k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
+    st.run(k, 4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
     // Stiffly accurate: stage 6's point is the embedded solution y + sum a_5j k_j + k_5.
     let a6 = [a[6], a[7], a[8], a[9], 1.0];
-    st.run(5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
+    st.run(k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
     st.stats.linear_solves += 6;
-    combine_into(&mut w.y_new, y, a6, &w.k);
-    for (v, e) in w.y_new.as_mut().iter_mut().zip(w.k[5].as_ref()) {
+    combine_into(y_new, y, a6, k);
+    for (v, e) in y_new.as_mut().iter_mut().zip(k[5].as_ref()) {
         *v += e;
     }
-    if w.y_new.as_ref().iter().any(|v| !v.is_finite()) {
+    if y_new.as_ref().iter().any(|v| !v.is_finite()) {
         return Err("non-finite state in a stage".into());
     }
     Ok(())
@@ -451,31 +452,32 @@ fn combine_into<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, bas
 /// What every stage after the first shares.
 struct Stage<'a, S: Rosenbrock> {
     sys: &'a S,
+    lu: &'a S::Factor,
     t: f64,
     h: f64,
     inv_h: f64,
     y: &'a S::State,
     dfdt: &'a S::State,
     stats: &'a mut SolverStats,
-    w: &'a mut Work<S>,
+    yi: &'a mut S::State,
+    fi: &'a mut S::State,
 }
 
 impl<S: Rosenbrock> Stage<'_, S> {
     /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
     #[inline(always)]
-    fn run<const M: usize>(&mut self, i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
-        let w = &mut *self.w;
-        combine_into(&mut w.yi, self.y, a, &w.k);
-        self.sys.rhs(self.t + ci * self.h, &w.yi, &mut w.fi);
+    fn run<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
+        combine_into(self.yi, self.y, a, k);
+        self.sys.rhs(self.t + ci * self.h, self.yi, self.fi);
         self.stats.rhs_evals += 1;
-        let (done, rest) = w.k.split_at_mut(i);
+        let (done, rest) = k.split_at_mut(i);
         let r = &mut rest[0];
-        combine_into(r, &w.fi, c.map(|c| c * self.inv_h), done);
+        combine_into(r, self.fi, c.map(|c| c * self.inv_h), done);
         let hd = self.h * d;
         for (v, ft) in r.as_mut().iter_mut().zip(self.dfdt.as_ref()) {
             *v += hd * ft;
         }
-        self.sys.solve_factored(&w.lu, r);
+        self.sys.solve_factored(self.lu, r);
     }
 }
 
@@ -520,6 +522,8 @@ fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f
 #[inline(always)]
 fn error_norm(y: &[f64], y_new: &[f64], err: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
     let n = y.len();
+    // Every slice cut to the state's length (known to the compiler for arrays): no bounds checks in the loop.
+    let (y_new, err, atol, rtol) = (&y_new[..n], &err[..n], &atol[..n], &rtol[..n]);
     let sum: f64 = (0..n)
         .map(|i| {
             let scale = atol[i] + rtol[i] * y[i].abs().max(y_new[i].abs());
