@@ -50,6 +50,10 @@ def reason(invalid: dict | None) -> str | None:
     quantity, value, time = invalid["quantity"], float(invalid["value"]), float(invalid["time"])
     words, unit = QUANTITIES.get(quantity, (quantity, ""))
     at = f"at t = {human(time, 's')}"
+    if quantity == "oil_mass":  # the paper model's drift (simulate.rs, DRIFT_LIMIT)
+        return (f"by t = {human(time, 's')} the paper model's oil mass had drifted enough to move the loop by more than "
+                "1 % of its peak-to-peak force, and it drifts more every cycle (its equations do not conserve oil mass, "
+                "docs/physics.md section 6): use the extended model, which does (--unit bmr-extended)")
     if unit == "Pa":
         floor = "below zero absolute" if value <= 0 else "to the oil's vapour pressure"
         return f"{at} {words} fell to {human(value / 1e6, 'MPa')}, {floor}: real oil cavitates there"

@@ -135,6 +135,10 @@ pub trait Rosenbrock {
     fn domain_error(&self, _t: f64, _y: &Self::State) -> Option<String> {
         None
     }
+    /// As [`OdeSystem::collapse_reason`].
+    fn collapse_reason(&self, _t: f64, _y: &Self::State) -> Option<String> {
+        None
+    }
 }
 
 /// An observer of a [`Rosenbrock`] system's states: [`Observer`] for any storage.
@@ -213,6 +217,9 @@ impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
     fn domain_error(&self, t: f64, y: &[f64; N]) -> Option<String> {
         self.0.domain_error(t, y)
     }
+    fn collapse_reason(&self, t: f64, y: &[f64; N]) -> Option<String> {
+        self.0.collapse_reason(t, y)
+    }
 }
 
 /// An [`Observer`] of `N` states as a [`Watch`].
@@ -289,8 +296,8 @@ pub fn integrate<S: Rosenbrock>(
             return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
         }
         if h < h_min {
-            let why = last_domain_error.take().unwrap_or_else(|| "error test failed repeatedly".into());
-            return Err(fail(t, &y, format!("step size fell below {h_min:.1e} s ({why})")));
+            let why = sys.collapse_reason(t, &y).or(last_domain_error.take()).unwrap_or_else(|| "error test failed repeatedly".into());
+            return Err(fail(t, &y, format!("step size fell below {} s ({why})", crate::error::human(h_min))));
         }
         let last = t + h >= t_end - 1e-12 * span;
         if last {
