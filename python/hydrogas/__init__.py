@@ -31,6 +31,7 @@ from .fv import velocity_sweep
 # The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
 from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
 from . import ride
+from .sweep import Sweep, SweepResult
 
 __all__ = [
     "AccuracyWarning",
@@ -74,6 +75,8 @@ __all__ = [
     "ride_batch",
     "ride_limit",
     "road",
+    "Sweep",
+    "SweepResult",
     "TestPlan",
     "cycle_metrics",
     "run_test_plan",

@@ -277,6 +277,37 @@ class PlanResult:
         write_parquet(set_attrs(frame.copy(), self.metadata()), path)
 
 
+def point_columns(sine: Sine, road: RoadPoint | None = None) -> dict:
+    """The columns of summary.csv that say which point a row is."""
+    row = {"frequency": sine.frequency, "amplitude": sine.amplitude}
+    if road is not None:
+        row["speed"] = road.speed
+        row["wavelength"] = road.wavelength
+    return row
+
+
+def summary_row(sine: Sine, res: "SimulationResult | BaseException", road: RoadPoint | None = None) -> dict:
+    """One row of summary.csv: the point, its last cycle's characteristics and its
+    validity; for a solve that failed (``res`` the exception), NaNs and the reason."""
+    row = point_columns(sine, road)
+    if isinstance(res, BaseException):
+        row.update({k: math.nan for k in METRIC_COLUMNS})
+        row.update(min_p1=math.nan, min_p2=math.nan, valid=False, invalid_time=getattr(res, "time", None) or math.nan,
+                   invalid_quantity="solver", invalid_value=math.nan, invalid_reason=f"the solve failed: {res}")
+        return row
+    c = res.last_cycle()
+    row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
+    row["min_p1"] = float(res.p1.min())
+    row["min_p2"] = float(res.p2.min())
+    bad = res.invalid
+    row["valid"] = bad is None
+    row["invalid_time"] = bad["time"] if bad else math.nan
+    row["invalid_quantity"] = bad["quantity"] if bad else ""
+    row["invalid_value"] = bad["value"] if bad else math.nan
+    row["invalid_reason"] = res.invalid_reason or ""
+    return row
+
+
 def run_test_plan(
     unit: Unit,
     plan: TestPlan | None = None,
@@ -313,29 +344,8 @@ def run_test_plan(
     results = [None if isinstance(r, BaseException) else r for r in runs]
     warn_points(((_point_label(plan, fi, sine), r if r is not None else f"the solve failed: {e}")
                  for ((fi, sine), r, e) in zip(points, results, runs)), "points of the test plan")
-    rows = []
-    for (fi, sine), res, raw in zip(points, results, runs):
-        row = {"frequency": sine.frequency, "amplitude": sine.amplitude}
-        if plan.roads:
-            row["speed"] = plan.roads[fi].speed
-            row["wavelength"] = plan.roads[fi].wavelength
-        if res is None:
-            row.update({k: math.nan for k in METRIC_COLUMNS})
-            row.update(min_p1=math.nan, min_p2=math.nan, valid=False, invalid_time=getattr(raw, "time", None) or math.nan,
-                       invalid_quantity="solver", invalid_value=math.nan, invalid_reason=f"the solve failed: {raw}")
-            rows.append(row)
-            continue
-        c = res.last_cycle()
-        row.update(cycle_metrics(c.time, c.displacement, c.velocity, c.force, c.damping_force, sine.frequency, sine.amplitude))
-        row["min_p1"] = float(res.p1.min())
-        row["min_p2"] = float(res.p2.min())
-        bad = res.invalid
-        row["valid"] = bad is None
-        row["invalid_time"] = bad["time"] if bad else math.nan
-        row["invalid_quantity"] = bad["quantity"] if bad else ""
-        row["invalid_value"] = bad["value"] if bad else math.nan
-        row["invalid_reason"] = res.invalid_reason or ""
-        rows.append(row)
+    rows = [summary_row(sine, res if res is not None else raw, plan.roads[fi] if plan.roads else None)
+            for (fi, sine), res, raw in zip(points, results, runs)]
     travel = max(plan.amplitudes) or 0.01
     curve = static_curve(unit, np.linspace(-travel, travel, 201))
     out = PlanResult(unit, plan, results, pd.DataFrame(rows), curve, solver, failures)
@@ -364,4 +374,4 @@ def linear_spring(curve: StaticCurve) -> tuple[np.ndarray, np.ndarray]:
     return force, energy
 
 
-__all__ = ["PAPER_AMPLITUDES", "PAPER_FREQUENCIES", "PlanResult", "RoadPoint", "TestPlan", "linear_spring", "run_test_plan"]
+__all__ = ["PAPER_AMPLITUDES", "PAPER_FREQUENCIES", "PlanResult", "RoadPoint", "TestPlan", "linear_spring", "point_columns", "run_test_plan", "summary_row"]

@@ -304,6 +304,13 @@ pub fn simulate_batch_recording(unit: &dyn Model, jobs: &[Job<'_>], opts: &RunOp
     jobs.par_iter().map(|job| simulate_recording(unit, job.excitation, &job.times, opts, record_from)).collect()
 }
 
+/// Runs every job on its own unit, in parallel over the cores (a design sweep's
+/// chunk: many units, one or more excitations each); each keeps its own result,
+/// recorded from sample `record_from` on (see [`simulate_recording`]).
+pub fn simulate_units_batch(jobs: &[(&dyn Model, Job<'_>)], opts: &RunOptions, record_from: usize) -> Vec<Result<Trace, Error>> {
+    jobs.par_iter().map(|(unit, job)| simulate_recording(*unit, job.excitation, &job.times, opts, record_from)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -362,6 +369,21 @@ mod tests {
         for (s, r) in sines.iter().zip(batch) {
             assert_eq!(r.unwrap(), simulate(&unit, s, &s.sample_times(2, 50), &RunOptions::default()).unwrap());
         }
+    }
+
+    #[test]
+    fn a_batch_of_many_units_gives_each_unit_its_own_run() {
+        let a = bmr();
+        let mut p = PaperParameters::bmr();
+        p.gas_pressure = 12e6;
+        let b = PaperUnit::new(p);
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let times = sine.sample_times(2, 50);
+        let jobs: Vec<(&dyn Model, Job)> = vec![(&a, Job { excitation: &sine, times: times.clone() }), (&b, Job { excitation: &sine, times: times.clone() })];
+        let batch = simulate_units_batch(&jobs, &RunOptions::default(), 0);
+        assert_eq!(batch[0].as_ref().unwrap(), &simulate(&a, &sine, &times, &RunOptions::default()).unwrap());
+        assert_eq!(batch[1].as_ref().unwrap(), &simulate(&b, &sine, &times, &RunOptions::default()).unwrap());
+        assert_ne!(batch[0].as_ref().unwrap(), batch[1].as_ref().unwrap());
     }
 
     #[test]

@@ -17,11 +17,11 @@ import sys
 
 from .. import __version__
 from ..errors import HydrogasError, SolverError
-from . import fmu, fv, gas_spring, params, ride, rig, simulate, testplan
+from . import fmu, fv, gas_spring, params, ride, rig, simulate, sweep, testplan
 from .common import EXIT_INPUT, EXIT_INTERNAL, EXIT_INVALID, EXIT_SOLVER, Parser, ValidityRecorder
 
 # The command groups, in the order `hydrogas --help` lists them.
-COMMANDS = [simulate, testplan, rig, gas_spring, params, fv, ride, fmu]
+COMMANDS = [simulate, testplan, rig, gas_spring, params, fv, ride, sweep, fmu]
 
 
 def _version() -> str:
