@@ -20,9 +20,9 @@ def _vehicle_options(p) -> None:
                    help="the units, or torsion bars and linear dampers in their place (default: as the vehicle file says)")
     p.add_argument("--seed", type=int, default=None, help="the ISO 8608 road's seed (default 0)")
     g = p.add_argument_group("solver")
-    g.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver (default: the core's ride default, 1e-3)")
+    g.add_argument("--rtol", type=float, default=None, help="relative tolerance of the solver (default: the core's ride default, docs/vehicle.md section 8)")
     g.add_argument("--atol", type=float, default=None,
-                   help="absolute tolerance, relative to each state's size (default: the core's ride default, 1e-6)")
+                   help="absolute tolerance, relative to each state's size (default: the core's ride default)")
     g.add_argument("--method", default="rodas4p", help="the integrator: rodas4p or rodas4")
     g.add_argument("--step-budget", type=int, default=None, help="most solver steps a run may take (default: the core's)")
     p.add_argument("--sample-rate", default="200 Hz", help="samples a second of the series")
