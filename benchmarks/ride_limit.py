@@ -6,7 +6,7 @@ on one core, the same through the Python API as a user calls it.
 
 Use the normal release profile (`make build`), not the quick non-LTO one.
 
-    python benchmarks/ride_limit.py [--repeat N]
+    python benchmarks/ride_limit.py [--repeat N] [--output DIR]
 """
 
 from __future__ import annotations
@@ -47,6 +47,7 @@ def best(fn, repeat: int) -> tuple[float, object]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--output", help="also write the ride-limit's tables, figure and report there")
     args = ap.parse_args()
     pitch = hg.load_vehicle("bmr-pitch").check()
     quarter = hg.load_vehicle("bmr-quarter").check()
@@ -71,6 +72,11 @@ def main() -> None:
     for _, r in limit.limits.iterrows():
         print(f"  class {r['road_class']}: 6 W at {r['limit_speed'] * 3.6:.3g} km/h {r['note']}")
     results["limit_speeds_km_h"] = {r["road_class"]: r["limit_speed"] * 3.6 for _, r in limit.limits.iterrows()}
+    if args.output:
+        from hydrogas.ride.report import write_ride_limit
+
+        Path(args.output).mkdir(parents=True, exist_ok=True)
+        write_ride_limit(limit, args.output)
     (ROOT / "benchmarks" / "ride_limit.json").write_text(json.dumps(results, indent=2) + "\n")
     print("wrote benchmarks/ride_limit.json")
 
