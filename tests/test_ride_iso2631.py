@@ -111,3 +111,16 @@ def test_absorbed_power_peaks_near_5_hz_and_is_quadratic_in_amplitude():
     t = np.arange(4000) / fs
     x = np.sin(2 * np.pi * 3 * t) + 0.4 * np.sin(2 * np.pi * 7 * t)
     assert absorbed_power(2 * x, fs) == pytest.approx(4 * absorbed_power(x, fs), rel=1e-12)
+
+
+def test_the_limit_speed_is_interpolated_and_says_where_it_is_not_reached():
+    from hydrogas.ride.limit import limit_speed
+
+    v = [1.0, 2.0, 3.0, 4.0]
+    assert limit_speed(v, [1.0, 4.0, 8.0, 9.0], 6.0) == (pytest.approx(2.5), "")
+    speed, note = limit_speed(v, [1.0, 2.0, 3.0, 4.0], 6.0)
+    assert math.isnan(speed) and "below 6 W up to 14.4 km/h" in note
+    speed, note = limit_speed(v, [7.0, 8.0, 9.0, 9.5], 6.0)
+    assert math.isnan(speed) and "above 6 W already at 3.6 km/h" in note
+    speed, note = limit_speed(v, [1.0, 2.0, math.nan, 9.0], 6.0)
+    assert math.isnan(speed) and "the run at 10.8 km/h failed" in note

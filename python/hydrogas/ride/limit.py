@@ -38,9 +38,13 @@ def limit_speed(speeds, power, limit: float = LIMIT_W) -> tuple[float, str]:
     linearly interpolated; NaN and a note when it is not reached or already exceeded."""
     v = np.asarray(speeds, dtype=float)
     p = np.asarray(power, dtype=float)
+    if not np.isfinite(p[0]):
+        return math.nan, f"the run at {v[0] * 3.6:.3g} km/h failed"
     if p[0] >= limit:
         return math.nan, f"above {limit:g} W already at {v[0] * 3.6:.3g} km/h"
     for k in range(1, len(v)):
+        if not np.isfinite(p[k]):
+            return math.nan, f"below {limit:g} W up to {v[k - 1] * 3.6:.3g} km/h; the run at {v[k] * 3.6:.3g} km/h failed"
         if p[k] >= limit:
             t = (limit - p[k - 1]) / (p[k] - p[k - 1])
             return float(v[k - 1] + t * (v[k] - v[k - 1])), ""

@@ -120,14 +120,14 @@ def plot_fig1(result: RideResult, i: int = 0, bar: RideResult | None = None):
     vehicle = result.vehicle if result.vehicle.suspension == "unit" else result.vehicle.with_suspension("unit")
     w, fu, fb = fig1_curves(vehicle, i)
     fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
-    ax.plot(w * 1e3, fu / 1e3, "C0", lw=2, label="hydro-gas unit, static")
-    ax.plot(w * 1e3, fb / 1e3, "C3", lw=2, ls="--", label="torsion bar of the same static load and rate")
+    ax.plot(w * 1e3, fu / 1e3, "C0", lw=2.2, zorder=3, label="hydro-gas unit, static")
+    ax.plot(w * 1e3, fb / 1e3, "C3", lw=2.2, ls="--", zorder=3, label="torsion bar of the same static load and rate")
     d = result.data
-    ax.plot(d[f"wheel_travel_{i}"] * 1e3, d[f"unit_force_{i}"] * d[f"motion_ratio_{i}"] / 1e3, color="C0", lw=0.4,
-            alpha=0.6, label=f"{result.vehicle.suspension} on the road")
+    ax.plot(d[f"wheel_travel_{i}"] * 1e3, d[f"unit_force_{i}"] * d[f"motion_ratio_{i}"] / 1e3, color="C0", lw=0.3,
+            alpha=0.35, zorder=1, label=f"{result.vehicle.suspension} on the road")
     if bar is not None:
         ax.plot(bar.data[f"wheel_travel_{i}"] * 1e3, bar.data[f"unit_force_{i}"] * bar.data[f"motion_ratio_{i}"] / 1e3,
-                color="C3", lw=0.4, alpha=0.6, label="torsion bar on the road")
+                color="C3", lw=0.3, alpha=0.35, zorder=1, label="torsion bar on the road")
     name = vehicle.spec["stations"][i]["name"]
     ax.set_xlabel("wheel travel [mm] (bump +)")
     ax.set_ylabel("wheel force [kN] (unit force x motion ratio, up on the hull +)")
