@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..errors import HydrogasError
+from ..errors import HydrogasError, SolverError
 from .common import check_output_dir, load_from_args, progress_bar, solver_from_args, solver_options, split_list, strict_option, unit_options
 
 
@@ -59,6 +59,9 @@ def run_plan(args) -> int:
             print("  " + n)
     else:
         print("every point is inside the model's validity")
+    if result.failures and not result.results:
+        sine, error = result.failures[0]
+        raise SolverError(f"the solve failed at every point of the plan (the first, {sine.label()}: {error})")
     return 0
 
 
