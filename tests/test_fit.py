@@ -109,7 +109,7 @@ def test_the_shipped_examples_fit_to_their_documented_truth(bmr):
 def test_default_bounds_stay_inside_what_a_parameter_may_take(bmr):
     # A factor of three either way, but a discharge coefficient stops at 1:
     # a fit that wandered past it used to fail on the parameter's own check.
-    from hydrogas.fit import _parse_bounds
+    from hydrogas.rig.fit import _parse_bounds
 
     start = bmr.with_overrides({"orifice.discharge_coefficient": 0.6})
     lo, hi = _parse_bounds(["orifice.discharge_coefficient", "gas.pressure"], None, start)

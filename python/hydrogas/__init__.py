@@ -20,9 +20,9 @@ from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
 from . import examples
-from .fit import Estimate, FitResult, fit
-from .compare import Comparison, compare, dominant_frequency, steady_window
-from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from . import rig
+from .rig import (Comparison, Estimate, FitResult, MotionEstimate, RigDataError, RigRecord, compare,
+                  dominant_frequency, estimate_motion, fit, read_mts793, read_table, steady_window, write_mts793)
 
 __all__ = [
     "COLUMNS",
@@ -42,6 +42,9 @@ __all__ = [
     "FitResult",
     "fit",
     "compare",
+    "rig",
+    "MotionEstimate",
+    "estimate_motion",
     "dominant_frequency",
     "steady_window",
     "RigDataError",

@@ -150,3 +150,69 @@ def static_force_incompressible(params, s):
     Po, Vo = float(params["gas.pressure"]), float(params["gas.volume"])
     PN = Po * (Vo / (Vo - Ar * Z)) ** float(params["gas.polytropic_index"])
     return -(PN + float(params["floating_piston.mass"]) * float(params["gravity"]) / Af) * Ar
+
+
+def simulate_motion(params, position, velocity, acceleration, t_eval, rtol=1e-9, method="Radau"):
+    """Integrate the paper model under an arbitrary imposed motion s(t) (extension
+    positive) given by three scalar callables: s, ds/dt and d2s/dt2.  Starts from
+    rest at mid-stroke, so the motion must start there at rest (s(0) = 0, ds/dt(0) = 0).
+
+    The same equations as `make_system` (sections 3-4 of docs/physics.md); returns
+    time, displacement, velocity and force (tension positive) at ``t_eval``.
+    """
+    p = {k: float(v) for k, v in params.items()}
+    Ap, Ar, Af = p["piston.area"], p["piston.rod_area"], p["floating_piston.area"]
+    A1, A2 = Ap - Ar, Ap
+    beta, g = p["oil.bulk_modulus"], p["gravity"]
+    mf, ff = p["floating_piston.mass"], p["floating_piston.friction"]
+    mp, Cv = p["piston.mass"], p["piston.friction"]
+    Po, Vo, kap = p["gas.pressure"], p["gas.volume"], p["gas.polytropic_index"]
+    V1, V2 = p["chambers.rebound_volume"], p["chambers.compression_volume"]
+    k = (p["orifice.count"] * p["orifice.discharge_coefficient"] * p["orifice.area"]
+         * math.sqrt(2.0 / p["oil.density"]))
+    r2 = R_REG * R_REG
+    sqrt = math.sqrt
+
+    def rhs(t, y):
+        P1, P2, X, V = y.tolist()
+        Z, Zd = -float(position(t)), -float(velocity(t))
+        dp = P2 - P1
+        Q = k * dp / sqrt(sqrt(dp * dp + r2))
+        PN = Po * (Vo / (Vo - Af * X)) ** kap
+        return [beta * (Q - A1 * Zd) / (V1 + A1 * Z),
+                beta * (A2 * Zd - Q - Af * V) / (V2 - A2 * Z + Af * X),
+                V,
+                ((P2 - PN) * Af - mf * g - ff * V) / mf]
+
+    def jac(t, y):
+        P1, P2, X, V = y.tolist()
+        Z, Zd = -float(position(t)), -float(velocity(t))
+        dp = P2 - P1
+        s2 = dp * dp + r2
+        Q = k * dp / sqrt(sqrt(s2))
+        dQ = k * (0.5 * dp * dp + r2) / (s2 * sqrt(sqrt(s2)))
+        D1, D2 = V1 + A1 * Z, V2 - A2 * Z + Af * X
+        VN = Vo - Af * X
+        PN = Po * (Vo / VN) ** kap
+        dPN = kap * PN * Af / VN
+        f2 = beta * (A2 * Zd - Q - Af * V) / D2
+        c1, c2 = beta * dQ / D1, beta * dQ / D2
+        return np.array([[-c1, c1, 0.0, 0.0],
+                         [c2, -c2, -f2 * Af / D2, -beta * Af / D2],
+                         [0.0, 0.0, 0.0, 1.0],
+                         [0.0, Af / mf, -Af * dPN / mf, -ff / mf]])
+
+    t_eval = np.asarray(t_eval, dtype=float)
+    P0 = Po + mf * g / Af
+    xs = Ar / Af * 0.01
+    atol = rtol * np.array([Po, Po, xs, xs * 10.0])
+    sol = solve_ivp(rhs, (0.0, float(t_eval[-1])), [P0, P0, 0.0, 0.0], method=method, t_eval=t_eval,
+                    rtol=rtol, atol=atol, jac=jac)
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp ({method}) failed: {sol.message}")
+    t, (P1, P2, _, _) = sol.t, sol.y
+    s = np.array([position(x) for x in t])
+    v = np.array([velocity(x) for x in t])
+    a = np.array([acceleration(x) for x in t])
+    force = -(P2 * A2 - P1 * A1 - Cv * v - mp * a)
+    return {"time": t, "displacement": s, "velocity": v, "force": force}

@@ -1,11 +1,21 @@
-"""``hydrogas compare`` and ``hydrogas fit``: rig records against the model, and parameters identified from them."""
+"""``hydrogas compare`` and ``hydrogas fit``: rig records against the model, and parameters identified from them.
+
+Everything the command is given is checked (files read, motions estimated,
+windows placed) before anything is simulated, and nothing is written until
+every record has been simulated: a bad record leaves no other record's figures
+behind. Output names come from each record's whole file name, unique across the run.
+"""
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
 from ..errors import HydrogasError
-from .common import check_output_dir, load_from_args, progress_bar, unit_options
+from .common import load_from_args, progress_bar, unit_options
+
+FIGURE_FORMATS = ("png", "svg")
 
 
 def mapping(text: str | None, what: str) -> dict[str, str]:
@@ -23,13 +33,13 @@ def mapping(text: str | None, what: str) -> dict[str, str]:
 
 
 def read_record(path: str, args):
-    from ..rigdata import read_mts793, read_table
+    from ..rig.read import read_mts793, read_table
 
     if not Path(path).is_file():
         raise HydrogasError(f"rig file '{path}': no such file")
     kind = args.format
     if kind == "auto":
-        with open(path, encoding="utf-8", errors="replace") as handle:
+        with open(path, encoding="utf-8-sig", errors="replace") as handle:
             kind = "mts" if handle.read(7) == "MTS793|" else "csv"
     if kind == "mts":
         return read_mts793(path, channels=mapping(args.channels, "--channels"), convention=args.convention)
@@ -38,44 +48,202 @@ def read_record(path: str, args):
 
 
 def rig_options(p):
-    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto", help="file kind (auto: by its first line)")
-    p.add_argument("--channels", help="MTS channel names, e.g. 'displacement=LVDT,force=Load Cell'")
-    p.add_argument("--columns", help="CSV column names, e.g. 'time=t,displacement=x,force=F'")
+    p.add_argument("--format", choices=["auto", "mts", "csv"], default="auto", help="file kind (default auto: by its first line)")
+    p.add_argument("--channels", help="MTS channel names, e.g. 'displacement=LVDT,force=Load Cell' "
+                   "(default Running Time, Axial Displacement, Axial Load)")
+    p.add_argument("--columns", help="CSV column names, e.g. 'time=t,displacement=x,force=F' (default time, displacement, force)")
     p.add_argument("--units", help="CSV units, e.g. 'displacement=mm,force=kN' (default SI)")
     p.add_argument("--convention", choices=["mts", "compression-positive"], default="mts",
-                   help="the file's signs (mts: extension and tension positive, as the product's)")
+                   help="the file's signs (default mts: extension and tension positive, as the product's)")
+    p.add_argument("--motion", choices=["auto", "raw", "harmonic", "smooth"], default="auto",
+                   help="what drives the model: a harmonic fit of a periodic record, a smoothing spline (GCV), "
+                   "or the raw samples (default auto: harmonic for a periodic record, else smooth)")
+    p.add_argument("--skip-cycles", default="1", metavar="N",
+                   help="start-up cycles of a periodic record left out (default 1)")
+    p.add_argument("--window", metavar="START:END", help="compare over this span of the records' clock, "
+                   "e.g. 2s:28s (default: a periodic record's steady cycles, any other record's whole length)")
+    _solver = _solver_module()
+    if _solver is not None:
+        _solver.solver_options(p)
+
+
+def _solver_module():
+    """cli/common's solver options where the project has them."""
+    from . import common
+
+    return common if hasattr(common, "solver_options") and hasattr(common, "solver_from_args") else None
+
+
+def _solver(args, default=None):
+    module = _solver_module()
+    if module is None:
+        return default
+    given = module.solver_from_args(args)
+    return given if given is not None else default
+
+
+def _seconds(text: str, what: str) -> float:
+    from ..quantities import to_si
+
+    return to_si(text.strip(), "s", what)
+
+
+def skip_cycles_of(args) -> float:
+    from ..rig.compare import check_skip_cycles
+
+    try:
+        value = float(args.skip_cycles)
+    except ValueError:
+        raise HydrogasError(f"--skip-cycles {args.skip_cycles!r}: expected a number of cycles") from None
+    try:
+        return check_skip_cycles(value)
+    except HydrogasError:
+        raise HydrogasError(f"--skip-cycles {args.skip_cycles!r}: must be a finite number of at least 0") from None
+
+
+def window_of(args):
+    if not args.window:
+        return None
+    start, sep, end = args.window.partition(":")
+    if not sep or not start.strip() or not end.strip():
+        raise HydrogasError(f"--window {args.window!r}: expected START:END, such as 2s:28s")
+    return _seconds(start, "--window start"), _seconds(end, "--window end")
+
+
+def lag_of(text: str, choices: tuple[str, ...]):
+    if text in choices:
+        return text
+    return _seconds(text, "--lag")
+
+
+def check_output(path: str) -> Path:
+    """Fails before any work when the folder ``path`` cannot be made or written; makes nothing yet."""
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            raise HydrogasError(f"output '{path}': exists and is not a folder")
+        if not os.access(p, os.W_OK):
+            raise HydrogasError(f"output '{path}': the folder is not writable")
+        return p
+    parent = next((a for a in p.absolute().parents if a.exists()), None)
+    if parent is None or not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise HydrogasError(f"output '{path}': cannot create the folder (its parent is not a writable folder)")
+    return p
+
+
+def make_output(p: Path) -> Path:
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise HydrogasError(f"output '{p}': cannot create the folder ({exc.strerror})") from None
+    return p
+
+
+def load_records(args):
+    return [read_record(p, args) for p in args.files]
+
+
+def check_stroke(unit, records):
+    lo, hi = unit.stroke()
+    for r in records:
+        if r.displacement.min() <= lo or r.displacement.max() >= hi:
+            raise HydrogasError(f"{r.source}: the record's travel leaves the unit's stroke ({lo * 1e3:.1f} to {hi * 1e3:.1f} mm)")
+
+
+def plan_all(records, args, motion_of=None):
+    from ..rig.compare import plan_record
+
+    skip = skip_cycles_of(args)
+    window = window_of(args)
+    return [plan_record(r, motion=args.motion, skip_cycles=skip, window=window) for r in records]
+
+
+def _table(rows):
+    import pandas as pd
+
+    return pd.DataFrame(rows)
+
+
+def _say_comparison(name: str, m: dict) -> str:
+    if m["steady_cycles"] and m["frequency_hz"] == m["frequency_hz"]:
+        span = f"{m['frequency_hz']:.3g} Hz, {m['steady_cycles']} steady cycles"
+        energy = (f"energy/cycle measured {m['energy_per_cycle_measured_j']:.1f} J simulated "
+                  f"{m['energy_per_cycle_simulated_j']:.1f} J")
+    else:
+        span = f"{m['window_start_s']:.3g} s to {m['window_end_s']:.3g} s (not periodic)"
+        energy = f"energy measured {m['energy_measured_j']:.1f} J simulated {m['energy_simulated_j']:.1f} J"
+    return (f"{name}: {span}, NRMS force error {100 * m['nrms_force_error']:.2f} %, peak error rebound "
+            f"{m['peak_force_error_rebound_n'] / 1e3:+.3f} kN compression {m['peak_force_error_compression_n'] / 1e3:+.3f} kN, "
+            f"{energy}")
+
+
+def _say_motion(name: str, c) -> str:
+    lag = c.metrics["lag_s"]
+    found = c.metrics["lag_estimated_s"]
+    return (f"  motion: {c.motion.describe()}; channel lag {lag * 1e3:.3g} ms applied "
+            f"(estimated against this unit: {found * 1e3:.3g} ms); residual autocorrelation "
+            f"{c.metrics['residual_autocorrelation']:.2f}")
+
+
+def write_figures(folder: Path, prefix: str, items) -> list[Path]:
+    from ..plotting import save_figure
+    from ..rig.compare import plot_comparison
+
+    written = []
+    for name, c, before in items:
+        paths = [folder / f"{prefix}{name}.{fmt}" for fmt in FIGURE_FORMATS]
+        fig = plot_comparison(c, before=before)
+        for path in paths[:-1]:
+            _save_keep(fig, path)
+        save_figure(fig, paths[-1])
+        written += paths
+    return written
+
+
+def _save_keep(fig, path):
+    from ..files import write_atomic
+
+    write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110, format=path.suffix.lstrip(".")))
 
 
 def cmd_compare(args) -> int:
-    import pandas as pd
-
-    from ..compare import compare, plot_comparison
-    from ..plotting import save_figure
     from ..report import write_csv
+    from ..rig.compare import _comparison, drive
+    from ..rig.lag import estimate_lag
+    from ..rig.names import unique_stems
 
     unit = load_from_args(args)
-    records = [read_record(p, args) for p in args.files]
-    for r in records:
-        lo, hi = unit.stroke()
-        if r.displacement.min() <= lo or r.displacement.max() >= hi:
-            raise HydrogasError(f"{r.source}: the record's travel leaves the unit's stroke ({lo * 1e3:.1f} to {hi * 1e3:.1f} mm)")
-    out = check_output_dir(args.output)
-    rows = []
-    for r in records:
-        c = compare(unit, r, skip_cycles=args.skip_cycles)
-        stem = Path(r.source).stem
-        save_figure(plot_comparison(c), out / f"compare_{stem}", ("png", "svg"))
-        rows.append({"file": r.source, **c.metrics})
-    table = pd.DataFrame(rows)
-    write_csv(table, out / "comparison.csv")
-    for row in rows:
-        print(f"{Path(row['file']).name}: {row['frequency_hz']:.3g} Hz, {row['steady_cycles']} steady cycles, "
-              f"NRMS force error {100 * row['nrms_force_error']:.2f} %, peak error rebound {row['peak_force_error_rebound_n'] / 1e3:+.3f} kN "
-              f"compression {row['peak_force_error_compression_n'] / 1e3:+.3f} kN, energy/cycle measured "
-              f"{row['energy_per_cycle_measured_j']:.1f} J simulated {row['energy_per_cycle_simulated_j']:.1f} J")
-        if not row["valid"]:
-            print(f"  the simulation left the model's validity: {row['invalid_quantity']} at t = {row['invalid_time_s']:.4f} s")
-    print(f"wrote {out / 'comparison.csv'} and {len(rows)} figure(s)")
+    lag = lag_of(args.lag, ("auto",))
+    out = check_output(args.output)
+    solver = _solver(args)
+    records = load_records(args)
+    check_stroke(unit, records)
+    names = unique_stems([r.source for r in records])
+    plans = plan_all(records, args)
+    comparisons = []
+    with progress_bar(len(records), "compare") as bar:
+        for plan in plans:
+            given = 0.0 if lag == "auto" else lag
+            sim = drive(unit, plan, given, 1.0, solver)
+            found = given + estimate_lag(plan.record.time, plan.record.force, sim.force, plan.mask)
+            if lag == "auto":
+                sim = drive(unit, plan, found, 1.0, solver)
+                given = found
+            comparisons.append(_comparison(plan, sim, given, 1.0, found))
+            bar.update(1)
+    make_output(out)
+    rows = [{"file": r.source, "name": n, **c.metrics} for r, n, c in zip(records, names, comparisons)]
+    write_csv(_table(rows), out / "comparison.csv")
+    figures = write_figures(out, "compare_", [(n, c, None) for n, c in zip(names, comparisons)])
+    for n, c in zip(names, comparisons):
+        print(_say_comparison(Path(c.record.source).name, c.metrics))
+        print(_say_motion(n, c))
+        for note in c.warnings:
+            print(f"warning: {note}", file=sys.stderr)
+    print(f"wrote {out / 'comparison.csv'} and {len(figures)} figure file(s) ({len(comparisons)} record(s) "
+          f"x {'/'.join(FIGURE_FORMATS)})")
+    if getattr(args, "strict", False) and not all(c.metrics["valid"] for c in comparisons):
+        return 4
     return 0
 
 
@@ -90,14 +258,27 @@ def parse_bounds(items: list[str] | None) -> dict[str, tuple[str, str]]:
     return out
 
 
+def weights_of(args, n: int):
+    if not args.weights:
+        return None
+    try:
+        w = [float(x) for x in args.weights.split(",")]
+    except ValueError:
+        raise HydrogasError(f"--weights {args.weights!r}: expected one number a file, such as 1,1,2") from None
+    if len(w) != n:
+        raise HydrogasError(f"--weights {args.weights!r}: {len(w)} weight(s) for {n} file(s)")
+    return w
+
+
 def cmd_fit(args) -> int:
     import pandas as pd
 
-    from ..compare import compare, plot_comparison
-    from ..fit import fit
-    from ..plotting import save_figure
     from ..files import write_text_atomic
     from ..report import write_csv
+    from ..rig.compare import _comparison, drive
+    from ..rig.fit import fit, fitted_toml
+    from ..rig.lag import estimate_lag
+    from ..rig.names import unique_stems
 
     unit = load_from_args(args)
     params = [p.strip() for p in args.params.split(",") if p.strip()]
@@ -105,51 +286,102 @@ def cmd_fit(args) -> int:
     for key in bounds:
         if key not in params:
             raise HydrogasError(f"--bounds {key}: not among --params")
-    records = [read_record(p, args) for p in args.files]
-    out = check_output_dir(args.output)
-    with progress_bar(60, "fit") as bar:
-        result = fit(unit, records, params, bounds=bounds, loss=args.loss, progress=lambda n: bar.update(1))
-    rows = [{"parameter": e.key, "initial": e.initial, "estimate": e.value, "ci95_low": e.low, "ci95_high": e.high} for e in result.estimates]
+    lag = lag_of(args.lag, ("auto", "fit"))
+    scale = None
+    if args.displacement_scale is not None:
+        try:
+            scale = float(args.displacement_scale)
+        except ValueError:
+            raise HydrogasError(f"--displacement-scale {args.displacement_scale!r}: expected a number such as 1.003") from None
+    out = check_output(args.output)
+    records = load_records(args)
+    weights = weights_of(args, len(records))
+    names = unique_stems([r.source for r in records])
+    skip = skip_cycles_of(args)
+    window = window_of(args)
+    solver = _solver(args)
+    with progress_bar(None, "fit") as bar:
+        result = fit(unit, records, params, bounds=bounds, loss=args.loss, skip_cycles=skip, window=window,
+                     motion=args.motion, lag=lag, weights=weights, displacement_scale=scale,
+                     fit_sensor_scale=not args.fix_scale, intervals=args.intervals, resamples=args.resamples,
+                     seed=args.seed, solver=solver, progress=lambda n: bar.update(1))
+    # The comparisons before and after, as the fit saw them: the same motion, window, solver,
+    # and after it the fitted sensor scale and lag.
+    start_lag = result.estimate("rig.lag").initial if lag == "fit" else result.lag
+
+    def comparisons(which, shift, sensor):
+        out_ = []
+        for plan in result.plans:
+            sim = drive(which, plan, shift, sensor, result.solver)
+            found = shift + estimate_lag(plan.record.time, plan.record.force, sim.force, plan.mask)
+            out_.append(_comparison(plan, sim, shift, sensor, found))
+        return out_
+
+    before = comparisons(unit, start_lag, 1.0 if scale is None else scale)
+    after = comparisons(result.unit, result.lag, result.displacement_scale)
+    make_output(out)
+    rows = [{"parameter": e.key, "initial": e.initial, "estimate": e.value, "ci95_low": e.low, "ci95_high": e.high,
+             "intervals": result.intervals} for e in result.estimates]
     write_csv(pd.DataFrame(rows), out / "estimates.csv")
     keys = [e.key for e in result.estimates]
     write_csv(pd.DataFrame(result.correlation, index=keys, columns=keys).reset_index(names="parameter"), out / "correlation.csv")
-    errors = [{"file": r.source, "rms_error_before": b, "rms_error_after": a} for r, b, a in zip(records, result.rms_before, result.rms_after)]
+    errors = [{"file": r.source, "name": n, "rms_error_before": b, "rms_error_after": a, "residual_autocorrelation": ac}
+              for r, n, b, a, ac in zip(records, names, result.rms_before, result.rms_after, result.residual_autocorrelation)]
     write_csv(pd.DataFrame(errors), out / "errors.csv")
-    for label, which in (("before", unit), ("after", result.unit)):
-        comparisons = [compare(which, r) for r in records]
-        write_csv(pd.DataFrame([{"file": c.record.source, **c.metrics} for c in comparisons]), out / f"comparison_{label}.csv")
-        if label == "after":
-            for c in comparisons:
-                save_figure(plot_comparison(c), out / f"fit_{Path(c.record.source).stem}", ("png", "svg"))
-    write_text_atomic(out / "fitted.toml", result.unit.to_toml())
-    print(f"fitted {', '.join(params)} to {len(records)} record(s) in {result.evaluations} evaluations:")
+    for label, group in (("before", before), ("after", after)):
+        write_csv(pd.DataFrame([{"file": c.record.source, "name": n, **c.metrics} for n, c in zip(names, group)]),
+                  out / f"comparison_{label}.csv")
+    figures = write_figures(out, "fit_", list(zip(names, after, before)))
+    write_text_atomic(out / "fitted.toml", fitted_toml(result, [r.source for r in records]))
+    print(f"fitted {', '.join(params)} to {len(records)} record(s) in {result.evaluations} evaluations "
+          f"({result.intervals} intervals):")
     for e in result.estimates:
         print(f"  {e.key:32s} {e.value:.6g}  (95 % interval {e.low:.6g} to {e.high:.6g}; started at {e.initial:.6g})")
-    for r, b, a in zip(records, result.rms_before, result.rms_after):
-        print(f"  {Path(r.source).name}: RMS force error {100 * b:.2f} % -> {100 * a:.2f} % of its range")
+    for r, n, b, a, c in zip(records, names, before, after, after):
+        print(f"  {Path(r.source).name}: NRMS force error {100 * b.metrics['nrms_force_error']:.2f} % -> "
+              f"{100 * a.metrics['nrms_force_error']:.2f} % of its range; {c.motion.describe()}; residual "
+              f"autocorrelation {c.metrics['residual_autocorrelation']:.2f}")
     for w in result.warnings:
-        print(f"warning: {w}")
+        print(f"warning: {w}", file=sys.stderr)
+    for c in after:
+        for note in c.warnings:
+            if "validity" not in note:
+                print(f"warning: {note}", file=sys.stderr)
     print(f"wrote {out / 'fitted.toml'} (for --unit), estimates.csv, correlation.csv, errors.csv, "
-          "comparison_before.csv, comparison_after.csv and the figures")
+          f"comparison_before.csv, comparison_after.csv and {len(figures)} figure file(s)")
+    if getattr(args, "strict", False) and not result.valid:
+        return 4
     return 0
 
 
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="simulate the motion of rig files and compare the forces over their steady cycles")
+    p = sub.add_parser("compare", help="simulate the motion of rig files and compare the forces over their steady cycles "
+                       "(or their whole length, or a window)")
     unit_options(p)
     p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
     rig_options(p)
-    p.add_argument("--skip-cycles", type=float, default=1.0, help="start-up cycles left out of the comparison (default 1)")
+    p.add_argument("--lag", default="0", metavar="auto|TIME",
+                   help="the force channel's delay behind the displacement channel, e.g. 4ms, or auto to estimate "
+                   "and remove it (default 0; the estimate is reported either way)")
     p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
     p.set_defaults(run=cmd_compare)
-
 
     p = sub.add_parser("fit", help="identify a unit's parameters from rig files (bounded least squares)")
     unit_options(p)
     p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
     p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus")
     p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (default a factor of 3 either way)")
-    p.add_argument("--loss", default="linear", help="linear, soft_l1, huber, cauchy or arctan (robust to outliers)")
+    p.add_argument("--loss", default="linear", help="linear (default), soft_l1, huber, cauchy or arctan (robust to outliers)")
     rig_options(p)
+    p.add_argument("--lag", default="0", metavar="fit|auto|TIME",
+                   help="the force channel's delay: fit (alongside the parameters), auto (estimated against the "
+                   "starting unit, then held) or a known delay such as 4ms (default 0)")
+    p.add_argument("--fix-scale", action="store_true", help="hold the displacement sensor's scale at 1 (default: fitted)")
+    p.add_argument("--displacement-scale", metavar="S", help="hold the displacement sensor's scale at S, e.g. 1.003")
+    p.add_argument("--weights", metavar="W,...", help="one weight a file on its squared errors, e.g. 1,1,2 (default all 1)")
+    p.add_argument("--intervals", choices=["jacobian", "bootstrap"], default="jacobian",
+                   help="95 %% intervals from the Jacobian or a block bootstrap over cycles (default jacobian)")
+    p.add_argument("--resamples", type=int, default=200, help="bootstrap resamples (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="the bootstrap's random seed (default 0)")
     p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
     p.set_defaults(run=cmd_fit)

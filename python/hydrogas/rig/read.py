@@ -19,9 +19,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .errors import HydrogasError
-from .files import write_text_atomic
-from .quantities import to_si
+from ..errors import HydrogasError
+from ..files import write_text_atomic
+from ..quantities import to_si
 
 #: The channels read by default, by what they mean to the product.
 MTS_CHANNELS = {"time": "Running Time", "displacement": "Axial Displacement", "force": "Axial Load"}
