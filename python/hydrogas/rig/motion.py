@@ -9,10 +9,12 @@ parameters. The model is driven instead by an estimate of the motion:
   fundamental. The fundamental comes from the spectrum's peak, refined by least
   squares; harmonics are kept while their amplitude stands above the noise
   (four standard errors of an amplitude estimated from the record's samples).
-- ``smooth``: any other record (a road profile, a random drive) is smoothed by a
-  cubic smoothing spline whose smoothing the record itself sets by generalised
-  cross-validation (SciPy's ``make_smoothing_spline``); zero phase, so it
-  delays nothing.
+- ``smooth``: any other record (a road profile, a random drive) is low-passed
+  forward and back (zero phase: it delays nothing) with a cut-off the record
+  sets: where its spectrum sinks into the channel's noise floor. (A smoothing
+  spline by generalised cross-validation, SciPy's ``make_smoothing_spline``,
+  was tried: on a 30 s record at 512 samples/s it took 27-44 s and its GCV
+  search failed as ill-posed.)
 - ``raw``: the samples themselves (a natural cubic spline through them).
 
 The velocity is the derivative of the same estimate. ``auto`` takes
@@ -66,7 +68,7 @@ class MotionEstimate:
         if self.kind == "harmonic":
             return f"harmonic fit ({self.frequency:.6g} Hz, {self.harmonics} harmonic(s)), {noise}"
         if self.kind == "smooth":
-            return f"smoothing spline (GCV), {noise}"
+            return f"zero-phase low-pass (cut-off {getattr(self, 'cutoff', float('nan')):.3g} Hz), {noise}"
         return "raw samples (natural cubic spline)"
 
 
@@ -107,10 +109,23 @@ def _design(t, t0, f, k):
     return np.column_stack(cols)
 
 
-def _harmonic_fit(t, s, t0, f, k):
-    a = _design(t, t0, f, k)
-    coef, *_ = np.linalg.lstsq(a, s, rcond=None)
-    return coef, s - a @ coef
+def _harmonic_fit(t, s, t0, f, k, chunk: int = 200_000):
+    """Least-squares coefficients (constant, then cos and sin of each harmonic)
+    and the residual, by the normal equations (the harmonics are near orthogonal
+    over a record), in chunks so that a long record needs no large matrix."""
+    n = 2 * k + 1
+    gram, rhs = np.zeros((n, n)), np.zeros(n)
+    for i in range(0, len(t), chunk):
+        a = _design(t[i : i + chunk], t0, f, k)
+        gram += a.T @ a
+        rhs += a.T @ s[i : i + chunk]
+    try:
+        coef = np.linalg.solve(gram, rhs)
+    except np.linalg.LinAlgError:
+        coef = np.linalg.lstsq(gram, rhs, rcond=None)[0]
+    resid = np.concatenate([s[i : i + chunk] - _design(t[i : i + chunk], t0, f, k) @ coef
+                            for i in range(0, len(t), chunk)])
+    return coef, resid
 
 
 def harmonic_estimate(time, displacement, frequency: float | None = None) -> MotionEstimate:
@@ -143,31 +158,58 @@ def harmonic_estimate(time, displacement, frequency: float | None = None) -> Mot
     ca, sb = coef[1::2], coef[2::2]
     w = 2 * math.pi * f0
 
+    def chunked(x, one):
+        x = np.asarray(x, dtype=float)
+        flat = x.reshape(-1)
+        out = np.concatenate([one(flat[i : i + 100_000]) for i in range(0, max(len(flat), 1), 100_000)]) \
+            if flat.size else flat.copy()
+        return out.reshape(x.shape)
+
     def position(x):
-        ph = np.multiply.outer(x - t0, n * w)
-        return coef[0] + np.cos(ph) @ ca + np.sin(ph) @ sb
+        def one(part):
+            ph = np.multiply.outer(part - t0, n * w)
+            return coef[0] + np.cos(ph) @ ca + np.sin(ph) @ sb
+        return chunked(x, one)
 
     def velocity(x):
-        ph = np.multiply.outer(x - t0, n * w)
-        return (np.cos(ph) @ (sb * n * w)) - (np.sin(ph) @ (ca * n * w))
+        def one(part):
+            ph = np.multiply.outer(part - t0, n * w)
+            return (np.cos(ph) @ (sb * n * w)) - (np.sin(ph) @ (ca * n * w))
+        return chunked(x, one)
 
     return MotionEstimate("harmonic", float(np.sqrt(np.mean(resid**2))), f0, k, position, velocity)
 
 
 def smooth_estimate(time, displacement) -> MotionEstimate:
-    """A cubic smoothing spline, its smoothing chosen by generalised cross-validation."""
-    from scipy.interpolate import make_smoothing_spline
+    """A zero-phase low-pass of the samples (an order-8 Butterworth run forward and
+    back), its cut-off set by the record: 1.5 times the highest frequency at which
+    the displacement's spectrum stands ten times above the channel's noise floor
+    (`noise_level`); the velocity from a cubic spline through the smoothed samples."""
+    from scipy.interpolate import CubicSpline
+    from scipy.signal import butter, sosfiltfilt, welch
 
     t = np.asarray(time, dtype=float)
     s = np.asarray(displacement, dtype=float)
-    # Centred and scaled for the conditioning of the GCV search; undone below.
-    t0, span = float(t[0]), float(t[-1] - t[0])
-    mean, size = float(s.mean()), float(np.ptp(s)) or 1.0
-    spline = make_smoothing_spline((t - t0) / span, (s - mean) / size)
-    slope = spline.derivative()
-    position = lambda x: mean + size * spline((x - t0) / span)
-    velocity = lambda x: size / span * slope((x - t0) / span)
-    return MotionEstimate("smooth", float(np.sqrt(np.mean((s - position(t)) ** 2))), None, 0, position, velocity)
+    dt = float(np.median(np.diff(t)))
+    rate = 1.0 / dt
+    uniform = np.max(np.abs(np.diff(t) - dt)) <= 0.01 * dt
+    grid = t if uniform else t[0] + dt * np.arange(int(np.floor((t[-1] - t[0]) / dt)) + 1)
+    y = s if uniform else np.interp(grid, t, s)
+    sigma = noise_level(y)
+    f, psd = welch(y - np.linspace(y[0], y[-1], len(y)), fs=rate, nperseg=min(len(y), int(4 * rate)))
+    floor = 2.0 * sigma**2 / rate
+    above = np.nonzero(psd[1:] > 10.0 * floor)[0]
+    top = float(f[1:][above[-1]]) if above.size and floor > 0 else 0.45 * rate
+    cutoff = min(1.5 * max(top, f[1]), 0.45 * rate)
+    if cutoff >= 0.45 * rate or len(y) < 64:
+        smoothed = y
+    else:
+        sos = butter(8, cutoff, fs=rate, output="sos")
+        smoothed = sosfiltfilt(sos, y, padlen=min(len(y) - 1, int(3 * rate / cutoff) * 3))
+    spline = CubicSpline(grid, smoothed, bc_type="natural")
+    est = MotionEstimate("smooth", float(np.sqrt(np.mean((s - spline(t)) ** 2))), None, 0, spline, spline.derivative())
+    object.__setattr__(est, "cutoff", cutoff)
+    return est
 
 
 def raw_estimate(time, displacement) -> MotionEstimate:

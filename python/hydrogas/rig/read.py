@@ -113,7 +113,7 @@ def read_mts793(path, channels: Mapping[str, str] | None = None, convention: str
     names = {**MTS_CHANNELS, **(channels or {})}
     path = Path(path)
     try:
-        lines = path.read_text(encoding="utf-8", errors="strict").splitlines()
+        lines = path.read_text(encoding="utf-8-sig", errors="strict").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise RigDataError(f"{path}: cannot read the file ({exc})") from None
     if not lines:
@@ -180,7 +180,7 @@ def read_table(
     sep = delimiter or ("\t" if path.suffix.lower() in (".tsv", ".tab") else ",")
     factors = {key: _factor(unit_of[key], key, path, None) for key in names}
     try:
-        with path.open(newline="", encoding="utf-8") as handle:
+        with path.open(newline="", encoding="utf-8-sig") as handle:
             rows = list(csv.reader(handle, delimiter=sep))
     except (OSError, UnicodeDecodeError) as exc:
         raise RigDataError(f"{path}: cannot read the file ({exc})") from None
