@@ -145,6 +145,6 @@ def test_the_fit_command_takes_the_python_options(tmp_path):
     assert r.returncode == 0, r.stderr
     estimates = pd.read_csv(tmp_path / "o" / "estimates.csv")
     assert list(estimates["parameter"]) == ["gas.pressure"] and (estimates["intervals"] == "bootstrap").all()
-    assert (pd.read_csv(tmp_path / "o" / "comparison_after.csv")["lag_s"] == 0.001).all()
+    assert (pd.read_csv(tmp_path / "o" / "comparison_after.csv")["lag"] == 0.001).all()
     bad = run("fit", *files, "--params", "gas.pressure", "--weights", "1,2", "--output", tmp_path / "p")
     assert bad.returncode == 2 and "2 weight(s) for 3 file(s)" in bad.stderr and not (tmp_path / "p").exists()

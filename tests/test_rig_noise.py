@@ -59,10 +59,10 @@ def test_the_intervals_cover_the_truth_over_noise_draws():
 def test_a_4_ms_channel_lag_is_found(bmr):
     rec = rc.sine_record(2.0, 0.02, seed=5, lag=0.004)
     c = hg.compare(bmr, rec, lag="auto", displacement_scale=rc.SCALE)
-    assert c.metrics["lag_s"] == pytest.approx(0.004, abs=0.5e-3)
+    assert c.metrics["lag"] == pytest.approx(0.004, abs=0.5e-3)
     # Without removing it the lag is still reported, and the error is larger.
     plain = hg.compare(bmr, rec, displacement_scale=rc.SCALE)
-    assert plain.metrics["lag_estimated_s"] == pytest.approx(0.004, abs=0.5e-3)
+    assert plain.metrics["lag_estimated"] == pytest.approx(0.004, abs=0.5e-3)
     assert plain.metrics["nrms_force_error"] > 1.2 * c.metrics["nrms_force_error"]
     # Fitted alongside the parameters, from a wrong unit.
     records = [rc.sine_record(f, a, seed=20 + i, lag=0.004) for i, (f, a) in enumerate([(1.0, 0.02), (2.0, 0.03), (3.0, 0.02)])]
@@ -85,8 +85,8 @@ def test_a_random_road_drive_is_fitted_over_its_whole_length():
     errors = rc.relative_errors(result)
     assert all(abs(e) < 0.03 for e in errors.values()), errors
     c = hg.compare(result.unit, rec, displacement_scale=result.displacement_scale, solver=result.solver)
-    assert c.metrics["steady_cycles"] == 0 and np.isnan(c.metrics["energy_per_cycle_measured_j"])
-    assert c.metrics["energy_simulated_j"] == pytest.approx(c.metrics["energy_measured_j"], rel=0.02)
+    assert c.metrics["steady_cycles"] == 0 and np.isnan(c.metrics["energy_per_cycle_measured"])
+    assert c.metrics["energy_simulated"] == pytest.approx(c.metrics["energy_measured"], rel=0.02)
     assert c.metrics["nrms_force_error"] == pytest.approx(result.rms_after[0], rel=1e-6)
 
 

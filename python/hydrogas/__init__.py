@@ -19,7 +19,8 @@ from .simulation import COLUMNS, SimulationResult, SolverSettings, simulate, sim
 from .static import StaticCurve, static_curve
 from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
-from . import examples
+from . import columns, examples, plot
+from .tables import read as load_table
 from . import rig
 from .rig import (Comparison, Estimate, FitResult, MotionEstimate, RigDataError, RigRecord, compare,
                   dominant_frequency, estimate_motion, fit, read_mts793, read_table, steady_window, write_mts793)
@@ -57,10 +58,13 @@ __all__ = [
     "run_test_plan",
     "Unit",
     "__version__",
+    "columns",
     "examples",
     "available_units",
+    "load_table",
     "load_unit",
     "parameter_table",
+    "plot",
     "simulate",
     "simulate_batch",
     "static_curve",

@@ -165,21 +165,21 @@ def _table(rows):
 
 
 def _say_comparison(name: str, m: dict) -> str:
-    if m["steady_cycles"] and m["frequency_hz"] == m["frequency_hz"]:
-        span = f"{m['frequency_hz']:.3g} Hz, {m['steady_cycles']} steady cycles"
-        energy = (f"energy/cycle measured {m['energy_per_cycle_measured_j']:.1f} J simulated "
-                  f"{m['energy_per_cycle_simulated_j']:.1f} J")
+    if m["steady_cycles"] and m["frequency"] == m["frequency"]:
+        span = f"{m['frequency']:.3g} Hz, {m['steady_cycles']} steady cycles"
+        energy = (f"energy/cycle measured {m['energy_per_cycle_measured']:.1f} J simulated "
+                  f"{m['energy_per_cycle_simulated']:.1f} J")
     else:
-        span = f"{m['window_start_s']:.3g} s to {m['window_end_s']:.3g} s (not periodic)"
-        energy = f"energy measured {m['energy_measured_j']:.1f} J simulated {m['energy_simulated_j']:.1f} J"
+        span = f"{m['window_start']:.3g} s to {m['window_end']:.3g} s (not periodic)"
+        energy = f"energy measured {m['energy_measured']:.1f} J simulated {m['energy_simulated']:.1f} J"
     return (f"{name}: {span}, NRMS force error {100 * m['nrms_force_error']:.2f} %, peak error rebound "
-            f"{m['peak_force_error_rebound_n'] / 1e3:+.3f} kN compression {m['peak_force_error_compression_n'] / 1e3:+.3f} kN, "
+            f"{m['peak_force_error_rebound'] / 1e3:+.3f} kN compression {m['peak_force_error_compression'] / 1e3:+.3f} kN, "
             f"{energy}")
 
 
 def _say_motion(name: str, c) -> str:
-    lag = c.metrics["lag_s"]
-    found = c.metrics["lag_estimated_s"]
+    lag = c.metrics["lag"]
+    found = c.metrics["lag_estimated"]
     return (f"  motion: {c.motion.describe()}; channel lag {lag * 1e3:.3g} ms applied "
             f"(estimated against this unit: {found * 1e3:.3g} ms); residual autocorrelation "
             f"{c.metrics['residual_autocorrelation']:.2f}")
