@@ -79,6 +79,9 @@ TABLE: dict[str, tuple[str, str]] = {
     "energy_measured": ("J", "work done on the unit over the compared span, measured force"),
     "energy_simulated": ("J", "the same with the simulated force"),
     "residual_autocorrelation": ("1", "lag-one autocorrelation of the force residual (0 for white noise)"),
+    # The F-v test (hydrogas.fv): a sine given as the damper industry gives it.
+    "peak_velocity": ("m/s", "peak velocity of the sine, amplitude times angular frequency"),
+    "stroke": ("m", "end-to-end travel of the sine, twice its amplitude"),
 }
 
 

@@ -71,26 +71,32 @@ def plot_damping_family(results: list[SimulationResult], frequency: float, what:
     return fig
 
 
-def plot_peak_damping(summary, frequencies):
+def plot_peak_damping(summary, frequencies=None, *, groups=None, title: str | None = None):
     """Peak damping force against peak velocity in rebound and compression, one
-    curve a frequency (the paper's Figs. 16-18); invalid points hollow, dashed."""
+    curve a frequency (the paper's Figs. 16-18); invalid points hollow, dashed.
+
+    ``groups`` (``[(label, row indices), ...]``) draws one curve a group instead:
+    a road plan's roads, two of one frequency apart. ``title`` names the unit."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
-    colors = plt.cm.plasma(np.linspace(0, 0.85, max(len(frequencies), 2)))
-    for f, color in zip(frequencies, colors):
-        rows = summary[summary["frequency"] == f].sort_values("amplitude")
+    if groups is None:
+        frequencies = list(dict.fromkeys(summary["frequency"] if frequencies is None else frequencies))
+        groups = [(f"{f:g} Hz", list(summary.index[summary["frequency"] == f])) for f in frequencies]
+    colors = plt.cm.plasma(np.linspace(0, 0.85, max(len(groups), 2)))
+    for (label, indices), color in zip(groups, colors):
+        rows = summary.loc[indices].sort_values("amplitude")
         v = np.concatenate([rows["peak_velocity_compression"].to_numpy()[::-1], rows["peak_velocity_rebound"].to_numpy()])
         d = np.concatenate([rows["peak_damping_force_compression"].to_numpy()[::-1], rows["peak_damping_force_rebound"].to_numpy()]) / 1e3
-        ok = np.concatenate([rows["valid"].to_numpy()[::-1], rows["valid"].to_numpy()])
+        ok = np.concatenate([rows["valid"].to_numpy()[::-1], rows["valid"].to_numpy()]).astype(bool)
         ax.plot(v, d, color=color, lw=0.8, **({"linestyle": "--"} if not ok.all() else {}))
-        ax.plot(v[ok], d[ok], "o", color=color, label=f"{f:g} Hz")
+        ax.plot(v[ok], d[ok], "o", color=color, label=label)
         if (~ok).any():
-            ax.plot(v[~ok], d[~ok], "o", mfc="none", color=color, label=f"{f:g} Hz (invalid)")
+            ax.plot(v[~ok], d[~ok], "o", mfc="none", color=color, label=f"{label} (invalid)")
     ax.axhline(0, color="k", lw=0.5)
     ax.axvline(0, color="k", lw=0.5)
     ax.set_xlabel("peak velocity [m/s] (rebound +, compression -)")
     ax.set_ylabel("peak damping force [kN] (rebound +)")
-    ax.set_title("Peak damping force against peak velocity")
+    ax.set_title("Peak damping force against peak velocity" + (f", {title}" if title else ""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
     return fig
@@ -115,27 +121,29 @@ def plot_characteristic(result: SimulationResult, static_displacement, static_fo
 def plot_static(curve, linear_force, linear_energy):
     """The gas spring's static force-deflection curve beside a linear spring (a
     torsion bar) of the same static load and mid-stroke rate, and the energy
-    each stores (the paper's Figs. 1-2). Wheel travel is compression positive."""
+    each stores (the paper's Figs. 1-2), in the MTS convention of every figure:
+    displacement extension positive, force tension positive (the static load is
+    a negative force, growing in magnitude towards compression, on the left)."""
     plt = _pyplot()
     fig, (ax_f, ax_e) = plt.subplots(1, 2, figsize=(12, 4.6), constrained_layout=True)
-    travel = -curve.displacement * 1e3
-    ax_f.plot(travel, -curve.force / 1e3, lw=1.6, label="hydro-gas unit (static)")
-    ax_f.plot(travel, -np.asarray(linear_force) / 1e3, "--", lw=1.2, label="linear spring, same load and rate")
-    ax_f.set_ylabel("compressive force [kN]")
-    ax_f.set_title("Static force against travel")
+    s_mm = curve.displacement * 1e3
+    ax_f.plot(s_mm, curve.force / 1e3, lw=1.6, label="hydro-gas unit (static)")
+    ax_f.plot(s_mm, np.asarray(linear_force) / 1e3, "--", lw=1.2, label="linear spring, same load and rate")
+    ax_f.set_ylabel("static force [kN] (tension +)")
+    ax_f.set_title("Static force against displacement")
     # The static load's own work (F_0 Z) is the same for both springs: show what each stores above it.
     f0 = -curve.force[int(np.argmin(np.abs(curve.displacement)))]
     preload = f0 * (-curve.displacement)
     gas_e, lin_e = (curve.energy - preload) / 1e3, (np.asarray(linear_energy) - preload) / 1e3
-    ax_e.plot(travel, gas_e, lw=1.6, label="hydro-gas unit")
-    ax_e.plot(travel, lin_e, "--", lw=1.2, label="linear spring")
-    i = int(np.argmax(travel))
-    ax_e.annotate(f"{gas_e[i]:.3f} kJ", (travel[i], gas_e[i]), textcoords="offset points", xytext=(-70, 4), fontsize=8)
-    ax_e.annotate(f"{lin_e[i]:.3f} kJ", (travel[i], lin_e[i]), textcoords="offset points", xytext=(-20, -14), fontsize=8)
+    ax_e.plot(s_mm, gas_e, lw=1.6, label="hydro-gas unit")
+    ax_e.plot(s_mm, lin_e, "--", lw=1.2, label="linear spring")
+    i = int(np.argmin(s_mm))  # the deepest compression
+    ax_e.annotate(f"{gas_e[i]:.3f} kJ", (s_mm[i], gas_e[i]), textcoords="offset points", xytext=(8, 4), fontsize=8)
+    ax_e.annotate(f"{lin_e[i]:.3f} kJ", (s_mm[i], lin_e[i]), textcoords="offset points", xytext=(8, -14), fontsize=8)
     ax_e.set_ylabel("energy stored above the static load [kJ]")
-    ax_e.set_title("Energy stored to a travel")
+    ax_e.set_title("Energy stored to a displacement")
     for ax in (ax_f, ax_e):
-        ax.set_xlabel("travel [mm] (compression +)")
+        ax.set_xlabel("displacement [mm] (extension +)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return fig

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import HydrogasError
-from .common import load_from_args, progress_bar, unit_options
+from .common import load_from_args, progress_bar, solver_from_args, solver_options, strict_option, unit_options
 
 FIGURE_FORMATS = ("png", "svg")
 
@@ -62,24 +62,8 @@ def rig_options(p):
                    help="start-up cycles of a periodic record left out (default 1)")
     p.add_argument("--window", metavar="START:END", help="compare over this span of the records' clock, "
                    "e.g. 2s:28s (default: a periodic record's steady cycles, any other record's whole length)")
-    _solver = _solver_module()
-    if _solver is not None:
-        _solver.solver_options(p)
-
-
-def _solver_module():
-    """cli/common's solver options where the project has them."""
-    from . import common
-
-    return common if hasattr(common, "solver_options") and hasattr(common, "solver_from_args") else None
-
-
-def _solver(args, default=None):
-    module = _solver_module()
-    if module is None:
-        return default
-    given = module.solver_from_args(args)
-    return given if given is not None else default
+    solver_options(p)
+    strict_option(p)
 
 
 def _seconds(text: str, what: str) -> float:
@@ -215,7 +199,7 @@ def cmd_compare(args) -> int:
     unit = load_from_args(args)
     lag = lag_of(args.lag, ("auto",))
     out = check_output(args.output)
-    solver = _solver(args)
+    solver = solver_from_args(args)
     records = load_records(args)
     check_stroke(unit, records)
     names = unique_stems([r.source for r in records])
@@ -238,12 +222,8 @@ def cmd_compare(args) -> int:
     for n, c in zip(names, comparisons):
         print(_say_comparison(Path(c.record.source).name, c.metrics))
         print(_say_motion(n, c))
-        for note in c.warnings:
-            print(f"warning: {note}", file=sys.stderr)
     print(f"wrote {out / 'comparison.csv'} and {len(figures)} figure file(s) ({len(comparisons)} record(s) "
           f"x {'/'.join(FIGURE_FORMATS)})")
-    if getattr(args, "strict", False) and not all(c.metrics["valid"] for c in comparisons):
-        return 4
     return 0
 
 
@@ -299,7 +279,9 @@ def cmd_fit(args) -> int:
     names = unique_stems([r.source for r in records])
     skip = skip_cycles_of(args)
     window = window_of(args)
-    solver = _solver(args)
+    from ..simulation import SolverSettings
+
+    solver = solver_from_args(args, default=SolverSettings(rtol=1e-8, atol=1e-10))
     with progress_bar(None, "fit") as bar:
         result = fit(unit, records, params, bounds=bounds, loss=args.loss, skip_cycles=skip, window=window,
                      motion=args.motion, lag=lag, weights=weights, displacement_scale=scale,
@@ -342,15 +324,10 @@ def cmd_fit(args) -> int:
               f"{100 * a.metrics['nrms_force_error']:.2f} % of its range; {c.motion.describe()}; residual "
               f"autocorrelation {c.metrics['residual_autocorrelation']:.2f}")
     for w in result.warnings:
-        print(f"warning: {w}", file=sys.stderr)
-    for c in after:
-        for note in c.warnings:
-            if "validity" not in note:
-                print(f"warning: {note}", file=sys.stderr)
+        if not w.startswith("the fit is not to be trusted"):  # that one came as a ValidityWarning
+            print(f"hydrogas: warning: {w}", file=sys.stderr)
     print(f"wrote {out / 'fitted.toml'} (for --unit), estimates.csv, correlation.csv, errors.csv, "
           f"comparison_before.csv, comparison_after.csv and {len(figures)} figure file(s)")
-    if getattr(args, "strict", False) and not result.valid:
-        return 4
     return 0
 
 
@@ -363,25 +340,25 @@ def register(sub) -> None:
     p.add_argument("--lag", default="0", metavar="auto|TIME",
                    help="the force channel's delay behind the displacement channel, e.g. 4ms, or auto to estimate "
                    "and remove it (default 0; the estimate is reported either way)")
-    p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures")
+    p.add_argument("--output", required=True, help="folder for comparison.csv and the overlay figures (required)")
     p.set_defaults(run=cmd_compare)
 
     p = sub.add_parser("fit", help="identify a unit's parameters from rig files (bounded least squares)")
     unit_options(p)
     p.add_argument("files", nargs="+", metavar="FILE", help="MTS 793 data files or CSV files")
-    p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus")
-    p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (default a factor of 3 either way)")
+    p.add_argument("--params", required=True, help="comma-separated keys to fit, e.g. gas.pressure,oil.bulk_modulus (required)")
+    p.add_argument("--bounds", action="append", metavar="KEY=LO:HI", help="bounds of a fitted key (repeatable; default: a factor of 3 either way)")
     p.add_argument("--loss", default="linear", help="linear (default), soft_l1, huber, cauchy or arctan (robust to outliers)")
     rig_options(p)
     p.add_argument("--lag", default="0", metavar="fit|auto|TIME",
                    help="the force channel's delay: fit (alongside the parameters), auto (estimated against the "
                    "starting unit, then held) or a known delay such as 4ms (default 0)")
     p.add_argument("--fix-scale", action="store_true", help="hold the displacement sensor's scale at 1 (default: fitted)")
-    p.add_argument("--displacement-scale", metavar="S", help="hold the displacement sensor's scale at S, e.g. 1.003")
+    p.add_argument("--displacement-scale", metavar="S", help="hold the displacement sensor's scale at S, e.g. 1.003 (default: fitted, or 1 with --fix-scale)")
     p.add_argument("--weights", metavar="W,...", help="one weight a file on its squared errors, e.g. 1,1,2 (default all 1)")
     p.add_argument("--intervals", choices=["jacobian", "bootstrap"], default="jacobian",
                    help="95 %% intervals from the Jacobian or a block bootstrap over cycles (default jacobian)")
     p.add_argument("--resamples", type=int, default=200, help="bootstrap resamples (default 200)")
     p.add_argument("--seed", type=int, default=0, help="the bootstrap's random seed (default 0)")
-    p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures")
+    p.add_argument("--output", required=True, help="folder for fitted.toml, the tables and the figures (required)")
     p.set_defaults(run=cmd_fit)

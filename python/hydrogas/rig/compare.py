@@ -20,6 +20,7 @@ from ..simulation import SimulationResult, SolverSettings, simulate
 from .lag import estimate_lag, shifted_motion
 from .motion import MotionEstimate, estimate_motion, harmonic_estimate, is_periodic, spectral_peak
 from .read import RigRecord
+from ..validity import reason
 
 #: At most this many points a trace is drawn with (the data stays whole).
 MAX_DRAWN = 4000
@@ -183,17 +184,6 @@ class Comparison:
         return self.motion.velocity_at(self.record.time - self.lag) / self.displacement_scale
 
 
-def _validity_warning(message: str) -> None:
-    from .. import errors
-
-    category = getattr(errors, "ValidityWarning", None)
-    if category is None:
-        import hydrogas
-
-        category = getattr(hydrogas, "ValidityWarning", RuntimeWarning)
-    _warnings.warn(message, category, stacklevel=3)
-
-
 def compare(unit: Unit, record: RigRecord, *, frequency: float | None = None, skip_cycles: float = 1.0,
             solver: SolverSettings | None = None, motion: "str | MotionEstimate" = "auto", window=None,
             lag: "float | str" = 0.0, displacement_scale: float = 1.0) -> Comparison:
@@ -273,16 +263,19 @@ def _comparison(plan: Plan, sim: SimulationResult, lag: float, scale: float, fou
         "valid": sim.valid,
         "invalid_quantity": sim.invalid["quantity"] if sim.invalid else "",
         "invalid_time": sim.invalid["time"] if sim.invalid else math.nan,
+        "invalid_reason": reason(sim.invalid) or "",
     }
     notes = []
-    if periodic and e_meas < 0 and abs(e_meas) > 0.05 * abs(e_sim):
-        notes.append(f"{record.source}: the measured force dissipates {e_meas / cycles:.4g} J per cycle, a negative "
-                     "energy that a passive unit cannot have: the force's sign is likely flipped "
-                     "(try --convention compression-positive, or convention= in Python)")
+    if e_meas < 0 and abs(e_meas) > 0.05 * abs(e_sim):
+        per_what = f"{e_meas / cycles:.4g} J per cycle" if periodic else f"{e_meas:.4g} J over the window"
+        notes.append(f"{record.source}: the measured force dissipates {per_what}, a negative energy that a passive "
+                     "unit cannot have: the force's sign is likely flipped (try --convention compression-positive, "
+                     "or convention= in Python)")
+        _warnings.warn(notes[-1], UserWarning, stacklevel=3)
     if not sim.valid:
-        notes.append(f"{record.source}: the simulation left the model's validity: {sim.invalid['quantity']} "
-                     f"at t = {sim.invalid['time']:.4f} s; its comparison is not to be trusted")
-        _validity_warning(notes[-1])
+        # simulate() has said so already, naming the record.
+        notes.append(f"{record.source}: the simulation left the model's validity ({reason(sim.invalid)}); "
+                     "its comparison is not to be trusted")
     return Comparison(record, sim, plan.frequency, plan.window, cycles, metrics, plan.motion, lag, scale, notes)
 
 

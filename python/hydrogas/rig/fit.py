@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings as _warnings
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
@@ -32,6 +33,7 @@ from .bootstrap import block_bootstrap, percentile_interval
 from .compare import Plan, check_skip_cycles, drive, plan_record, residual_autocorrelation
 from .lag import MAX_LAG, estimate_lag
 from .read import RigRecord
+from ..validity import ValidityWarning, reason as invalid_reason, warn_if_invalid
 
 #: |correlation| above which two estimates are reported as not separately identifiable.
 COLLINEAR = 0.95
@@ -228,6 +230,10 @@ def fit(
             return parts, sims
         return np.concatenate([root * part for root, part in zip(roots, parts)])
 
+    quiet = _warnings.catch_warnings()
+    quiet.__enter__()
+    # The trials' own validity warnings would be many; the solution's is said once, below.
+    _warnings.simplefilter("ignore", ValidityWarning)
     try:
         held_lag = 0.0
         if lag in ("auto", "fit"):
@@ -246,6 +252,7 @@ def fit(
         raise HydrogasError(f"fit: a simulation failed on the way ({exc})") from None
     finally:
         pool.shutdown(wait=False)
+        quiet.__exit__(None, None, None)
     after = sol.fun
     m, p = len(after), len(start)
     dof = max(m - p, 1)
@@ -293,11 +300,9 @@ def fit(
     if bad:
         r, s = bad[0]
         reason = (f"{len(bad)} of {len(records)} simulation(s) at the solution left the model's validity "
-                  f"({r.source}: {s.invalid['quantity']} at t = {s.invalid['time']:.4f} s)")
+                  f"({r.source}: {invalid_reason(s.invalid)})")
         notes.append(f"the fit is not to be trusted: {reason}")
-        from .compare import _validity_warning
-
-        _validity_warning(f"fit: {reason}")
+        warn_if_invalid(reason, "fit")
     return FitResult(estimates, corr, fitted, rms(before_parts), rms(after_parts), calls["n"], notes,
                      float(final_scale), float(final_lag), plans, auto, intervals,
                      {k: (float(a), float(b)) for k, a, b in zip(keys, jac_low, jac_high)}, samples, solver,
