@@ -32,7 +32,10 @@ def test_the_motion_estimate_removes_the_lvdt_noise_and_nothing_else(nine):
 
 
 def test_three_parameters_come_back_from_nine_noisy_records(nine):
-    result = hg.fit(rc.start_unit(), nine, rc.PARAMS)
+    calls = []
+    result = hg.fit(rc.start_unit(), nine, rc.PARAMS, progress=calls.append)
+    # The progress count is the evaluations made (each simulates every record once).
+    assert calls == list(range(1, result.evaluations + 1))
     errors = rc.relative_errors(result)
     assert all(abs(e) < 0.03 for e in errors.values()), errors
     assert all(rc.covers(result).values()), result.estimates

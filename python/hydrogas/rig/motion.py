@@ -64,7 +64,7 @@ class MotionEstimate:
         return self._velocity(np.asarray(t, dtype=float))
 
     def describe(self) -> str:
-        noise = f"{self.noise * 1e6:.3g} um RMS removed"
+        noise = f"{self.noise * 1e6:.3g} um RMS removed" if self.noise >= 1e-9 else "no noise to remove (under 1 nm)"
         if self.kind == "harmonic":
             return f"harmonic fit ({self.frequency:.6g} Hz, {self.harmonics} harmonic(s)), {noise}"
         if self.kind == "smooth":
