@@ -123,8 +123,15 @@ def make_output(p: Path) -> Path:
     return p
 
 
-def load_records(args):
-    return [read_record(p, args) for p in args.files]
+def load_records(args, bar=None):
+    out = []
+    for p in args.files:
+        if bar is not None:
+            bar.set_postfix_str(f"reading {Path(p).name}")
+        out.append(read_record(p, args))
+        if bar is not None:
+            bar.update(1)
+    return out
 
 
 def check_stroke(unit, records):
@@ -134,12 +141,19 @@ def check_stroke(unit, records):
             raise HydrogasError(f"{r.source}: the record's travel leaves the unit's stroke ({lo * 1e3:.1f} to {hi * 1e3:.1f} mm)")
 
 
-def plan_all(records, args, motion_of=None):
+def plan_all(records, args, bar=None):
     from ..rig.compare import plan_record
 
     skip = skip_cycles_of(args)
     window = window_of(args)
-    return [plan_record(r, motion=args.motion, skip_cycles=skip, window=window) for r in records]
+    plans = []
+    for r in records:
+        if bar is not None:
+            bar.set_postfix_str(f"estimating the motion of {Path(r.source).name}")
+        plans.append(plan_record(r, motion=args.motion, skip_cycles=skip, window=window))
+        if bar is not None:
+            bar.update(1)
+    return plans
 
 
 def _table(rows):
@@ -169,12 +183,15 @@ def _say_motion(name: str, c) -> str:
             f"{c.metrics['residual_autocorrelation']:.2f}")
 
 
-def write_figures(folder: Path, prefix: str, items) -> list[Path]:
+def write_figures(folder: Path, prefix: str, items, bar=None) -> list[Path]:
     from ..plotting import save_figure
     from ..rig.compare import plot_comparison
 
     written = []
     for name, c, before in items:
+        if bar is not None:
+            bar.set_postfix_str(f"drawing {name}")
+            bar.update(1)
         paths = [folder / f"{prefix}{name}.{fmt}" for fmt in FIGURE_FORMATS]
         fig = plot_comparison(c, before=before)
         for path in paths[:-1]:
@@ -200,13 +217,16 @@ def cmd_compare(args) -> int:
     lag = lag_of(args.lag, ("auto",))
     out = check_output(args.output)
     solver = solver_from_args(args)
-    records = load_records(args)
-    check_stroke(unit, records)
-    names = unique_stems([r.source for r in records])
-    plans = plan_all(records, args)
+    skip_cycles_of(args), window_of(args)  # refused before any file is read
     comparisons = []
-    with progress_bar(len(records), "compare") as bar:
+    # Four steps a record: read, motion estimate, simulation, figures.
+    with progress_bar(4 * len(args.files), "compare") as bar:
+        records = load_records(args, bar)
+        check_stroke(unit, records)
+        names = unique_stems([r.source for r in records])
+        plans = plan_all(records, args, bar)
         for plan in plans:
+            bar.set_postfix_str(f"simulating {Path(plan.record.source).name} ({len(plan.record.time)} samples)")
             given = 0.0 if lag == "auto" else lag
             sim = drive(unit, plan, given, 1.0, solver)
             found = given + estimate_lag(plan.record.time, plan.record.force, sim.force, plan.mask)
@@ -215,10 +235,10 @@ def cmd_compare(args) -> int:
                 given = found
             comparisons.append(_comparison(plan, sim, given, 1.0, found))
             bar.update(1)
-    make_output(out)
-    rows = [{"file": r.source, "name": n, **c.metrics} for r, n, c in zip(records, names, comparisons)]
-    write_csv(_table(rows), out / "comparison.csv")
-    figures = write_figures(out, "compare_", [(n, c, None) for n, c in zip(names, comparisons)])
+        make_output(out)
+        rows = [{"file": r.source, "name": n, **c.metrics} for r, n, c in zip(records, names, comparisons)]
+        write_csv(_table(rows), out / "comparison.csv")
+        figures = write_figures(out, "compare_", [(n, c, None) for n, c in zip(names, comparisons)], bar)
     for n, c in zip(names, comparisons):
         print(_say_comparison(Path(c.record.source).name, c.metrics))
         print(_say_motion(n, c))

@@ -324,7 +324,9 @@ def _person(value: float, unit: str) -> str:
                 "N": [(1e3, "kN"), (1, "N")],
                 "m": [(1, "m"), (1e-3, "mm")],
                 "s": [(1, "s"), (1e-3, "ms")],
-                "kg": [(1, "kg"), (1e-3, "g")]}
+                "kg": [(1, "kg"), (1e-3, "g")],
+                "m^2": [(1, "m^2"), (1e-6, "mm^2")],
+                "m^3": [(1e-3, "L"), (1e-6, "cm^3")]}
     if unit == "1":
         return f"{value:.6g}"
     for factor, name in prefixes.get(unit, []):
