@@ -27,6 +27,9 @@ from . import rig
 from .rig import (Comparison, Estimate, FitResult, MotionEstimate, RigDataError, RigRecord, compare,
                   dominant_frequency, estimate_motion, fit, read_mts793, read_table, steady_window, write_mts793)
 from .fv import velocity_sweep
+# The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
+from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
+from . import ride
 
 __all__ = [
     "AccuracyWarning",
@@ -64,6 +67,15 @@ __all__ = [
     "read_mts793",
     "read_table",
     "write_mts793",
+    "RideLimit",
+    "RideResult",
+    "Vehicle",
+    "available_vehicles",
+    "load_vehicle",
+    "ride",
+    "ride_batch",
+    "ride_limit",
+    "road",
     "TestPlan",
     "cycle_metrics",
     "run_test_plan",

@@ -11,7 +11,7 @@ from typing import Callable
 
 
 from . import __version__, tables
-from .files import write_text_atomic
+from .files import plan_folder, write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
 from .testplan import PlanResult, linear_spring
@@ -54,28 +54,30 @@ def _figures(result: PlanResult):
     i_char = result.nearest_point(2.0, 0.030)
     headline, character = result.results[i_head], result.results[i_char]
     lin_force, lin_energy = linear_spring(result.static)
-    out = [
+    # A point whose solve failed has no run (None): its figures are drawn without it.
+    out = [] if headline is None else [
         ("loops", f"Force against time, displacement and velocity, {result.point_label(i_head)}",
          "The last cycle (the paper's Figs. 5-7).", lambda: plot_loops(headline.last_cycle())),
     ]
     groups = result.plan.groups()
     for label, stem, indices in groups:
-        runs = [result.results[i] for i in indices]
+        runs = [result.results[i] for i in indices if result.results[i] is not None]
+        if not runs:
+            continue
         frequency = runs[0].experiment.frequency
         out.append((f"damping_{stem}", f"Damping force at {label}",
                     "Damping force against displacement and velocity, the amplitudes as a family (the paper's Figs. 10-15).",
                     lambda runs=runs, f=frequency, label=label: plot_damping_family(runs, f, label)))
-    out += [
-        ("peak_damping", "Peak damping force against peak velocity",
-         "Rebound and compression, one curve a " + ("road" if result.plan.roads else "frequency") + " (the paper's Figs. 16-18).",
-         lambda: plot_peak_damping(summary, groups=[(label, indices) for label, _, indices in groups], title=result.unit.label())),
-        ("characteristic", f"Characteristic at {result.point_label(i_char)}",
-         "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
-         lambda: plot_characteristic(character, result.static.displacement, result.static.force)),
-        ("static", "Static force-deflection curve and stored energy",
-         "The gas spring beside a linear spring (a torsion bar) with the same static load and mid-stroke rate (the paper's Figs. 1-2).",
-         lambda: plot_static(result.static, lin_force, lin_energy)),
-    ]
+    out.append(("peak_damping", "Peak damping force against peak velocity",
+                "Rebound and compression, one curve a " + ("road" if result.plan.roads else "frequency") + " (the paper's Figs. 16-18).",
+                lambda: plot_peak_damping(summary, groups=[(label, indices) for label, _, indices in groups], title=result.unit.label())))
+    if character is not None:
+        out.append(("characteristic", f"Characteristic at {result.point_label(i_char)}",
+                    "The force loop over the static gas-spring curve, and the force against velocity (the paper's Fig. 19).",
+                    lambda: plot_characteristic(character, result.static.displacement, result.static.force)))
+    out.append(("static", "Static force-deflection curve and stored energy",
+                "The gas spring beside a linear spring (a torsion bar) with the same static load and mid-stroke rate (the paper's Figs. 1-2).",
+                lambda: plot_static(result.static, lin_force, lin_energy)))
     return out
 
 
@@ -91,7 +93,9 @@ def validity_notes(result: PlanResult) -> list[str]:
     for i, row in result.invalid.iterrows():
         what = {"p1": "rebound-chamber pressure", "p2": "compression-chamber pressure"}.get(row["invalid_quantity"], row["invalid_quantity"])
         point = result.point_label(i)
-        if row["invalid_quantity"] in ("p1", "p2"):
+        if row["invalid_quantity"] not in ("p1", "p2") and row.get("invalid_reason"):
+            notes.append(f"{point}: {row['invalid_reason']}")
+        elif row["invalid_quantity"] in ("p1", "p2"):
             lowest = row[f"min_{row['invalid_quantity']}"] / 1e6
             notes.append(f"{point}: the {what} fell below zero absolute at t = {row['invalid_time']:.4f} s, down to {lowest:.2f} MPa")
         else:
@@ -101,7 +105,7 @@ def validity_notes(result: PlanResult) -> list[str]:
 
 def write_test_plan(result: PlanResult, directory: "str | Path", progress: Callable[[str], None] | None = None) -> list[Path]:
     """Writes summary.csv, cycles.csv, the figures and report.html into ``directory``."""
-    out = Path(directory)
+    out = plan_folder(Path(directory))  # made on the first write if missing
     written = []
     write_csv(result.summary, out / "summary.csv")
     write_csv(result.cycles(), out / "cycles.csv")
@@ -110,14 +114,58 @@ def write_test_plan(result: PlanResult, directory: "str | Path", progress: Calla
     for stem, title, caption, make in _figures(result):
         if progress:
             progress(stem)
-        fig = make()
-        paths = save_figure(fig, out / stem, FIGURE_FORMATS)
+        paths, item = save_embedded(make(), out, stem, title, caption)
         written += paths
-        png = next(p for p in paths if p.suffix == ".png")
-        embedded.append((stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii")))
+        embedded.append(item)
     write_text_atomic(out / "report.html", _html(result, embedded))
     written.append(out / "report.html")
     return written
+
+
+def save_embedded(fig, out: Path, stem: str, title: str, caption: str):
+    """Saves ``fig`` as ``stem``.png and .svg in ``out``; returns the paths and the
+    (stem, title, caption, base64 PNG) that `figures_html` embeds."""
+    paths = save_figure(fig, out / stem, FIGURE_FORMATS)
+    png = next(p for p in paths if p.suffix == ".png")
+    return paths, (stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii"))
+
+
+def figures_html(figures) -> str:
+    """The figures as self-contained ``<figure>`` elements (the PNG inline)."""
+    e = html.escape
+    return "".join(
+        f'<figure id="{e(stem)}"><img src="data:image/png;base64,{data}" alt="{e(title)}"><figcaption><b>{e(title)}.</b> {e(caption)} '
+        f'Also as <code>{e(stem)}.svg</code> and <code>{e(stem)}.png</code>.</figcaption></figure>'
+        for stem, title, caption, data in figures
+    )
+
+
+#: The reports' style sheet (one look for every report hydrogas writes).
+STYLE = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }
+td, th { border: 1px solid #ccc; padding: 3px 6px; }
+th { background: #f2f2f2; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; }
+tr.bad td { background: #f4f4f4; color: #777; }
+.warn { color: #8a4b00; }
+figure { margin: 1.5em 0; }
+figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #444; }
+"""
+
+
+def html_page(title: str, body: str) -> str:
+    """A whole self-contained HTML page around ``body``."""
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<title>{html.escape(title)}</title>
+<style>{STYLE}</style></head>
+<body>
+{body}
+</body></html>
+"""
 
 
 def _html(result: PlanResult, figures) -> str:
@@ -133,7 +181,8 @@ def _html(result: PlanResult, figures) -> str:
     for _, row in result.summary.iterrows():
         cells = (f"<td class=n>{row['speed'] * 3.6:.3g}</td><td class=n>{row['wavelength']:.3g}</td>" if has_roads else "")
         cells += "".join(f"<td class=n>{fmt.format(row[key] * scale)}</td>" for key, _, scale, fmt in _SHOWN)
-        cells += "<td>yes</td>" if row["valid"] else f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time']:.4f} s</td>"
+        cells += "<td>yes</td>" if row["valid"] else (f"<td>no: {e(row['invalid_quantity'])} at {row['invalid_time']:.4f} s</td>" if row["invalid_quantity"] in ("p1", "p2")
+                                                 else f"<td>no: {e(row.get('invalid_reason') or row['invalid_quantity'])}</td>")
         rows.append(f"<tr class={'ok' if row['valid'] else 'bad'}>{cells}</tr>")
     notes = validity_notes(result)
     validity = (
@@ -148,30 +197,9 @@ def _html(result: PlanResult, figures) -> str:
     if plan.roads:
         roads = "<p>Frequencies from roads, f = v / a: " + ", ".join(
             f"{r.speed * 3.6:.3g} km/h on {r.wavelength:.3g} m = {r.frequency:.3g} Hz" for r in plan.roads) + ".</p>"
-    figs = "".join(
-        f'<figure id="{e(stem)}"><img src="data:image/png;base64,{data}" alt="{e(title)}"><figcaption><b>{e(title)}.</b> {e(caption)} '
-        f'Also as <code>{e(stem)}.svg</code> and <code>{e(stem)}.png</code>.</figcaption></figure>'
-        for stem, title, caption, data in figures
-    )
+    figs = figures_html(figures)
     when = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
-    return f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8">
-<meta name="viewport" content="width=device-width, initial-scale=1">
-<title>hydrogas test plan: {e(unit.label())}</title>
-<style>
-body {{ font-family: system-ui, sans-serif; margin: 2em auto; max-width: 1200px; color: #222; padding: 0 1em; }}
-table {{ border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }}
-td, th {{ border: 1px solid #ccc; padding: 3px 6px; }}
-th {{ background: #f2f2f2; }}
-td.n {{ text-align: right; font-variant-numeric: tabular-nums; }}
-tr.bad td {{ background: #f4f4f4; color: #777; }}
-.warn {{ color: #8a4b00; }}
-figure {{ margin: 1.5em 0; }}
-figure img {{ max-width: 100%; border: 1px solid #ddd; }}
-figcaption {{ font-size: 0.9em; color: #444; }}
-</style></head>
-<body>
-<h1>Test plan of the {e(unit.label())}</h1>
+    return html_page(f"hydrogas test plan: {unit.label()}", f"""<h1>Test plan of the {e(unit.label())}</h1>
 <p>{e(unit.description.rstrip('.') + '.' if unit.description else '')} Model <code>{e(unit.model)}</code>, gas <code>{e(unit.gas)}</code>; {len(result.summary)} sine points, {plan.cycles} cycles each,
 {plan.points_per_cycle} samples a cycle, read off the last cycle. Forces are positive in tension, displacements and
 velocities in extension (the MTS convention); the damping force is the force minus the static force at the same
@@ -187,5 +215,4 @@ dynamic stiffness. All columns, in SI, are in <code>summary.csv</code>; the last
 {figs}
 <h2>Unit parameters</h2>
 <table><thead><tr><th>key</th><th>symbol</th><th>value</th><th>unit</th><th>description</th></tr></thead><tbody>{params}</tbody></table>
-</body></html>
-"""
+""")

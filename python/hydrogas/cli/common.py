@@ -4,7 +4,6 @@ lists with units, the progress bar."""
 from __future__ import annotations
 
 import argparse
-import os
 import re
 import sys
 from pathlib import Path
@@ -17,7 +16,13 @@ EXIT_INVALID = 4
 
 
 class Parser(argparse.ArgumentParser):
-    """argparse, with its errors on one line, and every option's default in its help."""
+    """argparse, with its errors on one line, and every option's default in its
+    help; a value that starts with a minus and a digit (``--amplitude -5mm``) is
+    a value, not an option."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message):
         self.exit(EXIT_INPUT, f"{self.prog}: error: {message}\n")
@@ -34,6 +39,9 @@ class Parser(argparse.ArgumentParser):
 def unit_options(p):
     p.add_argument("--unit", default="bmr", help="built-in unit name or parameter file (TOML)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help='override a parameter, e.g. "gas.pressure=12 MPa" (repeatable; default: none, the unit as loaded)')
+    p.add_argument("--memory-limit", metavar="SIZE",
+                   help="largest memory a run may need, e.g. 8GB or none (default: 80 %% of what the process may take; "
+                        "also the environment variable HYDROGAS_MEMORY_LIMIT)")
 
 
 def solver_options(p):
@@ -85,9 +93,13 @@ class ValidityRecorder:
     def __enter__(self):
         import warnings
 
+        from ..simulation import AccuracyWarning
+        from ..validity import ValidityWarning
+
         self._catcher = warnings.catch_warnings()
         self._catcher.__enter__()
-        warnings.simplefilter("always")
+        for category in (ValidityWarning, AccuracyWarning):
+            warnings.simplefilter("always", category)
         warnings.showwarning = self._show
         return self
 
@@ -117,47 +129,63 @@ def overrides(pairs: list[str]) -> dict[str, str]:
 
 
 def load_from_args(args):
+    from ..memory import set_limit
     from ..parameters import load_unit
 
+    set_limit(getattr(args, "memory_limit", None))
     return load_unit(args.unit, overrides=overrides(args.set))
 
 
 def check_output_file(path: str, what: str = "output") -> Path:
-    """Fails before any work when ``path`` cannot be written."""
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise HydrogasError(f"{what} '{path}': is a folder, not a file")
-    if not folder.is_dir():
-        raise HydrogasError(f"{what} '{path}': the folder '{folder}' does not exist")
-    if not os.access(folder, os.W_OK):
-        raise HydrogasError(f"{what} '{path}': the folder '{folder}' is not writable")
+    """Fails before any work when ``path`` cannot be written (hydrogas.files:
+    ``-`` is standard output, FIFOs and devices are written through, a symlink is followed)."""
+    from ..files import check_writable_file
+
+    return check_writable_file(path, what)
+
+
+def check_figure_file(path: str, what: str = "plot") -> Path:
+    """As `check_output_file`, and the suffix must be a figure format matplotlib writes."""
+    from ..files import is_special
+
+    p = check_output_file(path, what)
+    if not is_special(path):
+        formats = figure_formats()
+        suffix = p.suffix.lower().lstrip(".")
+        if suffix not in formats:
+            raise HydrogasError(f"{what} '{path}': unknown figure format {('.' + suffix) if suffix else '(no suffix)'!r}; "
+                                f"known: {', '.join(sorted(formats))}")
     return p
+
+
+def figure_formats() -> set[str]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    return set(FigureCanvasAgg(Figure()).get_supported_filetypes())
 
 
 def check_output_dir(path: str) -> Path:
-    """Creates ``path`` if need be; fails before any work when it cannot be written."""
-    p = Path(path)
-    if p.exists() and not p.is_dir():
-        raise HydrogasError(f"output '{path}': exists and is not a folder")
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise HydrogasError(f"output '{path}': cannot create the folder ({exc.strerror})") from None
-    if not os.access(p, os.W_OK):
-        raise HydrogasError(f"output '{path}': the folder is not writable")
-    return p
+    """Fails before any work when ``path`` cannot be an output folder; the
+    folder is made on the first write into it and removed again if a failure
+    leaves it empty (hydrogas.files.plan_folder)."""
+    from ..files import check_writable_folder
+
+    return check_writable_folder(path)
 
 
 def split_list(text: str) -> list[str]:
     """``"10,20,30mm"`` -> ``["10 mm", "20 mm", "30 mm"]``: a unit on the last item
     applies to the bare numbers before it; an item with its own unit keeps it."""
+    from ..quantities import MAX_LENGTH, parse
+
+    if len(text) > 100 * MAX_LENGTH:
+        raise HydrogasError(f"{text[:40]!r}...: a list of {len(text)} characters is too long")
     items = [i.strip() for i in text.split(",")]
     if any(not i for i in items):
         raise HydrogasError(f"{text!r}: an empty item in the list")
-    match = re.match(r"^[-+0-9.eE]+\s*(.*)$", items[-1])
-    unit = match.group(1).strip() if match else ""
-    bare = re.compile(r"^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$")
+    unit = parse(items[-1], "the list's last item").unit_text
+    bare = re.compile(r"^[-+]?(\d+(\.\d*)?|\.\d+)([eE][-+]?\d+)?$")
     return [f"{i} {unit}" if unit and bare.match(i) else i for i in items]
 
 
