@@ -23,9 +23,9 @@ from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
 from . import columns, examples, plot
 from .tables import read as load_table
-from .fit import Estimate, FitResult, fit
-from .compare import Comparison, compare, dominant_frequency, steady_window
-from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from . import rig
+from .rig import (Comparison, Estimate, FitResult, MotionEstimate, RigDataError, RigRecord, compare,
+                  dominant_frequency, estimate_motion, fit, read_mts793, read_table, steady_window, write_mts793)
 from .fmu import export_fmu
 from .fv import velocity_sweep
 # The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
@@ -59,6 +59,9 @@ __all__ = [
     "FitResult",
     "fit",
     "compare",
+    "rig",
+    "MotionEstimate",
+    "estimate_motion",
     "dominant_frequency",
     "steady_window",
     "RigDataError",
