@@ -36,7 +36,7 @@ def test_a_venv_of_the_wheel_alone_imports_everything(tmp_path):
     # Every module but the two __main__ entry points (importing one runs the command), which run below.
     names = sorted(m.name for m in pkgutil.walk_packages([str(ROOT / "python" / "hydrogas")], "hydrogas.")
                    if not m.name.endswith("__main__"))
-    assert "hydrogas.cli.rig" in names and "hydrogas.fit" in names
+    assert "hydrogas.cli.rig" in names and "hydrogas.rig.fit" in names
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     script = "import importlib, sys\nfor name in sys.argv[1:]:\n    importlib.import_module(name)\nprint('imported', len(sys.argv) - 1)"
     r = sh(python, "-c", script, "hydrogas", *names, cwd=tmp_path, env=env)

@@ -6,11 +6,13 @@ use crate::error::Error;
 
 mod sine;
 mod step;
+mod step_motion;
 mod tabulated;
 mod triangle;
 
 pub use sine::Sine;
 pub use step::Step;
+pub use step_motion::StepMotion;
 pub use tabulated::Tabulated;
 pub use triangle::Triangle;
 
