@@ -26,17 +26,27 @@ def estimate_lag(time, measured, simulated, mask=None, max_lag: float = MAX_LAG)
     m = np.ones(len(t), bool) if mask is None else np.asarray(mask, bool)
     dt = float(np.median(np.diff(t)))
     n = max(1, int(min(max_lag, 0.25 * (t[-1] - t[0])) / dt))
-    shifts = np.arange(-n, n + 1)
     idx = np.nonzero(m)[0]
     idx = idx[(idx >= n) & (idx < len(t) - n)]
     if idx.size < 8:
         return 0.0
-    # measured(t) = simulated(t - lag): lag = k samples pairs measured[i] with simulated[i - k].
-    cost = np.array([np.mean((fm[idx] - fs[idx - k]) ** 2) for k in shifts])
-    j = int(np.argmin(cost))
+    # A long record: the cost from at most 20,000 of its samples, spread over it.
+    idx = idx[:: max(1, idx.size // 20_000)]
+
+    def cost(k):
+        # measured(t) = simulated(t - lag): lag = k samples pairs measured[i] with simulated[i - k].
+        return float(np.mean((fm[idx] - fs[idx - k]) ** 2))
+
+    # Coarse over the whole range, then every sample about the best.
+    step = max(1, n // 100)
+    coarse = np.arange(-n, n + 1, step)
+    best = int(coarse[int(np.argmin([cost(k) for k in coarse]))])
+    shifts = np.arange(max(-n, best - step), min(n, best + step) + 1)
+    values = np.array([cost(k) for k in shifts])
+    j = int(np.argmin(values))
     best = float(shifts[j])
     if 0 < j < len(shifts) - 1:
-        a, b, c = cost[j - 1 : j + 2]
+        a, b, c = values[j - 1 : j + 2]
         den = a - 2 * b + c
         if den > 0:
             best += 0.5 * (a - c) / den

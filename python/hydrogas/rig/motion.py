@@ -102,11 +102,18 @@ def spectral_peak(time, displacement) -> float:
 
 
 def _design(t, t0, f, k):
-    w = 2 * math.pi * f * (t - t0)
-    cols = [np.ones_like(t)]
+    """Columns 1, cos(n w t), sin(n w t) for n = 1..k: the powers of one complex
+    exponential (one exp per sample instead of 2k trigonometric calls)."""
+    z = np.exp(1j * (2 * math.pi * f) * (t - t0))
+    out = np.empty((len(t), 2 * k + 1))
+    out[:, 0] = 1.0
+    zn = z.copy()
     for n in range(1, k + 1):
-        cols += [np.cos(n * w), np.sin(n * w)]
-    return np.column_stack(cols)
+        out[:, 2 * n - 1] = zn.real
+        out[:, 2 * n] = zn.imag
+        if n < k:
+            zn *= z
+    return out
 
 
 def _harmonic_fit(t, s, t0, f, k, chunk: int = 200_000):
@@ -142,14 +149,20 @@ def harmonic_estimate(time, displacement, frequency: float | None = None) -> Mot
     if frequency is None:
         # The spectrum's bin is 1/duration wide: refine within half a bin.
         k3 = min(3, kmax)
-        sse = lambda f: float(np.sum(_harmonic_fit(t, s, t0, f, k3)[1] ** 2))
+        # A long record: the frequency from at most 50,000 of its samples, spread over it.
+        step = max(1, len(t) // 50_000)
+        tf, sf = t[::step], s[::step]
+        sse = lambda f: float(np.sum(_harmonic_fit(tf, sf, t0, f, k3)[1] ** 2))
         half = 0.5 / duration
         f0 = float(minimize_scalar(sse, bounds=(f0 - half, f0 + half), method="bounded",
                                    options={"xatol": 1e-9 * f0}).x)
-    coef, resid = _harmonic_fit(t, s, t0, f0, kmax)
-    dof = max(len(t) - (2 * kmax + 1), 1)
+    # Which harmonics stand above the noise: judged on at most 50,000 samples spread over the record.
+    every = max(1, len(t) // 50_000)
+    ts, ss = t[::every], s[::every]
+    coef, resid = _harmonic_fit(ts, ss, t0, f0, kmax)
+    dof = max(len(ts) - (2 * kmax + 1), 1)
     sigma = math.sqrt(float(np.sum(resid**2)) / dof)
-    threshold = SIGNIFICANCE * sigma * math.sqrt(2.0 / len(t))
+    threshold = SIGNIFICANCE * sigma * math.sqrt(2.0 / len(ts))
     amplitudes = np.hypot(coef[1::2], coef[2::2])
     above = np.nonzero(amplitudes > threshold)[0]
     k = int(above[-1]) + 1 if above.size else 1

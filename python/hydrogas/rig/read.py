@@ -90,6 +90,26 @@ def _number(cell: str, decimal: str, path, line, name: str) -> float:
     return value
 
 
+def _fast_block(rows: list[str], delimiter: str, decimal: str, width: int):
+    """A block's rows as one array when every row is well formed, else None (the
+    row-by-row reading then names the line at fault)."""
+    if not rows:
+        return None
+    text = "\n".join(rows)
+    if decimal == ",":
+        if delimiter == ",":
+            return None
+        text = text.replace(",", ".")
+    try:
+        sep = None if delimiter == " " else delimiter
+        values = np.array([line.split(sep) for line in text.split("\n")], dtype=float)
+    except ValueError:
+        return None
+    if values.ndim != 2 or values.shape[1] != width or not np.all(np.isfinite(values)):
+        return None
+    return values
+
+
 def _finish(path, columns: dict, line_of_row: list[int], convention: str, blocks: int, units: dict) -> RigRecord:
     if convention not in CONVENTIONS:
         raise RigDataError(f"convention: {convention!r} is not one of {', '.join(CONVENTIONS)}")
@@ -151,7 +171,17 @@ def read_mts793(path, channels: Mapping[str, str] | None = None, convention: str
         units.update({key: unit_row[j] for key, j in index.items()})
         blocks += 1
         i += 3
-        while i < len(lines) and lines[i].strip() and not lines[i].startswith(("MTS793|", "Data Acquisition")):
+        end = i
+        while end < len(lines) and lines[end].strip() and not lines[end].startswith(("MTS793|", "Data Acquisition")):
+            end += 1
+        fast = _fast_block(lines[i:end], delimiter, decimal, len(header))
+        if fast is not None:
+            for key, j in index.items():
+                columns[key].extend((fast[:, j] * factors[key]).tolist())
+            line_of_row.extend(range(i + 1, end + 1))
+            i = end
+            continue
+        while i < end:
             cells = _split(lines[i], delimiter)
             if len(cells) != len(header):
                 raise _fail(path, i + 1, f"a row of {len(cells)} cells where the block has {len(header)} channels (truncated?)")
