@@ -101,8 +101,13 @@ def _fast_block(rows: list[str], delimiter: str, decimal: str, width: int):
             return None
         text = text.replace(",", ".")
     try:
-        sep = None if delimiter == " " else delimiter
-        values = np.array([line.split(sep) for line in text.split("\n")], dtype=float)
+        if delimiter == " ":
+            values = np.array([line.split() for line in text.split("\n")], dtype=float)
+        else:
+            # Every row must hold exactly the block's cells: counted, as one flat split loses rows.
+            if any(row.count(delimiter) != width - 1 for row in rows):
+                return None
+            values = np.array(text.replace("\n", delimiter).split(delimiter), dtype=float).reshape(-1, width)
     except ValueError:
         return None
     if values.ndim != 2 or values.shape[1] != width or not np.all(np.isfinite(values)):
@@ -113,7 +118,9 @@ def _fast_block(rows: list[str], delimiter: str, decimal: str, width: int):
 def _finish(path, columns: dict, line_of_row: list[int], convention: str, blocks: int, units: dict) -> RigRecord:
     if convention not in CONVENTIONS:
         raise RigDataError(f"convention: {convention!r} is not one of {', '.join(CONVENTIONS)}")
-    t, s, f = (np.asarray(columns[k]) for k in ("time", "displacement", "force"))
+    # Rows read one by one are numbers, blocks read at once arrays: joined in order.
+    t, s, f = (np.hstack(columns[k]) if columns[k] else np.zeros(0) for k in ("time", "displacement", "force"))
+    line_of_row = np.hstack(line_of_row).astype(int) if len(line_of_row) else np.zeros(0, int)
     if len(t) < 4:
         raise _fail(path, None, f"{len(t)} data rows: at least 4 are needed")
     bad = np.nonzero(np.diff(t) <= 0)[0]
@@ -177,8 +184,8 @@ def read_mts793(path, channels: Mapping[str, str] | None = None, convention: str
         fast = _fast_block(lines[i:end], delimiter, decimal, len(header))
         if fast is not None:
             for key, j in index.items():
-                columns[key].extend((fast[:, j] * factors[key]).tolist())
-            line_of_row.extend(range(i + 1, end + 1))
+                columns[key].append(fast[:, j] * factors[key])
+            line_of_row.append(np.arange(i + 1, end + 1))
             i = end
             continue
         while i < end:
