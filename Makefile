@@ -8,7 +8,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.deps-stamp
 # The runtime dependencies (pyproject's) and the test tools, at the versions constraints.txt pins.
-PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm tomli-w pyarrow xarray h5netcdf dask distributed SALib \
+PY_DEPS := maturin numpy scipy pandas matplotlib pint tqdm tomli-w pyarrow xarray h5netcdf h5py dask distributed SALib \
            pytest hypothesis playwright pillow coolprop fmpy pyflakes
 
 .PHONY: setup build browser demo test test-rust test-python bench clean
@@ -22,8 +22,12 @@ $(STAMP): pyproject.toml Makefile constraints.txt
 setup: $(STAMP)
 
 # Cargo rebuilds only what changed; maturin installs the extension into the venv.
+# The FMU library (crates/hydrogas-fmu) is copied beside python/hydrogas/fmu, where export_fmu finds it.
 build: setup
 	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
+	cargo build --release --quiet -p hydrogas-fmu
+	mkdir -p python/hydrogas/fmu/binaries
+	cp target/release/libhydrogas_fmu.so python/hydrogas/fmu/binaries/
 
 # The report's browser test drives Debian's chromium (Playwright's own browser download is not used).
 browser:
@@ -35,7 +39,7 @@ demo: build
 test: build browser test-rust test-python
 
 test-rust:
-	cargo test --release -p hydrogas-core
+	cargo test --release -p hydrogas-core -p hydrogas-fmu
 
 test-python: build
 	$(PY) -m pytest tests
@@ -44,4 +48,4 @@ bench: build
 	$(PY) benchmarks/run.py
 
 clean:
-	rm -rf target $(VENV) out benchmarks/cvode/build
+	rm -rf target $(VENV) out benchmarks/cvode/build python/hydrogas/fmu/binaries

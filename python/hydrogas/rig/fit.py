@@ -27,7 +27,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 
 from ..errors import HydrogasError, ParameterError
-from ..parameters import Unit, spec_of, value_of
+from ..parameters import Unit, check_fittable, spec_of, value_of
 from ..simulation import SolverSettings
 from .bootstrap import block_bootstrap, percentile_interval
 from .compare import Plan, check_skip_cycles, drive, plan_record, residual_autocorrelation
@@ -185,9 +185,7 @@ def fit(
     if not records:
         raise HydrogasError("fit: no rig record given")
     for key in params:
-        spec = spec_of(key, unit.model)
-        if getattr(spec, "integer", False):
-            raise ParameterError(f"'{key}' is a whole number: it cannot be fitted", key)
+        check_fittable(key, unit.model)  # discrete keys (gas.model, orifice.count, a valve's direction) refused up front
     skip_cycles = check_skip_cycles(skip_cycles)
     lag = _check_lag(lag)
     w = _check_weights(weights, len(records))
