@@ -3,7 +3,8 @@
 //! value references `unsigned int`, the logger variadic). Model exchange is
 //! not offered: instantiating for it returns NULL.
 
-use crate::instance::{deserialize, serialize, Dynamic, Instance, Status};
+use crate::instance::{Instance, Status};
+use crate::shared::{self, refs, with};
 use crate::{c_message, guarded, read_config, text, uri_to_path};
 use std::ffi::{c_char, c_int, c_void};
 
@@ -20,14 +21,16 @@ pub struct CallbackFunctions {
     component_environment: Env,
 }
 
-pub struct Fmi2Instance {
-    inner: Instance,
-}
+/// What `fmi2Instantiate` hands out.
+pub type Fmi2Instance = shared::Handle;
 
-fn with(p: *mut c_void, f: impl FnOnce(&mut Instance) -> Status) -> c_int {
-    let Some(inst) = (unsafe { (p as *mut Fmi2Instance).as_mut() }) else { return Status::Error as c_int };
-    let raw: *mut Fmi2Instance = inst;
-    guarded(Status::Error, |m| unsafe { (*raw).inner.log(Status::Error, m) }, || f(&mut inst.inner)) as c_int
+/// The value references of an array call, or its Error (FMI 2 wording).
+unsafe fn arrays<'a>(i: &Instance, vr: *const u32, nvr: usize, values_null: bool) -> Result<&'a [u32], Status> {
+    let Some(vrs) = refs(vr, nvr) else { return Err(i.fail(Status::Error, "NULL value references")) };
+    if nvr > 0 && values_null {
+        return Err(i.fail(Status::Error, "NULL values"));
+    }
+    Ok(vrs)
 }
 
 #[no_mangle]
@@ -87,7 +90,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }
         }
         match Instance::new(config, logging_on != 0, Box::new(logger)) {
-            Ok(inner) => Box::into_raw(Box::new(Fmi2Instance { inner })) as *mut c_void,
+            Ok(inner) => shared::into_raw(inner),
             Err(e) => fail(e),
         }
     })
@@ -97,9 +100,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `p` came from [`fmi2Instantiate`] and is freed once.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(p: *mut c_void) {
-    if !p.is_null() {
-        guarded((), |_| {}, || drop(Box::from_raw(p as *mut Fmi2Instance)));
-    }
+    shared::free(p)
 }
 
 #[no_mangle]
@@ -152,32 +153,16 @@ pub extern "C" fn fmi2Reset(p: *mut c_void) -> c_int {
     with(p, |i| i.reset())
 }
 
-unsafe fn refs<'a>(vr: *const u32, n: usize) -> Option<&'a [u32]> {
-    if n == 0 {
-        Some(&[])
-    } else if vr.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(vr, n))
-    }
-}
-
 /// # Safety
 /// Arrays of `nvr` values.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(p: *mut c_void, vr: *const u32, nvr: usize, values: *mut f64) -> c_int {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return i.fail(Status::Error, "NULL value references") };
-        if nvr > 0 && values.is_null() {
-            return i.fail(Status::Error, "NULL values");
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            match i.get_real(*r) {
-                Ok(v) => *values.add(k) = v,
-                Err(s) => return s,
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null()) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::get_each(i, vrs, values, |i, r| i.get_real(r))
     })
 }
 
@@ -186,17 +171,11 @@ pub unsafe extern "C" fn fmi2GetReal(p: *mut c_void, vr: *const u32, nvr: usize,
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(p: *mut c_void, vr: *const u32, nvr: usize, values: *const f64) -> c_int {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return i.fail(Status::Error, "NULL value references") };
-        if nvr > 0 && values.is_null() {
-            return i.fail(Status::Error, "NULL values");
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            let s = i.set_real(*r, *values.add(k));
-            if s != Status::Ok {
-                return s;
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null()) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::set_each(i, vrs, values, |i, r, v| i.set_real(r, v))
     })
 }
 
@@ -205,17 +184,11 @@ pub unsafe extern "C" fn fmi2SetReal(p: *mut c_void, vr: *const u32, nvr: usize,
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(p: *mut c_void, vr: *const u32, nvr: usize, values: *mut c_int) -> c_int {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return i.fail(Status::Error, "NULL value references") };
-        if nvr > 0 && values.is_null() {
-            return i.fail(Status::Error, "NULL values");
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            match i.get_bool(*r) {
-                Ok(v) => *values.add(k) = v as c_int,
-                Err(s) => return s,
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null()) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::get_each(i, vrs, values, |i, r| i.get_bool(r).map(|v| v as c_int))
     })
 }
 
@@ -228,22 +201,11 @@ thread_local! {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(p: *mut c_void, vr: *const u32, nvr: usize, values: *mut *const c_char) -> c_int {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return i.fail(Status::Error, "NULL value references") };
-        if nvr > 0 && values.is_null() {
-            return i.fail(Status::Error, "NULL values");
-        }
-        let mut out = Vec::new();
-        for r in vrs {
-            match i.get_string(*r) {
-                Ok(s) => out.push(c_message(&s)),
-                Err(s) => return s,
-            }
-        }
-        for (k, s) in out.iter().enumerate() {
-            *values.add(k) = s.as_ptr();
-        }
-        STRINGS.with(|keep| *keep.borrow_mut() = out);
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null()) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::get_strings(i, vrs, values, &STRINGS)
     })
 }
 
@@ -252,18 +214,11 @@ pub unsafe extern "C" fn fmi2GetString(p: *mut c_void, vr: *const u32, nvr: usiz
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(p: *mut c_void, vr: *const u32, nvr: usize, values: *const *const c_char) -> c_int {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return i.fail(Status::Error, "NULL value references") };
-        if nvr > 0 && values.is_null() {
-            return i.fail(Status::Error, "NULL values");
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            let Some(s) = text(*values.add(k)) else { return i.fail(Status::Error, "NULL or non-UTF-8 string") };
-            let st = i.set_string(*r, s);
-            if st != Status::Ok {
-                return st;
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null()) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::set_strings(i, vrs, values)
     })
 }
 
@@ -362,92 +317,40 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(p: *mut c_void, kind: c_int, value
 /// `state` a state slot.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(p: *mut c_void, state: *mut *mut c_void) -> c_int {
-    with(p, |i| {
-        if state.is_null() {
-            return i.fail(Status::Error, "fmi2GetFMUstate: NULL state slot");
-        }
-        let d = match i.get_state() {
-            Ok(d) => d,
-            Err(s) => return s,
-        };
-        let slot = *state as *mut Dynamic;
-        if slot.is_null() {
-            *state = Box::into_raw(Box::new(d)) as *mut c_void;
-        } else {
-            *slot = d;
-        }
-        Status::Ok
-    })
+    with(p, |i| shared::get_state(i, state, "fmi2GetFMUstate"))
 }
 
 /// # Safety
 /// `state` came from this library.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(p: *mut c_void, state: *mut c_void) -> c_int {
-    with(p, |i| match (state as *const Dynamic).as_ref() {
-        Some(d) => i.set_state(d),
-        None => i.fail(Status::Error, "fmi2SetFMUstate: NULL state"),
-    })
+    with(p, |i| shared::set_state(i, state, "fmi2SetFMUstate"))
 }
 
 /// # Safety
 /// `state` came from this library and is freed once.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(p: *mut c_void, state: *mut *mut c_void) -> c_int {
-    with(p, |_| {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Dynamic));
-            *state = std::ptr::null_mut();
-        }
-        Status::Ok
-    })
+    with(p, |_| shared::free_state(state))
 }
 
 /// # Safety
 /// `state` from this library; `size` writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(p: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int {
-    with(p, |i| match ((state as *const Dynamic).as_ref(), size.is_null()) {
-        (Some(d), false) => {
-            *size = serialize(d).len();
-            Status::Ok
-        }
-        _ => i.fail(Status::Error, "fmi2SerializedFMUstateSize: NULL state or size"),
-    })
+    with(p, |i| shared::serialized_size(i, state, size, "fmi2SerializedFMUstateSize"))
 }
 
 /// # Safety
 /// `bytes` holds `size` bytes.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(p: *mut c_void, state: *mut c_void, bytes: *mut u8, size: usize) -> c_int {
-    with(p, |i| {
-        let Some(d) = (state as *const Dynamic).as_ref() else { return i.fail(Status::Error, "fmi2SerializeFMUstate: NULL state") };
-        let b = serialize(d);
-        if bytes.is_null() || size < b.len() {
-            return i.fail(Status::Error, &format!("fmi2SerializeFMUstate: the buffer holds {size} bytes, the state needs {}", b.len()));
-        }
-        std::ptr::copy_nonoverlapping(b.as_ptr(), bytes, b.len());
-        Status::Ok
-    })
+    with(p, |i| shared::serialize_state(i, state, bytes, size, "fmi2SerializeFMUstate"))
 }
 
 /// # Safety
 /// `bytes` holds `size` bytes; `state` a state slot.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(p: *mut c_void, bytes: *const u8, size: usize, state: *mut *mut c_void) -> c_int {
-    with(p, |i| {
-        if bytes.is_null() || state.is_null() {
-            return i.fail(Status::Error, "fmi2DeSerializeFMUstate: NULL bytes or state slot");
-        }
-        let Some(d) = deserialize(std::slice::from_raw_parts(bytes, size)) else {
-            return i.fail(Status::Error, "fmi2DeSerializeFMUstate: not a serialised state of this FMU");
-        };
-        let slot = *state as *mut Dynamic;
-        if slot.is_null() {
-            *state = Box::into_raw(Box::new(d)) as *mut c_void;
-        } else {
-            *slot = d;
-        }
-        Status::Ok
-    })
+    with(p, |i| shared::deserialize_state(i, bytes, size, state, "fmi2DeSerializeFMUstate"))
 }

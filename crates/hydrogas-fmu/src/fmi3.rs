@@ -4,7 +4,8 @@
 //! execution are not offered: their instantiation returns NULL, their
 //! functions answer Error.
 
-use crate::instance::{deserialize, serialize, Dynamic, Instance, Status};
+use crate::instance::{Instance, Status};
+use crate::shared::{self, refs, with};
 use crate::{c_message, guarded, read_config, text};
 use std::ffi::{c_char, c_void};
 use std::path::PathBuf;
@@ -13,20 +14,8 @@ type Env = *mut c_void;
 type LogCallback = Option<unsafe extern "C" fn(Env, i32, *const c_char, *const c_char)>;
 
 
-pub struct Fmi3Instance {
-    inner: Instance,
-}
-
-unsafe fn instance<'a>(p: *mut c_void) -> Option<&'a mut Fmi3Instance> {
-    (p as *mut Fmi3Instance).as_mut()
-}
-
-/// Runs `f` on the instance behind `p`, with NULL and panics answered by Error.
-fn with(p: *mut c_void, f: impl FnOnce(&mut Instance) -> Status) -> i32 {
-    let Some(inst) = (unsafe { instance(p) }) else { return Status::Error as i32 };
-    let raw: *mut Fmi3Instance = inst;
-    guarded(Status::Error, |m| unsafe { (*raw).inner.log(Status::Error, m) }, || f(&mut inst.inner)) as i32
-}
+/// What `fmi3InstantiateCoSimulation` hands out.
+pub type Fmi3Instance = shared::Handle;
 
 #[no_mangle]
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
@@ -79,7 +68,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             }
         }
         match Instance::new(config, logging_on, Box::new(logger)) {
-            Ok(inner) => Box::into_raw(Box::new(Fmi3Instance { inner })) as *mut c_void,
+            Ok(inner) => shared::into_raw(inner),
             Err(e) => fail(e),
         }
     })
@@ -99,9 +88,7 @@ pub extern "C" fn fmi3InstantiateScheduledExecution() -> *mut c_void {
 /// `p` came from [`fmi3InstantiateCoSimulation`] and is freed once.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(p: *mut c_void) {
-    if !p.is_null() {
-        guarded((), |_| {}, || drop(Box::from_raw(p as *mut Fmi3Instance)));
-    }
+    shared::free(p)
 }
 
 /// # Safety
@@ -144,19 +131,17 @@ pub extern "C" fn fmi3Reset(p: *mut c_void) -> i32 {
     with(p, |i| i.reset())
 }
 
-/// The `n` value references behind `vr` (an empty slice for none).
-unsafe fn refs<'a>(vr: *const u32, n: usize) -> Option<&'a [u32]> {
-    if n == 0 {
-        Some(&[])
-    } else if vr.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(vr, n))
-    }
-}
-
 fn bad_arrays(i: &Instance) -> Status {
     i.fail(Status::Error, "NULL array or fewer values than value references")
+}
+
+/// The value references of an array call, or its Error (FMI 3 wording).
+unsafe fn arrays<'a>(i: &Instance, vr: *const u32, nvr: usize, values_null: bool, n_values: usize) -> Result<&'a [u32], Status> {
+    let Some(vrs) = refs(vr, nvr) else { return Err(bad_arrays(i)) };
+    if n_values < nvr || (nvr > 0 && values_null) {
+        return Err(bad_arrays(i));
+    }
+    Ok(vrs)
 }
 
 /// # Safety
@@ -164,17 +149,11 @@ fn bad_arrays(i: &Instance) -> Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFloat64(p: *mut c_void, vr: *const u32, nvr: usize, values: *mut f64, n_values: usize) -> i32 {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return bad_arrays(i) };
-        if n_values < nvr || (nvr > 0 && values.is_null()) {
-            return bad_arrays(i);
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            match i.get_real(*r) {
-                Ok(v) => *values.add(k) = v,
-                Err(s) => return s,
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null(), n_values) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::get_each(i, vrs, values, |i, r| i.get_real(r))
     })
 }
 
@@ -183,17 +162,11 @@ pub unsafe extern "C" fn fmi3GetFloat64(p: *mut c_void, vr: *const u32, nvr: usi
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFloat64(p: *mut c_void, vr: *const u32, nvr: usize, values: *const f64, n_values: usize) -> i32 {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return bad_arrays(i) };
-        if n_values < nvr || (nvr > 0 && values.is_null()) {
-            return bad_arrays(i);
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            let s = i.set_real(*r, *values.add(k));
-            if s != Status::Ok {
-                return s;
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null(), n_values) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::set_each(i, vrs, values, |i, r, v| i.set_real(r, v))
     })
 }
 
@@ -202,17 +175,11 @@ pub unsafe extern "C" fn fmi3SetFloat64(p: *mut c_void, vr: *const u32, nvr: usi
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetBoolean(p: *mut c_void, vr: *const u32, nvr: usize, values: *mut bool, n_values: usize) -> i32 {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return bad_arrays(i) };
-        if n_values < nvr || (nvr > 0 && values.is_null()) {
-            return bad_arrays(i);
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            match i.get_bool(*r) {
-                Ok(v) => *values.add(k) = v,
-                Err(s) => return s,
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null(), n_values) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::get_each(i, vrs, values, |i, r| i.get_bool(r))
     })
 }
 
@@ -239,22 +206,11 @@ thread_local! {
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetString(p: *mut c_void, vr: *const u32, nvr: usize, values: *mut *const c_char, n_values: usize) -> i32 {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return bad_arrays(i) };
-        if n_values < nvr || (nvr > 0 && values.is_null()) {
-            return bad_arrays(i);
-        }
-        let mut out = Vec::new();
-        for r in vrs {
-            match i.get_string(*r) {
-                Ok(s) => out.push(c_message(&s)),
-                Err(s) => return s,
-            }
-        }
-        for (k, s) in out.iter().enumerate() {
-            *values.add(k) = s.as_ptr();
-        }
-        STRINGS.with(|keep| *keep.borrow_mut() = out);
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null(), n_values) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::get_strings(i, vrs, values, &STRINGS)
     })
 }
 
@@ -263,18 +219,11 @@ pub unsafe extern "C" fn fmi3GetString(p: *mut c_void, vr: *const u32, nvr: usiz
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetString(p: *mut c_void, vr: *const u32, nvr: usize, values: *const *const c_char, n_values: usize) -> i32 {
     with(p, |i| {
-        let Some(vrs) = refs(vr, nvr) else { return bad_arrays(i) };
-        if n_values < nvr || (nvr > 0 && values.is_null()) {
-            return bad_arrays(i);
-        }
-        for (k, r) in vrs.iter().enumerate() {
-            let Some(s) = text(*values.add(k)) else { return i.fail(Status::Error, "NULL or non-UTF-8 string") };
-            let st = i.set_string(*r, s);
-            if st != Status::Ok {
-                return st;
-            }
-        }
-        Status::Ok
+        let vrs = match arrays(i, vr, nvr, values.is_null(), n_values) {
+            Ok(v) => v,
+            Err(s) => return s,
+        };
+        shared::set_strings(i, vrs, values)
     })
 }
 
@@ -358,92 +307,40 @@ pub unsafe extern "C" fn fmi3DoStep(
 /// `state` points to a state slot.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(p: *mut c_void, state: *mut *mut c_void) -> i32 {
-    with(p, |i| {
-        if state.is_null() {
-            return i.fail(Status::Error, "fmi3GetFMUState: NULL state slot");
-        }
-        let d = match i.get_state() {
-            Ok(d) => d,
-            Err(s) => return s,
-        };
-        let slot = *state as *mut Dynamic;
-        if slot.is_null() {
-            *state = Box::into_raw(Box::new(d)) as *mut c_void;
-        } else {
-            *slot = d;
-        }
-        Status::Ok
-    })
+    with(p, |i| shared::get_state(i, state, "fmi3GetFMUState"))
 }
 
 /// # Safety
 /// `state` came from this library.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(p: *mut c_void, state: *mut c_void) -> i32 {
-    with(p, |i| match (state as *const Dynamic).as_ref() {
-        Some(d) => i.set_state(d),
-        None => i.fail(Status::Error, "fmi3SetFMUState: NULL state"),
-    })
+    with(p, |i| shared::set_state(i, state, "fmi3SetFMUState"))
 }
 
 /// # Safety
 /// `state` came from this library and is freed once.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(p: *mut c_void, state: *mut *mut c_void) -> i32 {
-    with(p, |_| {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Dynamic));
-            *state = std::ptr::null_mut();
-        }
-        Status::Ok
-    })
+    with(p, |_| shared::free_state(state))
 }
 
 /// # Safety
 /// `state` came from this library; `size` is writable.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializedFMUStateSize(p: *mut c_void, state: *mut c_void, size: *mut usize) -> i32 {
-    with(p, |i| match ((state as *const Dynamic).as_ref(), size.is_null()) {
-        (Some(d), false) => {
-            *size = serialize(d).len();
-            Status::Ok
-        }
-        _ => i.fail(Status::Error, "fmi3SerializedFMUStateSize: NULL state or size"),
-    })
+    with(p, |i| shared::serialized_size(i, state, size, "fmi3SerializedFMUStateSize"))
 }
 
 /// # Safety
 /// `bytes` holds `size` bytes.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SerializeFMUState(p: *mut c_void, state: *mut c_void, bytes: *mut u8, size: usize) -> i32 {
-    with(p, |i| {
-        let Some(d) = (state as *const Dynamic).as_ref() else { return i.fail(Status::Error, "fmi3SerializeFMUState: NULL state") };
-        let b = serialize(d);
-        if bytes.is_null() || size < b.len() {
-            return i.fail(Status::Error, &format!("fmi3SerializeFMUState: the buffer holds {size} bytes, the state needs {}", b.len()));
-        }
-        std::ptr::copy_nonoverlapping(b.as_ptr(), bytes, b.len());
-        Status::Ok
-    })
+    with(p, |i| shared::serialize_state(i, state, bytes, size, "fmi3SerializeFMUState"))
 }
 
 /// # Safety
 /// `bytes` holds `size` bytes; `state` is a state slot.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3DeserializeFMUState(p: *mut c_void, bytes: *const u8, size: usize, state: *mut *mut c_void) -> i32 {
-    with(p, |i| {
-        if bytes.is_null() || state.is_null() {
-            return i.fail(Status::Error, "fmi3DeserializeFMUState: NULL bytes or state slot");
-        }
-        let Some(d) = deserialize(std::slice::from_raw_parts(bytes, size)) else {
-            return i.fail(Status::Error, "fmi3DeserializeFMUState: not a serialised state of this FMU");
-        };
-        let slot = *state as *mut Dynamic;
-        if slot.is_null() {
-            *state = Box::into_raw(Box::new(d)) as *mut c_void;
-        } else {
-            *slot = d;
-        }
-        Status::Ok
-    })
+    with(p, |i| shared::deserialize_state(i, bytes, size, state, "fmi3DeserializeFMUState"))
 }

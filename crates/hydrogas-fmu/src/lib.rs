@@ -16,6 +16,7 @@ pub mod description;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;
+pub mod shared;
 pub mod variables;
 
 use std::ffi::{c_char, c_int, CStr, CString};
