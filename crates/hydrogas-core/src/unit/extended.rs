@@ -22,7 +22,7 @@
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
 use super::statics::{self, Held};
-use super::{check_travel, fixed, float_tolerances, state_array, stroke, Model, Observe, Observing, Outputs};
+use super::{check_travel, float_tolerances, rest_state_sized, solve_from_sized, solve_sized, state_count_sized, stroke, Model, Observe, Observing, Outputs, SizedModel};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::{Charge, PolytropicGas};
@@ -474,23 +474,15 @@ impl Model for ExtendedUnit {
         opts: &SolverOptions,
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        let z0 = -excitation.kinematics(0.0).s;
-        let observer = Observing(observer);
-        match self.gas.states() {
-            0 => solver::solve::<4, _>(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
-            _ => solver::solve::<5, _>(&ExtendedSystem::new(self, excitation), 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
-        }
+        solve_sized(self, excitation, atol, times, opts, observer)
     }
 
     fn state_count(&self) -> usize {
-        4 + self.gas.states()
+        state_count_sized(self)
     }
 
     fn rest_state(&self, s: f64) -> Vec<f64> {
-        match self.gas.states() {
-            0 => self.initial_state_at::<4>(-s).to_vec(),
-            _ => self.initial_state_at::<5>(-s).to_vec(),
-        }
+        rest_state_sized(self, s)
     }
 
     fn solve_from(
@@ -503,11 +495,30 @@ impl Model for ExtendedUnit {
         opts: &SolverOptions,
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        let observer = Observing(observer);
-        match self.gas.states() {
-            0 => solver::solve::<4, _>(&ExtendedSystem::new(self, excitation), t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
-            _ => solver::solve::<5, _>(&ExtendedSystem::new(self, excitation), t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
-        }
+        solve_from_sized(self, excitation, t0, y0, atol, times, opts, observer)
+    }
+}
+
+impl SizedModel for ExtendedUnit {
+    fn charge_states(&self) -> usize {
+        self.gas.states()
+    }
+
+    fn rest_at<const N: usize>(&self, z: f64) -> [f64; N] {
+        self.initial_state_at(z)
+    }
+
+    fn integrate<const N: usize>(
+        &self,
+        excitation: &dyn Excitation,
+        t0: f64,
+        y0: [f64; N],
+        atol: &[f64; N],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: Observing,
+    ) -> Result<SolverStats, SolverFailure> {
+        solver::solve::<N, _>(&ExtendedSystem::new(self, excitation), t0, y0, atol, times, opts, observer)
     }
 }
 

@@ -117,6 +117,78 @@ pub trait Model: Sync {
     ) -> Result<SolverStats, SolverFailure>;
 }
 
+/// A unit model whose state has 4 values, or 5 with a thermal charge: the
+/// [`Model`] methods that pick that size are written once, in
+/// [`state_count_sized`], [`rest_state_sized`], [`solve_sized`] and
+/// [`solve_from_sized`]; a model says only how to start and integrate at a size.
+pub(crate) trait SizedModel {
+    /// The states the gas charge adds (0 or 1).
+    fn charge_states(&self) -> usize;
+    /// The rest state of `N` values at piston travel `z`.
+    fn rest_at<const N: usize>(&self, z: f64) -> [f64; N];
+    /// Integrates the model's system of `N` states from `y0` at `t0`.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate<const N: usize>(
+        &self,
+        excitation: &dyn Excitation,
+        t0: f64,
+        y0: [f64; N],
+        atol: &[f64; N],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: Observing,
+    ) -> Result<SolverStats, SolverFailure>;
+}
+
+/// [`Model::state_count`] of a [`SizedModel`].
+pub(crate) fn state_count_sized<M: SizedModel>(m: &M) -> usize {
+    4 + m.charge_states()
+}
+
+/// [`Model::rest_state`] of a [`SizedModel`].
+pub(crate) fn rest_state_sized<M: SizedModel>(m: &M, s: f64) -> Vec<f64> {
+    match m.charge_states() {
+        0 => m.rest_at::<4>(-s).to_vec(),
+        _ => m.rest_at::<5>(-s).to_vec(),
+    }
+}
+
+/// [`Model::solve`] of a [`SizedModel`]: from rest at the excitation's start.
+pub(crate) fn solve_sized<M: SizedModel>(
+    m: &M,
+    excitation: &dyn Excitation,
+    atol: &[f64],
+    times: &[f64],
+    opts: &SolverOptions,
+    observer: &mut dyn Observe,
+) -> Result<SolverStats, SolverFailure> {
+    let z0 = -excitation.kinematics(0.0).s;
+    let observer = Observing(observer);
+    match m.charge_states() {
+        0 => m.integrate::<4>(excitation, 0.0, m.rest_at(z0), fixed(atol), times, opts, observer),
+        _ => m.integrate::<5>(excitation, 0.0, m.rest_at(z0), fixed(atol), times, opts, observer),
+    }
+}
+
+/// [`Model::solve_from`] of a [`SizedModel`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_from_sized<M: SizedModel>(
+    m: &M,
+    excitation: &dyn Excitation,
+    t0: f64,
+    y0: &[f64],
+    atol: &[f64],
+    times: &[f64],
+    opts: &SolverOptions,
+    observer: &mut dyn Observe,
+) -> Result<SolverStats, SolverFailure> {
+    let observer = Observing(observer);
+    match m.charge_states() {
+        0 => m.integrate::<4>(excitation, t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
+        _ => m.integrate::<5>(excitation, t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
+    }
+}
+
 /// A state of `N` values from a slice of any length (a wrong length is the caller's
 /// error, reported as a failure at `t0`, not a panic).
 pub(crate) fn state_array<const N: usize>(t0: f64, y0: &[f64]) -> Result<[f64; N], SolverFailure> {

@@ -13,7 +13,7 @@ use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 use super::statics::{self, Held};
-use super::{fixed, float_tolerances, state_array, Model, Observe, Observing, Outputs};
+use super::{float_tolerances, rest_state_sized, solve_from_sized, solve_sized, state_count_sized, Model, Observe, Observing, Outputs, SizedModel};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
@@ -363,24 +363,15 @@ impl Model for PaperUnit {
         opts: &SolverOptions,
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        let system = PaperSystem::new(self, excitation);
-        let z0 = -excitation.kinematics(0.0).s;
-        let observer = Observing(observer);
-        match self.gas.states() {
-            0 => solver::solve::<4, _>(&system, 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
-            _ => solver::solve::<5, _>(&system, 0.0, self.initial_state_at(z0), fixed(atol), times, opts, observer),
-        }
+        solve_sized(self, excitation, atol, times, opts, observer)
     }
 
     fn state_count(&self) -> usize {
-        4 + self.gas.states()
+        state_count_sized(self)
     }
 
     fn rest_state(&self, s: f64) -> Vec<f64> {
-        match self.gas.states() {
-            0 => self.initial_state_at::<4>(-s).to_vec(),
-            _ => self.initial_state_at::<5>(-s).to_vec(),
-        }
+        rest_state_sized(self, s)
     }
 
     fn solve_from(
@@ -393,12 +384,30 @@ impl Model for PaperUnit {
         opts: &SolverOptions,
         observer: &mut dyn Observe,
     ) -> Result<SolverStats, SolverFailure> {
-        let system = PaperSystem::new(self, excitation);
-        let observer = Observing(observer);
-        match self.gas.states() {
-            0 => solver::solve::<4, _>(&system, t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
-            _ => solver::solve::<5, _>(&system, t0, state_array(t0, y0)?, fixed(atol), times, opts, observer),
-        }
+        solve_from_sized(self, excitation, t0, y0, atol, times, opts, observer)
+    }
+}
+
+impl SizedModel for PaperUnit {
+    fn charge_states(&self) -> usize {
+        self.gas.states()
+    }
+
+    fn rest_at<const N: usize>(&self, z: f64) -> [f64; N] {
+        self.initial_state_at(z)
+    }
+
+    fn integrate<const N: usize>(
+        &self,
+        excitation: &dyn Excitation,
+        t0: f64,
+        y0: [f64; N],
+        atol: &[f64; N],
+        times: &[f64],
+        opts: &SolverOptions,
+        observer: Observing,
+    ) -> Result<SolverStats, SolverFailure> {
+        solver::solve::<N, _>(&PaperSystem::new(self, excitation), t0, y0, atol, times, opts, observer)
     }
 }
 
