@@ -394,23 +394,35 @@ fn simulate_sine_batch<'py>(
         let mut checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
         let mut jobs: Vec<Job> = Vec::with_capacity(sines.len());
         for (s, c) in sines.iter().zip(checked.iter_mut()) {
-            let times = match c {
-                Ok(()) => sine_times(s, cycles, points_per_cycle).unwrap_or_else(|e| {
-                    *c = Err(e);
-                    vec![]
-                }),
-                Err(_) => vec![],
-            };
+            let times = checked_sine_times(s, c, cycles, points_per_cycle);
             jobs.push(Job { excitation: s as &dyn Excitation, times });
         }
         let from = record_from(cycles, points_per_cycle, keep_cycles);
         let runs = simulate::simulate_batch_recording(unit.model(), &jobs, &opts, from);
         checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
     })?;
+    dicts_or_exceptions(py, results, trace_to_dict)
+}
+
+/// The sample times of sine `s` whose check is `c`: none where the sine was
+/// refused, and none where its times cannot be laid out (`c` then holds why).
+fn checked_sine_times(s: &Sine, c: &mut Result<(), Error>, cycles: usize, points_per_cycle: usize) -> Vec<f64> {
+    match c {
+        Ok(()) => sine_times(s, cycles, points_per_cycle).unwrap_or_else(|e| {
+            *c = Err(e);
+            vec![]
+        }),
+        Err(_) => vec![],
+    }
+}
+
+/// The runs of a batch for Python: each run's dict (by `to_dict`), or the
+/// exception a failed run raised (returned, not raised).
+pub(crate) fn dicts_or_exceptions<'py, T>(py: Python<'py>, results: Vec<Result<T, Error>>, to_dict: impl Fn(Python<'py>, T) -> PyResult<Bound<'py, PyDict>>) -> PyResult<Vec<PyObject>> {
     results
         .into_iter()
         .map(|r| match r {
-            Ok(trace) => Ok(trace_to_dict(py, trace)?.into_any().unbind()),
+            Ok(v) => Ok(to_dict(py, v)?.into_any().unbind()),
             Err(e) => Ok(to_py_err(py, e).into_value(py).into_any()),
         })
         .collect()
@@ -444,26 +456,14 @@ fn simulate_units_batch<'py>(
         let mut checked: Vec<Result<(), Error>> = sines.iter().map(|s| s.validate()).collect();
         let mut jobs: Vec<(&dyn Model, Job)> = Vec::with_capacity(sines.len());
         for ((u, s), c) in models.iter().zip(&sines).zip(checked.iter_mut()) {
-            let times = match c {
-                Ok(()) => sine_times(s, cycles, points_per_cycle).unwrap_or_else(|e| {
-                    *c = Err(e);
-                    vec![]
-                }),
-                Err(_) => vec![],
-            };
+            let times = checked_sine_times(s, c, cycles, points_per_cycle);
             jobs.push((u.model(), Job { excitation: s as &dyn Excitation, times }));
         }
         let from = record_from(cycles, points_per_cycle, keep_cycles);
         let runs = simulate::simulate_units_batch(&jobs, &opts, from);
         checked.into_iter().zip(runs).map(|(c, r)| c.and(r)).collect::<Vec<_>>()
     })?;
-    results
-        .into_iter()
-        .map(|r| match r {
-            Ok(trace) => Ok(trace_to_dict(py, trace)?.into_any().unbind()),
-            Err(e) => Ok(to_py_err(py, e).into_value(py).into_any()),
-        })
-        .collect()
+    dicts_or_exceptions(py, results, trace_to_dict)
 }
 
 /// `(key, symbol, SI unit, description, default)` rows: the paper model's

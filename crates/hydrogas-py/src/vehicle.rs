@@ -2,7 +2,7 @@
 //! `ride` and `ride_batch` (GIL released, rayon over the jobs), `road_profile`.
 //! The dicts' layout is the contract in the vehicle interface (docs/vehicle.md).
 
-use crate::{run_released, to_py_err};
+use crate::{dicts_or_exceptions, run_released, to_py_err};
 use hydrogas_core::error::Error;
 use hydrogas_core::road::{class_gd0, Iso8608, Measured, Obstacle, Road, Sine};
 use hydrogas_core::solver;
@@ -298,13 +298,7 @@ pub fn ride_batch<'py>(
             Err(e) => Err(e.clone()),
         }).collect::<Vec<_>>()
     })?;
-    results
-        .into_iter()
-        .map(|r| match r {
-            Ok(res) => Ok(result_to_dict(py, res)?.into_any().unbind()),
-            Err(e) => Ok(to_py_err(py, e).into_value(py).into_any()),
-        })
-        .collect()
+    dicts_or_exceptions(py, results, result_to_dict)
 }
 
 /// The road of `road` (a spec dict) at `distance` (m): a dict of h, slope, curvature.
