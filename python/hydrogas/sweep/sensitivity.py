@@ -35,48 +35,43 @@ def _usable(rows, measure) -> np.ndarray:
     return y
 
 
-def sobol_table(sweep, frame):
+def _indices_table(sweep, frame, columns, analyze):
+    """One row a measure, point and factor: `analyze(y)`'s `columns` for the
+    factor, NaN in all of them where a run of the point is missing."""
     import pandas as pd
+
+    spec = sweep.spec
+    out = []
+    for point, coords, rows in _per_point(sweep, frame):
+        for m in _numeric(spec, frame):
+            y = _usable(rows, m)
+            missing = int(np.isnan(y).sum())
+            base = {"measure": m, "point": point, **coords, "missing": missing}
+            if missing or len(y) != len(sweep):
+                out += [{**base, "factor": f, **{c: np.nan for c in columns}} for f in spec.factor_keys]
+                continue
+            res = analyze(y)
+            for j, f in enumerate(spec.factor_keys):
+                out.append({**base, "factor": f, **{c: res[c][j] for c in columns}})
+    return pd.DataFrame(out)
+
+
+def sobol_table(sweep, frame):
     from SALib.analyze import sobol
 
     spec = sweep.spec
-    out = []
-    for point, coords, rows in _per_point(sweep, frame):
-        for m in _numeric(spec, frame):
-            y = _usable(rows, m)
-            missing = int(np.isnan(y).sum())
-            base = {"measure": m, "point": point, **coords, "missing": missing}
-            if missing or len(y) != len(sweep):
-                out += [{**base, "factor": f, "S1": np.nan, "S1_conf": np.nan, "ST": np.nan, "ST_conf": np.nan} for f in spec.factor_keys]
-                continue
-            res = sobol.analyze(sweep.designs.problem, y, calc_second_order=spec.design.second_order,
-                                num_resamples=RESAMPLES, conf_level=CONFIDENCE, seed=spec.design.seed)
-            for j, f in enumerate(spec.factor_keys):
-                out.append({**base, "factor": f, "S1": res["S1"][j], "S1_conf": res["S1_conf"][j],
-                            "ST": res["ST"][j], "ST_conf": res["ST_conf"][j]})
-    return pd.DataFrame(out)
+    return _indices_table(sweep, frame, ("S1", "S1_conf", "ST", "ST_conf"), lambda y: sobol.analyze(
+        sweep.designs.problem, y, calc_second_order=spec.design.second_order,
+        num_resamples=RESAMPLES, conf_level=CONFIDENCE, seed=spec.design.seed))
 
 
 def morris_table(sweep, frame):
-    import pandas as pd
     from SALib.analyze import morris
 
     spec = sweep.spec
-    out = []
-    for point, coords, rows in _per_point(sweep, frame):
-        for m in _numeric(spec, frame):
-            y = _usable(rows, m)
-            missing = int(np.isnan(y).sum())
-            base = {"measure": m, "point": point, **coords, "missing": missing}
-            if missing or len(y) != len(sweep):
-                out += [{**base, "factor": f, "mu": np.nan, "mu_star": np.nan, "sigma": np.nan, "mu_star_conf": np.nan} for f in spec.factor_keys]
-                continue
-            res = morris.analyze(sweep.designs.problem, sweep.designs.unit, y, num_resamples=RESAMPLES,
-                                 conf_level=CONFIDENCE, num_levels=spec.design.levels, seed=spec.design.seed)
-            for j, f in enumerate(spec.factor_keys):
-                out.append({**base, "factor": f, "mu": res["mu"][j], "mu_star": res["mu_star"][j],
-                            "sigma": res["sigma"][j], "mu_star_conf": res["mu_star_conf"][j]})
-    return pd.DataFrame(out)
+    return _indices_table(sweep, frame, ("mu", "mu_star", "sigma", "mu_star_conf"), lambda y: morris.analyze(
+        sweep.designs.problem, sweep.designs.unit, y, num_resamples=RESAMPLES,
+        conf_level=CONFIDENCE, num_levels=spec.design.levels, seed=spec.design.seed))
 
 
 def statistics_table(sweep, frame):
