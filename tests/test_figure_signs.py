@@ -10,16 +10,11 @@ import pytest  # noqa: E402
 
 import hydrogas as hg  # noqa: E402
 
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    import matplotlib.pyplot as plt
-
-    plt.close("all")
 from hydrogas import gas_spring  # noqa: E402
 from hydrogas.plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static  # noqa: E402
 from hydrogas.testplan import linear_spring  # noqa: E402
+
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 @pytest.fixture(scope="module")

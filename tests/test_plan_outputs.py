@@ -11,14 +11,9 @@ import pytest  # noqa: E402
 
 import hydrogas as hg  # noqa: E402
 
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    import matplotlib.pyplot as plt
-
-    plt.close("all")
 from hydrogas.report import _figures, validity_notes, write_test_plan  # noqa: E402
+
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 @pytest.fixture(scope="module")

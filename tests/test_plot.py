@@ -10,14 +10,9 @@ import pytest  # noqa: E402
 
 import hydrogas as hg  # noqa: E402
 
-
-@pytest.fixture(autouse=True)
-def _close_figures():
-    yield
-    import matplotlib.pyplot as plt
-
-    plt.close("all")
 from hydrogas.plotting import plot_characteristic, plot_loops  # noqa: E402
+
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 @pytest.fixture(scope="module")
