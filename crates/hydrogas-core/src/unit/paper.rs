@@ -102,6 +102,8 @@ impl PaperUnit {
         -(y[P2] * self.a2 - y[P1] * self.a1 + p.piston_friction * zd + p.piston_mass * zdd)
     }
 
+    /// Always inlined: the rig's system and the driven unit both call it, and a call a stage cost the rig 10 % of its stepping.
+    #[inline(always)]
     pub(crate) fn rhs_at<const N: usize>(&self, tr: Travel, y: &[f64; N], dy: &mut [f64; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let q = self.flow(y);
@@ -116,6 +118,8 @@ impl PaperUnit {
         }
     }
 
+    /// Always inlined: the rig's system and the driven unit both call it, and a call a stage cost the rig 10 % of its stepping.
+    #[inline(always)]
     pub(crate) fn jacobian_at<const N: usize>(&self, tr: Travel, y: &[f64; N], j: &mut [[f64; N]; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
         let beta = self.oil.bulk_modulus;
