@@ -36,12 +36,18 @@ def machine() -> dict:
 
 
 def best(fn, repeat: int) -> tuple[float, object]:
+    """Best wall-clock time of ``repeat`` calls (and the CPU time of that call, every thread's, in CPU)."""
     times, out = [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+        times.append((time.perf_counter() - t0, time.process_time() - c0))
+    wall, cpu = min(times)
+    CPU.append(cpu)
+    return wall, out
+
+
+CPU: list[float] = []
 
 
 def main() -> None:
@@ -52,23 +58,26 @@ def main() -> None:
     pitch = hg.load_vehicle("bmr-pitch").check()
     quarter = hg.load_vehicle("bmr-quarter").check()
     road = hg.road.ISO8608("D", seed=1)
-    results = {"machine": machine()}
+    results = {"machine": machine(), "load_average_at_start": os.getloadavg()[0]}
 
     t, res = best(lambda: hg.ride(quarter, road, "30 km/h", "1 km"), args.repeat)
     results["quarter_1km_30kmh_s"] = t
+    results["quarter_1km_30kmh_cpu_s"] = CPU[-1]
     results["quarter_real_time_factor"] = 120.0 / t
-    print(f"quarter vehicle, class D, 1 km at 30 km/h (120 s of ride): {t:.3f} s ({120 / t:.0f}x real time)")
+    print(f"quarter vehicle, class D, 1 km at 30 km/h (120 s of ride): {t:.3f} s ({120 / t:.0f}x real time), CPU {CPU[-1]:.2f} s")
     t, res = best(lambda: hg.ride(pitch, road, "30 km/h", "1 km"), args.repeat)
     results["pitch_1km_30kmh_s"] = t
-    print(f"pitch-plane vehicle (6 stations), same road: {t:.3f} s ({120 / t:.0f}x real time)")
+    results["pitch_1km_30kmh_cpu_s"] = CPU[-1]
+    print(f"pitch-plane vehicle (6 stations), same road: {t:.3f} s ({120 / t:.0f}x real time), CPU {CPU[-1]:.2f} s")
     speeds = list(range(5, 65, 5))
     t, limit = best(lambda: hg.ride_limit(pitch, ["C", "D", "E", "F"], [f"{v} km/h" for v in speeds], "1 km"),
                     max(1, args.repeat - 1))
     results["ride_limit_4x12x1km_s"] = t
+    results["ride_limit_4x12x1km_cpu_s"] = CPU[-1]
     simulated = float(sum(1000.0 / (v / 3.6) for v in speeds)) * 4
     results["ride_limit_simulated_s"] = simulated
     print(f"ride-limit, 4 classes x 12 speeds x 1 km on bmr-pitch ({simulated:.0f} s of ride) on {os.cpu_count()} cores: "
-          f"{t:.2f} s (budget 30 s)")
+          f"{t:.2f} s wall, {CPU[-1]:.1f} s CPU (budget 30 s wall)")
     for _, r in limit.limits.iterrows():
         print(f"  class {r['road_class']}: 6 W at {r['limit_speed'] * 3.6:.3g} km/h {r['note']}")
     results["limit_speeds_km_h"] = {r["road_class"]: r["limit_speed"] * 3.6 for _, r in limit.limits.iterrows()}

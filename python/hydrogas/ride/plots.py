@@ -143,6 +143,7 @@ def plot_ride_limit(limit):
     plt = _pyplot()
     fig, (ap, ar) = plt.subplots(1, 2, figsize=(14, 5), constrained_layout=True)
     table = limit.table
+    marked = False
     for k, row in limit.limits.iterrows():
         part = table[table["road_class"] == row["road_class"]]
         color = f"C{k}"
@@ -151,9 +152,15 @@ def plot_ride_limit(limit):
         ar.plot(kmh, part["seat_weighted_rms"], "o-", ms=3, color=color, label=f"class {row['road_class']}")
         if np.isfinite(row["limit_speed"]):
             ap.plot([row["limit_speed"] * 3.6], [limit.limit_w], "v", color=color, ms=8)
-        bad = part[~part["valid"].astype(bool)]
+        bad = part[~part["valid"].astype(bool) & np.isfinite(part["absorbed_power"])]
         if len(bad):
-            ap.plot(bad["speed"] * 3.6, bad["absorbed_power"], "x", color="0.4", ms=7, label="outside the model's validity")
+            ap.plot(bad["speed"] * 3.6, bad["absorbed_power"], "x", color="0.4", ms=7,
+                    label=None if marked else "outside the model's validity")
+            marked = True
+        failed = part[~np.isfinite(part["absorbed_power"])]
+        if len(failed):
+            ap.annotate(f"class {row['road_class']}: runs from {failed['speed'].min() * 3.6:.3g} km/h failed",
+                        xy=(0.02, 0.97 - 0.05 * k), xycoords="axes fraction", fontsize=8, color=color, va="top")
     ap.axhline(limit.limit_w, color="k", ls="--", lw=1, label=f"{limit.limit_w:g} W limit")
     ap.set_ylabel("absorbed power at the driver's seat [W]")
     ar.set_ylabel("W_k weighted r.m.s. at the seat [m/s^2]")
