@@ -304,6 +304,13 @@ pub fn simulate_batch_recording(unit: &dyn Model, jobs: &[Job<'_>], opts: &RunOp
     jobs.par_iter().map(|job| simulate_recording(unit, job.excitation, &job.times, opts, record_from)).collect()
 }
 
+/// Runs every job on its own unit, in parallel over the cores (a design sweep's
+/// chunk: many units, one or more excitations each); each keeps its own result,
+/// recorded from sample `record_from` on (see [`simulate_recording`]).
+pub fn simulate_units_batch(jobs: &[(&dyn Model, Job<'_>)], opts: &RunOptions, record_from: usize) -> Vec<Result<Trace, Error>> {
+    jobs.par_iter().map(|(unit, job)| simulate_recording(*unit, job.excitation, &job.times, opts, record_from)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -365,6 +372,21 @@ mod tests {
     }
 
     #[test]
+    fn a_batch_of_many_units_gives_each_unit_its_own_run() {
+        let a = bmr();
+        let mut p = PaperParameters::bmr();
+        p.gas_pressure = 12e6;
+        let b = PaperUnit::new(p);
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let times = sine.sample_times(2, 50);
+        let jobs: Vec<(&dyn Model, Job)> = vec![(&a, Job { excitation: &sine, times: times.clone() }), (&b, Job { excitation: &sine, times: times.clone() })];
+        let batch = simulate_units_batch(&jobs, &RunOptions::default(), 0);
+        assert_eq!(batch[0].as_ref().unwrap(), &simulate(&a, &sine, &times, &RunOptions::default()).unwrap());
+        assert_eq!(batch[1].as_ref().unwrap(), &simulate(&b, &sine, &times, &RunOptions::default()).unwrap());
+        assert_ne!(batch[0].as_ref().unwrap(), batch[1].as_ref().unwrap());
+    }
+
+    #[test]
     fn a_tabulated_sine_drives_the_unit_as_the_sine_does() {
         use crate::excitation::Tabulated;
         let unit = bmr();
@@ -393,6 +415,40 @@ mod tests {
             for f in &trace.force {
                 assert!((f / expected - 1.0).abs() < 1e-9, "{f} vs {expected}");
             }
+        }
+    }
+
+    #[test]
+    fn a_run_continued_from_its_state_in_steps_follows_the_run_in_one_piece() {
+        use crate::params::ExtendedParameters;
+        use crate::unit::ExtendedUnit;
+        struct Last(Vec<f64>);
+        impl Observe for Last {
+            fn sample(&mut self, _k: usize, _t: f64, y: &[f64]) {
+                self.0 = y.to_vec();
+            }
+            fn step(&mut self, _t: f64, _y: &[f64]) {}
+        }
+        let sine = Sine { frequency: 2.0, amplitude: 0.025 };
+        let paper = bmr();
+        let extended = ExtendedUnit::new(ExtendedParameters::neutral(PaperParameters::bmr()));
+        for unit in [&paper as &dyn Model, &extended as &dyn Model] {
+            let atol = unit.absolute_tolerances(&sine, 1e-9, 1e-8);
+            let opts = SolverOptions { rtol: 1e-8, ..SolverOptions::default() };
+            let mut whole = Last(Vec::new());
+            unit.solve(&sine, &atol, &[0.7], &opts, &mut whole).unwrap();
+            let mut y = unit.rest_state(0.0);
+            assert_eq!(y.len(), unit.state_count());
+            for k in 0..70 {
+                let mut piece = Last(Vec::new());
+                let t0 = k as f64 * 0.01;
+                unit.solve_from(&sine, t0, &y, &atol, &[t0 + 0.01], &opts, &mut piece).unwrap();
+                y = piece.0;
+            }
+            let f = |y: &[f64]| unit.outputs(y, sine.kinematics(0.7)).force;
+            assert!((f(&y) - f(&whole.0)).abs() < 0.05, "{} vs {}", f(&y), f(&whole.0));
+            // A state of the wrong length is a failure, not a panic.
+            assert!(unit.solve_from(&sine, 0.0, &[1.0], &atol, &[0.1], &opts, &mut Last(Vec::new())).is_err());
         }
     }
 

@@ -272,7 +272,8 @@ pub fn integrate<S: Rosenbrock>(
     let mut f0 = sys.zeros();
     sys.rhs(t, &y, &mut f0);
     stats.rhs_evals += 1;
-    let mut h = initial_step(y.as_ref(), f0.as_ref(), atol, rtol.as_ref()).min(opts.h_max).min(span);
+    let guess = if opts.first_step > 0.0 { opts.first_step } else { initial_step(y.as_ref(), f0.as_ref(), atol, rtol.as_ref()) };
+    let mut h = guess.min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
     let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step
@@ -300,6 +301,7 @@ pub fn integrate<S: Rosenbrock>(
             return Err(fail(t, &y, format!("step size fell below {} s ({why})", crate::error::human(h_min))));
         }
         let last = t + h >= t_end - 1e-12 * span;
+        let wanted = h;
         if last {
             h = t_end - t;
         }
@@ -365,6 +367,7 @@ pub fn integrate<S: Rosenbrock>(
             rejected_before = None;
             last_domain_error = None;
             h = h_new;
+            stats.next_step = if last { h_new.max(wanted.min(opts.h_max)) } else { h_new };
         } else {
             stats.rejected_steps += 1;
             let h_tried = h;
