@@ -80,7 +80,10 @@ def main() -> None:
           f"{t:.2f} s wall, {CPU[-1]:.1f} s CPU (budget 30 s wall)")
     for _, r in limit.limits.iterrows():
         print(f"  class {r['road_class']}: 6 W at {r['limit_speed'] * 3.6:.3g} km/h {r['note']}")
-    results["limit_speeds_km_h"] = {r["road_class"]: r["limit_speed"] * 3.6 for _, r in limit.limits.iterrows()}
+    # None where 6 W is not reached (the note says why), so that the file is strict JSON
+    results["limit_speeds_km_h"] = {r["road_class"]: (r["limit_speed"] * 3.6 if r["limit_speed"] == r["limit_speed"] else None)
+                                    for _, r in limit.limits.iterrows()}
+    results["limit_notes"] = {r["road_class"]: r["note"] for _, r in limit.limits.iterrows()}
     if args.output:
         from hydrogas.ride.report import write_ride_limit
 
