@@ -3,7 +3,7 @@
 A vehicle file holds the hull, the wheel stations and the suspension option::
 
     name = "bmr-pitch"
-    suspension = "unit"               # or "torsion-bar" (docs/vehicle.md section 4.3)
+    suspension = "unit"               # or "torsion-bar" (docs/vehicle.md section 4.4)
 
     [hull]
     mass = "19.2 t"
@@ -269,7 +269,7 @@ class Vehicle:
 
     def with_suspension(self, suspension: str) -> "Vehicle":
         """The same vehicle with its units (``"unit"``) or torsion bars and linear dampers
-        (``"torsion-bar"``) in the units' places (docs/vehicle.md section 4.3)."""
+        (``"torsion-bar"``) in the units' places (docs/vehicle.md section 4.4)."""
         if suspension not in SUSPENSIONS:
             raise ParameterError(f"suspension {suspension!r}: unknown (known: {', '.join(SUSPENSIONS)})", "suspension")
         if suspension == self.suspension:
@@ -308,7 +308,7 @@ def equivalent_damping(unit: Unit, frequency: float, amplitude: float) -> float:
 def torsion_bar_vehicle(vehicle: Vehicle) -> Vehicle:
     """``vehicle`` with each unit replaced by a linear spring of the unit's static force
     and rate at its static stroke, and a linear damper of the unit's equivalent viscous
-    damping at the reference point (docs/vehicle.md section 4.3)."""
+    damping at the reference point (docs/vehicle.md section 4.4)."""
     static = vehicle.static_state()
     spec = copy.deepcopy(vehicle.spec)
     f_ref = vehicle.torsion["reference_frequency"]
