@@ -23,13 +23,15 @@ from .testplan import PlanResult, TestPlan, run_test_plan
 from .metrics import cycle_metrics
 from . import columns, examples, plot
 from .tables import read as load_table
-from .fit import Estimate, FitResult, fit
-from .compare import Comparison, compare, dominant_frequency, steady_window
-from .rigdata import RigDataError, RigRecord, read_mts793, read_table, write_mts793
+from . import rig
+from .rig import (Comparison, Estimate, FitResult, MotionEstimate, RigDataError, RigRecord, compare,
+                  dominant_frequency, estimate_motion, fit, read_mts793, read_table, steady_window, write_mts793)
+from .fmu import export_fmu
 from .fv import velocity_sweep
 # The vehicle (docs/vehicle.md): `hg.ride(...)` runs a ride (the package is callable), `hg.road` the roads.
 from .ride import RideLimit, RideResult, Vehicle, available_vehicles, load_vehicle, ride_batch, ride_limit, road
 from . import ride
+from .sweep import Sweep, SweepResult
 
 __all__ = [
     "AccuracyWarning",
@@ -57,6 +59,9 @@ __all__ = [
     "FitResult",
     "fit",
     "compare",
+    "rig",
+    "MotionEstimate",
+    "estimate_motion",
     "dominant_frequency",
     "steady_window",
     "RigDataError",
@@ -73,6 +78,8 @@ __all__ = [
     "ride_batch",
     "ride_limit",
     "road",
+    "Sweep",
+    "SweepResult",
     "TestPlan",
     "cycle_metrics",
     "run_test_plan",
@@ -80,6 +87,7 @@ __all__ = [
     "__version__",
     "columns",
     "examples",
+    "export_fmu",
     "available_units",
     "load_table",
     "load_unit",

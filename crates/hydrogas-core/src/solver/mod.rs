@@ -106,16 +106,20 @@ pub struct SolverOptions {
     pub h_max: f64,
     /// The Rosenbrock method's coefficients (one of [`METHODS`]; RODAS4P by default).
     pub method: &'static Tableau,
+    /// The first step to try (s); 0 for the solver's own estimate. A solve
+    /// that continues an earlier one (a co-simulation step) passes the step
+    /// the earlier one had reached, so the controller need not find it again.
+    pub first_step: f64,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY, method: &RODAS4P }
+        SolverOptions { rtol: 1e-6, step_budget: 2_000_000, h_max: f64::INFINITY, method: &RODAS4P, first_step: 0.0 }
     }
 }
 
 /// Work counters of one solve.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolverStats {
     pub accepted_steps: usize,
     pub rejected_steps: usize,
@@ -123,6 +127,10 @@ pub struct SolverStats {
     pub jacobian_evals: usize,
     pub decompositions: usize,
     pub linear_solves: usize,
+    /// The step (s) the controller would take next, had the solve gone on
+    /// (the last step's own size where it was cut short to end on the last sample):
+    /// where a solve continued from the end ([`SolverOptions::first_step`]) can start.
+    pub next_step: f64,
 }
 
 /// A solve that could not go on: where it stopped, in what state, and why.
