@@ -438,6 +438,60 @@ mod tests {
         assert_eq!(reasons.into_iter().collect::<Vec<_>>(), ["step size fell below 1e-14 s (the compression chamber volume went to zero)"]);
     }
 
+    /// The BMR unit, but (when `poisoned`) its force is NaN while the rod
+    /// returns from full extension (as a model past its range would give): what
+    /// the recorder must catch.
+    struct Poisoned {
+        unit: PaperUnit,
+        poisoned: bool,
+    }
+
+    impl Model for Poisoned {
+        fn absolute_tolerances(&self, e: &dyn Excitation, atol: f64, rtol: f64) -> Vec<f64> {
+            self.unit.absolute_tolerances(e, atol, rtol)
+        }
+        fn check_travel(&self, e: &dyn Excitation) -> Result<(), Error> {
+            Model::check_travel(&self.unit, e)
+        }
+        fn stroke(&self) -> (f64, f64) {
+            Model::stroke(&self.unit)
+        }
+        fn static_force(&self, s: f64) -> f64 {
+            Model::static_force(&self.unit, s)
+        }
+        fn static_pressure(&self) -> f64 {
+            Model::static_pressure(&self.unit)
+        }
+        fn outputs(&self, y: &[f64], k: Kinematics) -> crate::unit::Outputs {
+            let mut out = self.unit.outputs(y, k);
+            if self.poisoned && k.s > 0.0 && k.v < 0.0 {
+                out.force = f64::NAN;
+            }
+            out
+        }
+        fn invalid_quantity(&self, z: f64, y: &[f64]) -> Option<(&'static str, f64)> {
+            Model::invalid_quantity(&self.unit, z, y)
+        }
+        fn solve(&self, e: &dyn Excitation, atol: &[f64], times: &[f64], opts: &SolverOptions, o: &mut dyn Observe) -> Result<SolverStats, SolverFailure> {
+            self.unit.solve(e, atol, times, opts, o)
+        }
+    }
+
+    #[test]
+    fn a_nan_in_any_output_fails_the_run_and_is_never_returned() {
+        let sine = Sine { frequency: 2.0, amplitude: 0.01 };
+        let times = sine.sample_times(2, 40);
+        let fine = Poisoned { unit: bmr(), poisoned: false };
+        assert!(simulate(&fine, &sine, &times, &RunOptions::default()).is_ok());
+        let poisoned = Poisoned { unit: bmr(), poisoned: true };
+        for from in [0, 40] {
+            match simulate_recording(&poisoned, &sine, &times, &RunOptions::default(), from) {
+                Err(Error::Solver(f)) => assert!(f.reason.contains("force is NaN or infinite at t = 0.1375 s"), "{}", f.reason),
+                other => panic!("a NaN force came back as {:?}", other.map(|t| t.force.len())),
+            }
+        }
+    }
+
     #[test]
     fn travel_past_the_stroke_is_refused_before_any_work() {
         let sine = Sine { frequency: 1.0, amplitude: 0.25 };

@@ -135,8 +135,12 @@ pub struct SolverFailure {
 
 impl std::fmt::Display for SolverFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let state: Vec<String> = self.state.iter().map(|v| format!("{v:.6e}")).collect();
-        write!(f, "solver stopped at t = {:.6e} s: {} (state [{}])", self.time, self.reason, state.join(", "))
+        let human = crate::error::human;
+        let state: Vec<String> = self.state.iter().map(|v| human(*v)).collect();
+        if state.is_empty() {
+            return write!(f, "solver stopped at t = {} s: {}", human(self.time), self.reason);
+        }
+        write!(f, "solver stopped at t = {} s: {} (state [{}])", human(self.time), self.reason, state.join(", "))
     }
 }
 
