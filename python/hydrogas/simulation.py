@@ -533,7 +533,7 @@ def check_step_budget(unit: Unit, experiment, cycles: int, settings: SolverSetti
 
 
 def simulate_batch(
-    unit: Unit,
+    unit: "Unit | Sequence[Unit]",
     experiments: Sequence[Sine],
     cycles: int = 5,
     points_per_cycle: int = 720,
@@ -545,6 +545,8 @@ def simulate_batch(
 ) -> list:
     """Runs every experiment on ``unit`` in parallel over the cores, in the core.
 
+    ``unit`` may also be a list of units, one per experiment: one batch of many
+    units (a design sweep's chunk), still one call of the core.
     An experiment is a `Sine` or a ``(frequency, amplitude)`` pair (values may
     carry units). ``errors="raise"`` raises the first failure (naming its
     experiment); ``errors="return"`` puts the exception in that experiment's
@@ -560,7 +562,8 @@ def simulate_batch(
     if not experiments:
         raise ExcitationError("experiments: the list is empty")
     results = _batch(unit, experiments, cycles, points_per_cycle, settings, errors, keep_cycles)
-    warn_points(((f"{unit.name} unit, {_label(e)}", r) for e, r in zip(experiments, results)), "runs")
+    units = [unit] * len(experiments) if isinstance(unit, Unit) else list(unit)
+    warn_points(((f"{u.name} unit, {_label(e)}", r) for u, e, r in zip(units, experiments, results)), "runs")
     return results
 
 
@@ -572,29 +575,39 @@ def _as_sine(e, i: int) -> Sine:
     raise ExcitationError(f"experiments[{i}]: expected a Sine or a (frequency, amplitude) pair, got {e!r:.60}")
 
 
-def _batch(unit: Unit, experiments: list, cycles: int, points_per_cycle: int, settings: SolverSettings, errors: str,
-           keep_cycles: int | None = None) -> list:
-    """`simulate_batch` without its warning (the test plan warns once for the whole plan)."""
+def _batch(unit: "Unit | Sequence[Unit]", experiments: list, cycles: int, points_per_cycle: int, settings: SolverSettings,
+           errors: str, keep_cycles: int | None = None, check_budget: bool = True) -> list:
+    """`simulate_batch` without its warning (the test plan warns once for the whole plan; a
+    sweep keeps every run's validity in its rows). ``unit`` may be a list, one a run.
+    ``check_budget=False`` leaves the step budget to the core, run by run (a sweep checks
+    its base before any work, and a design that runs out of steps is a row with its reason)."""
     import os
 
     for e in experiments:
         if not isinstance(e, Sine):
             raise ExcitationError(f"experiments: a batch runs sines, got {type(e).__name__}")
+    units = [unit] * len(experiments) if isinstance(unit, Unit) else list(unit)
+    if len(units) != len(experiments):
+        raise HydrogasError(f"unit: {len(units)} units for {len(experiments)} experiments (one each, or one for all)")
     kept = _check_keep(keep_cycles, cycles)
     check_memory(run_bytes(cycles, points_per_cycle, kept, len(experiments), min(len(experiments), os.cpu_count() or 1)), "the batch")
-    worst = max(experiments, key=lambda e: e.peak_velocity)
-    check_step_budget(unit, worst, cycles, settings)
-    raw = _core.simulate_sine_batch(
-        unit._core, [(e.frequency, e.amplitude) for e in experiments], int(cycles), int(points_per_cycle),
-        settings.rtol, settings.atol, settings.step_budget, settings.method, None if kept == cycles else kept,
-    )
+    if check_budget:
+        worst = max(range(len(experiments)), key=lambda i: experiments[i].peak_velocity)
+        check_step_budget(units[worst], experiments[worst], cycles, settings)
+    sines = [(e.frequency, e.amplitude) for e in experiments]
+    tail = (int(cycles), int(points_per_cycle), settings.rtol, settings.atol, settings.step_budget, settings.method,
+            None if kept == cycles else kept)
+    if isinstance(unit, Unit):
+        raw = _core.simulate_sine_batch(unit._core, sines, *tail)
+    else:
+        raw = _core.simulate_units_batch([u._core for u in units], sines, *tail)
     results = []
-    for experiment, item in zip(experiments, raw):
+    for u, experiment, item in zip(units, experiments, raw):
         if isinstance(item, BaseException):
             if errors == "raise":
                 item.args = (f"{experiment.label()}: {item.args[0]}",) + item.args[1:]
                 raise item
             results.append(item)
             continue
-        results.append(_result(item, experiment, kept, points_per_cycle, unit, settings, cycles - kept))
+        results.append(_result(item, experiment, kept, points_per_cycle, u, settings, cycles - kept))
     return results
