@@ -531,6 +531,16 @@ mod tests {
         fn solve(&self, e: &dyn Excitation, atol: &[f64], times: &[f64], opts: &SolverOptions, o: &mut dyn Observe) -> Result<SolverStats, SolverFailure> {
             self.unit.solve(e, atol, times, opts, o)
         }
+        fn state_count(&self) -> usize {
+            self.unit.state_count()
+        }
+        fn rest_state(&self, s: f64) -> Vec<f64> {
+            self.unit.rest_state(s)
+        }
+        #[allow(clippy::too_many_arguments)]
+        fn solve_from(&self, e: &dyn Excitation, t0: f64, y0: &[f64], atol: &[f64], times: &[f64], opts: &SolverOptions, o: &mut dyn Observe) -> Result<SolverStats, SolverFailure> {
+            self.unit.solve_from(e, t0, y0, atol, times, opts, o)
+        }
     }
 
     #[test]
