@@ -145,6 +145,7 @@ def test_a_point_whose_solve_fails_is_a_row_marked_invalid_and_the_rest_complete
     assert s.iloc[2]["peak_force_rebound"] == single["peak_force_rebound"]  # as the point alone gives it
     assert any("the solve failed" in n for n in validity_notes(result))
     written = write_test_plan(result, tmp_path / "out")
-    assert (tmp_path / "out" / "summary.csv").read_text().count("the solve failed") == 1
+    rows = [line for line in (tmp_path / "out" / "summary.csv").read_text().splitlines() if not line.startswith("#")]
+    assert sum("the solve failed" in line for line in rows) == 1  # its row (the header's metadata may say it too)
     assert all(p.exists() for p in written)
     assert len(result.cycles()["point"].unique()) == 3
