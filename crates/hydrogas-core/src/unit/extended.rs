@@ -22,7 +22,7 @@
 //! but for the mass balance (the orifice passes mass at the upstream density).
 
 use super::statics::{self, Held};
-use super::{check_travel, float_tolerances, rest_state_sized, solve_from_sized, solve_sized, state_count_sized, stroke, Model, Observe, Observing, Outputs, SizedModel};
+use super::{check_travel, float_tolerances, stroke, Model, Observe, Observing, Outputs, SizedModel};
 use crate::components::end_stop::EndStops;
 use crate::components::floating_piston::FloatingPiston;
 use crate::components::gas::{Charge, PolytropicGas};
@@ -466,37 +466,7 @@ impl Model for ExtendedUnit {
         self.invalid_in(&c1, &c2, vn)
     }
 
-    fn solve(
-        &self,
-        excitation: &dyn Excitation,
-        atol: &[f64],
-        times: &[f64],
-        opts: &SolverOptions,
-        observer: &mut dyn Observe,
-    ) -> Result<SolverStats, SolverFailure> {
-        solve_sized(self, excitation, atol, times, opts, observer)
-    }
-
-    fn state_count(&self) -> usize {
-        state_count_sized(self)
-    }
-
-    fn rest_state(&self, s: f64) -> Vec<f64> {
-        rest_state_sized(self, s)
-    }
-
-    fn solve_from(
-        &self,
-        excitation: &dyn Excitation,
-        t0: f64,
-        y0: &[f64],
-        atol: &[f64],
-        times: &[f64],
-        opts: &SolverOptions,
-        observer: &mut dyn Observe,
-    ) -> Result<SolverStats, SolverFailure> {
-        solve_from_sized(self, excitation, t0, y0, atol, times, opts, observer)
-    }
+    sized_model_methods!();
 }
 
 impl SizedModel for ExtendedUnit {

@@ -4,6 +4,44 @@
 //! [`Model`] interface (states as slices, each model its own number), so any
 //! unit runs any excitation.
 
+/// The [`Model`] methods of a [`SizedModel`] (`solve`, `state_count`,
+/// `rest_state`, `solve_from`), to write inside its `impl Model`.
+macro_rules! sized_model_methods {
+    () => {
+        fn solve(
+            &self,
+            excitation: &dyn Excitation,
+            atol: &[f64],
+            times: &[f64],
+            opts: &SolverOptions,
+            observer: &mut dyn Observe,
+        ) -> Result<SolverStats, SolverFailure> {
+            super::solve_sized(self, excitation, atol, times, opts, observer)
+        }
+
+        fn state_count(&self) -> usize {
+            super::state_count_sized(self)
+        }
+
+        fn rest_state(&self, s: f64) -> Vec<f64> {
+            super::rest_state_sized(self, s)
+        }
+
+        fn solve_from(
+            &self,
+            excitation: &dyn Excitation,
+            t0: f64,
+            y0: &[f64],
+            atol: &[f64],
+            times: &[f64],
+            opts: &SolverOptions,
+            observer: &mut dyn Observe,
+        ) -> Result<SolverStats, SolverFailure> {
+            super::solve_from_sized(self, excitation, t0, y0, atol, times, opts, observer)
+        }
+    };
+}
+
 pub mod driven;
 pub mod extended;
 #[cfg(test)]

@@ -13,7 +13,7 @@ use std::cell::Cell;
 use crate::params::PaperParameters;
 use crate::solver::{self, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 use super::statics::{self, Held};
-use super::{float_tolerances, rest_state_sized, solve_from_sized, solve_sized, state_count_sized, Model, Observe, Observing, Outputs, SizedModel};
+use super::{float_tolerances, Model, Observe, Observing, Outputs, SizedModel};
 
 pub const P1: usize = 0;
 pub const P2: usize = 1;
@@ -359,37 +359,7 @@ impl Model for PaperUnit {
         Some(v1 + v2 + v1 * ((y[P1] - p0) / beta).exp_m1() + v2 * ((y[P2] - p0) / beta).exp_m1())
     }
 
-    fn solve(
-        &self,
-        excitation: &dyn Excitation,
-        atol: &[f64],
-        times: &[f64],
-        opts: &SolverOptions,
-        observer: &mut dyn Observe,
-    ) -> Result<SolverStats, SolverFailure> {
-        solve_sized(self, excitation, atol, times, opts, observer)
-    }
-
-    fn state_count(&self) -> usize {
-        state_count_sized(self)
-    }
-
-    fn rest_state(&self, s: f64) -> Vec<f64> {
-        rest_state_sized(self, s)
-    }
-
-    fn solve_from(
-        &self,
-        excitation: &dyn Excitation,
-        t0: f64,
-        y0: &[f64],
-        atol: &[f64],
-        times: &[f64],
-        opts: &SolverOptions,
-        observer: &mut dyn Observe,
-    ) -> Result<SolverStats, SolverFailure> {
-        solve_from_sized(self, excitation, t0, y0, atol, times, opts, observer)
-    }
+    sized_model_methods!();
 }
 
 impl SizedModel for PaperUnit {
