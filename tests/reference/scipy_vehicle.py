@@ -11,7 +11,7 @@ for its physics; the road comes in as samples (distance, elevation) on an
 equal grid, interpolated by SciPy's natural cubic spline.
 
 The hull share is set so that the unit carries it at mid-stroke (its static
-state is MODEL.md's initial state), the tyre deflected by the weight it carries.
+state is docs/physics.md's initial state), the tyre deflected by the weight it carries.
 """
 import math
 import time as _time

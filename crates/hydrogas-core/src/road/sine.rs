@@ -1,5 +1,5 @@
 //! A sine road `h = A sin(2 pi d / a)` from `d = 0`: at speed `v` a wheel
-//! meets it at `f = v / a` (MODEL.md section 5). Its slope jumps from 0 to
+//! meets it at `f = v / a` (docs/physics.md section 5). Its slope jumps from 0 to
 //! `2 pi A / a` at `d = 0` (the tyre feels the start as a velocity step, a
 //! transient that a steady-state reading leaves out).
 

@@ -5,7 +5,7 @@
 //! `(Z, dZ/dt, d2Z/dt2)` rather than a function of time, and the partial
 //! derivatives that system's Jacobian needs:
 //! `d f / d y`, `d f / d Z`, `d f / d(dZ/dt)` of the unit's own equations and
-//! the compressive load `F_c` (MODEL.md section 3) with its partials in
+//! the compressive load `F_c` (docs/physics.md section 3) with its partials in
 //! `y`, `Z`, `dZ/dt` and `d2Z/dt2`. A vehicle (`crate::vehicle`) composes
 //! its stations' units through this trait; there is no second copy of a
 //! unit's physics anywhere.

@@ -1,5 +1,5 @@
 //! The unit held still: one static solver for both models, in the public
-//! sign (`s` extension positive, MODEL.md section 2).
+//! sign (`s` extension positive, docs/physics.md section 2).
 //!
 //! Held still at main-piston travel `Z = -s`, the two chambers share one
 //! pressure `P` (no flow), the floating piston balances it

@@ -1,6 +1,6 @@
 //! How a wheel station's travel moves its suspension element
 //! (docs/vehicle.md, wheel station): the element's displacement `s`
-//! (extension positive, MODEL.md section 2) as a function of the wheel's
+//! (extension positive, docs/physics.md section 2) as a function of the wheel's
 //! travel `omega` (bump positive) from the reference position, where the
 //! element sits at `s = 0`, with the motion ratio `r = ds/domega` and its
 //! derivative `dr/domega`.

@@ -16,7 +16,7 @@
 //! - [`system`]: the stiff system and its block-structured stage solve.
 //! - [`ride`]: a run over a road at a speed, sampled into named columns.
 //!
-//! The piston's mass `m_p` (the `m_p d2Z/dt2` of MODEL.md's force) moves
+//! The piston's mass `m_p` (the `m_p d2Z/dt2` of docs/physics.md's force) moves
 //! with the wheel end of the unit: it is lumped into the station's unsprung
 //! mass as `m_p r_0^2` (`r_0` the static motion ratio; exact for direct
 //! mounting), and the unit's force is taken without its inertia term, so no
