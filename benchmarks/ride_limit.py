@@ -18,20 +18,15 @@ import platform
 import time
 from pathlib import Path
 
+from machine import cpu_model  # benchmarks/machine.py: this folder is the script's first import path
+
 import hydrogas as hg
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def machine() -> dict:
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    cpu = cpu_model()
     return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(), "hydrogas": hg.__version__}
 
 

@@ -23,10 +23,12 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import subprocess
+import os
 import sys
 import time
 from pathlib import Path
+
+from machine import cpu_model  # benchmarks/machine.py: this folder is the script's first import path
 
 import numpy as np
 
@@ -38,13 +40,7 @@ import rig_cases as rc  # noqa: E402
 
 
 def cpu() -> str:
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
-        name = next(l.split(":", 1)[1].strip() for l in out.splitlines() if l.startswith("Model name"))
-        cores = next(l.split(":", 1)[1].strip() for l in out.splitlines() if l.startswith("CPU(s)"))
-        return f"{name}, {cores} CPU(s)"
-    except Exception:  # noqa: BLE001
-        return platform.processor() or "unknown"
+    return f"{cpu_model()}, {os.cpu_count()} CPU(s)"
 
 
 def summary(result) -> dict:
