@@ -133,11 +133,7 @@ pub fn fmi3(config: &Config) -> Result<String, String> {
             writeln!(s, "    <Float64 name=\"{n}\" valueReference=\"{vr}\" causality=\"output\" variability=\"continuous\"{} description=\"{}\"/>", unit_attr(u), esc(d)).unwrap();
         }
     }
-    let structural = [
-        (VR_MODEL, "model", &config.model, "unit model: paper (docs/physics.md section 3) or extended (section 7)"),
-        (VR_GAS_MODEL, "gas.model", &config.gas, "gas model: polytropic, thermal or real (thermal and real carry the gas temperature as a fifth state)"),
-    ];
-    for (vr, n, v, d) in structural {
+    for (vr, n, v, d) in structural(config) {
         writeln!(s, "    <String name=\"{n}\" valueReference=\"{vr}\" causality=\"structuralParameter\" variability=\"fixed\" description=\"{}\"><Start value=\"{}\"/></String>", esc(d), esc(v)).unwrap();
     }
     for (i, (p, v)) in params.iter().zip(&values).enumerate() {
@@ -203,11 +199,7 @@ pub fn fmi2(config: &Config) -> Result<String, String> {
             writeln!(s, "    <ScalarVariable name=\"{n}\" valueReference=\"{vr}\" causality=\"output\" variability=\"continuous\" description=\"{}\"><Real{}/></ScalarVariable>", esc(d), unit_attr(u)).unwrap();
         }
     }
-    let structural = [
-        (VR_MODEL, "model", &config.model, "unit model: paper (docs/physics.md section 3) or extended (section 7)"),
-        (VR_GAS_MODEL, "gas.model", &config.gas, "gas model: polytropic, thermal or real (thermal and real carry the gas temperature as a fifth state)"),
-    ];
-    for (vr, n, v, d) in structural {
+    for (vr, n, v, d) in structural(config) {
         writeln!(s, "    <ScalarVariable name=\"{n}\" valueReference=\"{vr}\" causality=\"parameter\" variability=\"fixed\" description=\"{}\"><String start=\"{}\"/></ScalarVariable>", esc(d), esc(v)).unwrap();
     }
     for (i, (p, v)) in params.iter().zip(&values).enumerate() {
@@ -233,4 +225,12 @@ pub fn fmi2(config: &Config) -> Result<String, String> {
     }
     s.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
     Ok(s)
+}
+
+/// The two structural parameters (they change the state count), as both FMI versions list them.
+fn structural(config: &Config) -> [(u32, &'static str, &str, &'static str); 2] {
+    [
+        (VR_MODEL, "model", &config.model, "unit model: paper (docs/physics.md section 3) or extended (section 7)"),
+        (VR_GAS_MODEL, "gas.model", &config.gas, "gas model: polytropic, thermal or real (thermal and real carry the gas temperature as a fifth state)"),
+    ]
 }
