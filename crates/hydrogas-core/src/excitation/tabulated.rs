@@ -5,19 +5,29 @@
 
 use super::{Excitation, Kinematics};
 use crate::error::Error;
+use std::sync::OnceLock;
 
 /// `s(t)` through the samples `(t_i, s_i)`: cubic between samples, with the
 /// second derivatives `m_i` of the natural spline (`m_0 = m_n = 0`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Tabulated {
     t: Vec<f64>,
     s: Vec<f64>,
     m: Vec<f64>,
-    travel: (f64, f64),
-    rate: f64,
+    /// The travel's extremes and the rate scale, worked out on first ask: a road (a spline of
+    /// 65,000 knots for a 1 km ride) asks only [`Excitation::kinematics`], and working them out
+    /// took two thirds of building it.
+    scales: OnceLock<((f64, f64), f64)>,
     /// `1 / h` when the samples are equally spaced (to 1e-9 of a spacing): a
     /// piece is then found by a division, not a search.
     uniform: Option<f64>,
+}
+
+/// Two tables are equal when their knots are: the scales follow from them.
+impl PartialEq for Tabulated {
+    fn eq(&self, other: &Self) -> bool {
+        (&self.t, &self.s, &self.m, self.uniform) == (&other.t, &other.s, &other.m, other.uniform)
+    }
 }
 
 impl Tabulated {
@@ -40,13 +50,20 @@ impl Tabulated {
         let m = natural_second_derivatives(&time, &displacement);
         let h = (time[n - 1] - time[0]) / (n - 1) as f64;
         let uniform = (0..n).all(|i| (time[i] - (time[0] + i as f64 * h)).abs() <= 1e-9 * h).then_some(1.0 / h);
-        let mut table = Tabulated { t: time, s: displacement, m, travel: (0.0, 0.0), rate: 0.0, uniform };
-        table.travel = table.extremes();
-        let vmax = (0..n - 1).map(|i| table.kinematics(table.t[i]).v.abs()).fold(0.0, f64::max);
-        let span = (table.travel.1 - table.travel.0).max(2e-3);
-        let duration = table.t[n - 1] - table.t[0];
-        table.rate = (2.0 * vmax / span).max(2.0 * std::f64::consts::PI / duration);
-        Ok(table)
+        Ok(Tabulated { t: time, s: displacement, m, scales: OnceLock::new(), uniform })
+    }
+
+    /// The travel's extremes ([`Self::extremes`]) and the rate scale: twice the largest speed
+    /// at a sample over the travel's span (at least 2 mm), at least one cycle over the record.
+    fn scales(&self) -> ((f64, f64), f64) {
+        *self.scales.get_or_init(|| {
+            let n = self.t.len();
+            let travel = self.extremes();
+            let vmax = (0..n - 1).map(|i| self.kinematics(self.t[i]).v.abs()).fold(0.0, f64::max);
+            let span = (travel.1 - travel.0).max(2e-3);
+            let duration = self.t[n - 1] - self.t[0];
+            (travel, (2.0 * vmax / span).max(2.0 * std::f64::consts::PI / duration))
+        })
     }
 
     /// First and last sample times.
@@ -146,11 +163,11 @@ impl Excitation for Tabulated {
     }
 
     fn travel(&self) -> (f64, f64) {
-        self.travel
+        self.scales().0
     }
 
     fn rate_scale(&self) -> f64 {
-        self.rate
+        self.scales().1
     }
 
     fn describe(&self) -> String {

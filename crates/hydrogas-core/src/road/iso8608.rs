@@ -182,20 +182,24 @@ fn fft_inverse(re: &mut [f64], im: &mut [f64]) {
             im.swap(i, j);
         }
     }
+    // Every twiddle from its own sine and cosine (no recurrence drift), worked out once for the
+    // last pass: pass `len`'s `k`-th, `e^(2 pi i k / len)`, is the last's `k n / len`-th, and the
+    // same number (`2 pi / len` and `2 pi / n` differ by a power of two, so their products with
+    // `k` and `k n / len` round alike).
+    let angle = 2.0 * PI / n as f64;
+    let tw: Vec<(f64, f64)> = (0..n / 2).map(|k| (angle * k as f64).sin_cos()).map(|(s, c)| (c, s)).collect();
     let mut len = 2;
     while len <= n {
-        let angle = 2.0 * PI / len as f64;
         let half = len / 2;
-        // Twiddles of this pass, each from its own sine and cosine (no recurrence drift).
-        let tw: Vec<(f64, f64)> = (0..half).map(|k| (angle * k as f64).sin_cos()).map(|(s, c)| (c, s)).collect();
-        for start in (0..n).step_by(len) {
-            for (k, &(c, s)) in tw.iter().enumerate() {
-                let (a, b) = (start + k, start + k + half);
-                let (xr, xi) = (re[b] * c - im[b] * s, re[b] * s + im[b] * c);
-                re[b] = re[a] - xr;
-                im[b] = im[a] - xi;
-                re[a] += xr;
-                im[a] += xi;
+        let stride = n / len;
+        for (re, im) in re.chunks_exact_mut(len).zip(im.chunks_exact_mut(len)) {
+            let ((ra, rb), (ia, ib)) = (re.split_at_mut(half), im.split_at_mut(half));
+            for ((((ra, rb), ia), ib), &(c, s)) in ra.iter_mut().zip(rb.iter_mut()).zip(ia.iter_mut()).zip(ib.iter_mut()).zip(tw.iter().step_by(stride)) {
+                let (xr, xi) = (*rb * c - *ib * s, *rb * s + *ib * c);
+                *rb = *ra - xr;
+                *ib = *ia - xi;
+                *ra += xr;
+                *ia += xi;
             }
         }
         len *= 2;
