@@ -120,27 +120,29 @@ impl Tabulated {
     }
 }
 
-/// Second derivatives of the natural cubic spline through `(t, s)` (Thomas' algorithm).
+/// Second derivatives of the natural cubic spline through `(t, s)` (Thomas' algorithm), the
+/// right-hand side eliminated in place of the result (a road's spline has 65,000 knots).
 fn natural_second_derivatives(t: &[f64], s: &[f64]) -> Vec<f64> {
     let n = t.len();
-    let mut m = vec![0.0; n];
     // Interior equations: h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (d_i - d_{i-1}).
-    let h: Vec<f64> = (0..n - 1).map(|i| t[i + 1] - t[i]).collect();
-    let d: Vec<f64> = (0..n - 1).map(|i| (s[i + 1] - s[i]) / h[i]).collect();
+    let h = |i: usize| t[i + 1] - t[i];
+    let mut m = vec![0.0; n];
     let mut diag = vec![0.0; n];
-    let mut rhs = vec![0.0; n];
+    let mut d_before = (s[1] - s[0]) / h(0);
     for i in 1..n - 1 {
-        diag[i] = 2.0 * (h[i - 1] + h[i]);
-        rhs[i] = 6.0 * (d[i] - d[i - 1]);
+        let d = (s[i + 1] - s[i]) / h(i);
+        diag[i] = 2.0 * (h(i - 1) + h(i));
+        m[i] = 6.0 * (d - d_before);
+        d_before = d;
     }
     for i in 2..n - 1 {
-        let w = h[i - 1] / diag[i - 1];
-        diag[i] -= w * h[i - 1];
-        rhs[i] -= w * rhs[i - 1];
+        let w = h(i - 1) / diag[i - 1];
+        diag[i] -= w * h(i - 1);
+        m[i] -= w * m[i - 1];
     }
     for i in (1..n - 1).rev() {
-        let next = if i + 1 < n - 1 { h[i] * m[i + 1] } else { 0.0 };
-        m[i] = (rhs[i] - next) / diag[i];
+        let next = if i + 1 < n - 1 { h(i) * m[i + 1] } else { 0.0 };
+        m[i] = (m[i] - next) / diag[i];
     }
     m
 }

@@ -103,8 +103,11 @@ impl Iso8608 {
         let n = points.next_power_of_two();
         let dn = 1.0 / period;
         let mut rng = SplitMix64(seed);
-        let mut harmonics = Vec::new();
-        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+        let mut harmonics = Vec::with_capacity(n / 2);
+        // One more point than the transform's closes the spline's last piece (below).
+        let mut re = Vec::with_capacity(n + 1);
+        re.resize(n, 0.0);
+        let mut im = vec![0.0; n];
         for k in 1..n / 2 {
             let nk = k as f64 * dn;
             let (lo, hi) = ((nk - 0.5 * dn).max(n_min), (nk + 0.5 * dn).min(n_max));
