@@ -450,10 +450,8 @@ fn rodas_step<S: Rosenbrock>(
     let a6 = [a[6], a[7], a[8], a[9], 1.0];
     st.run(k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
     st.stats.linear_solves += 6;
-    combine_into(y_new, y, a6, k);
-    for (v, e) in y_new.as_mut().iter_mut().zip(k[5].as_ref()) {
-        *v += e;
-    }
+    // The new state: stage 6's point and k_6 (a weight of 1 adds it exactly).
+    combine_into(y_new, y, [a6[0], a6[1], a6[2], a6[3], a6[4], 1.0], k);
     if y_new.as_ref().iter().any(|v| !v.is_finite()) {
         return Err("non-finite state in a stage".into());
     }
@@ -463,11 +461,37 @@ fn rodas_step<S: Rosenbrock>(
 /// `out = base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
 #[inline(always)]
 fn combine_into<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, base: &V, coefs: [f64; M], k: &[V]) {
+    combine_plus(out, base, coefs, k, 0.0, None)
+}
+
+/// `out = base + sum_j coefs[j] k_j (+ e x)` in one pass over the states (each state's sum in
+/// the order of the terms, the numbers of one pass a term), the width `M` known to the compiler.
+#[inline(always)]
+fn combine_plus<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, base: &V, coefs: [f64; M], k: &[V], e: f64, x: Option<&V>) {
     let o = out.as_mut();
-    o.copy_from_slice(base.as_ref());
-    for (j, c) in coefs.iter().enumerate() {
-        for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
-            *v += c * kj;
+    let n = o.len();
+    // Every slice cut to the state's length: no bounds checks in the loop.
+    let base = &base.as_ref()[..n];
+    let ks: [&[f64]; M] = std::array::from_fn(|j| &k[j].as_ref()[..n]);
+    match x {
+        Some(x) => {
+            let x = &x.as_ref()[..n];
+            for (i, v) in o.iter_mut().enumerate() {
+                let mut sum = base[i];
+                for j in 0..M {
+                    sum += coefs[j] * ks[j][i];
+                }
+                *v = sum + e * x[i];
+            }
+        }
+        None => {
+            for (i, v) in o.iter_mut().enumerate() {
+                let mut sum = base[i];
+                for j in 0..M {
+                    sum += coefs[j] * ks[j][i];
+                }
+                *v = sum;
+            }
         }
     }
 }
@@ -495,11 +519,7 @@ impl<S: Rosenbrock> Stage<'_, S> {
         self.stats.rhs_evals += 1;
         let (done, rest) = k.split_at_mut(i);
         let r = &mut rest[0];
-        combine_into(r, self.fi, c.map(|c| c * self.inv_h), done);
-        let hd = self.h * d;
-        for (v, ft) in r.as_mut().iter_mut().zip(self.dfdt.as_ref()) {
-            *v += hd * ft;
-        }
+        combine_plus(r, self.fi, c.map(|c| c * self.inv_h), done, self.h * d, Some(self.dfdt));
         self.sys.solve_factored(self.lu, r);
     }
 }
