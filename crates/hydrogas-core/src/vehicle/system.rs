@@ -26,7 +26,7 @@
 //! the hull's Schur complement `S = H - sum B_i A_i^-1 C_i` (at most 4 x 4)
 //! too, so a step costs in proportion to the number of stations.
 
-use super::{Suspension, Vehicle};
+use super::{Linkage, Suspension, Vehicle};
 use crate::road::{Profile, Road};
 use crate::solver::{BlockLu, Rosenbrock};
 use crate::unit::driven::Partials;
@@ -80,6 +80,8 @@ pub struct VehicleSystem<'a> {
     /// five instants but nine times (its last stages, the next step's first
     /// right-hand side, Jacobian and `f_t` share the step's end).
     road_seen: Vec<Cell<(f64, Profile)>>,
+    /// Each element's linkage at the last travel asked (`link_at`).
+    link_seen: Vec<Cell<(f64, Linkage)>>,
 }
 
 /// The arrow-shaped Jacobian: hull block, and per station its own block and its two couplings.
@@ -115,7 +117,8 @@ impl<'a> VehicleSystem<'a> {
         let road_seen = vec![Cell::new((f64::NAN, Profile::FLAT)); vehicle.stations.len()];
         let sizes = vehicle.stations.iter().map(|st| 2 + st.suspension.states()).collect();
         let mountings = vehicle.stations.iter().map(|st| super::geometry::Prepared::new(st.mounting)).collect();
-        VehicleSystem { vehicle, road, speed, nh, offsets, dim, sizes, front: vehicle.front(), mountings, road_seen }
+        let link_seen = vec![Cell::new((f64::NAN, Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN })); vehicle.stations.len()];
+        VehicleSystem { vehicle, road, speed, nh, offsets, dim, sizes, front: vehicle.front(), mountings, road_seen, link_seen }
     }
 
     /// Size of station `i`'s block.
@@ -171,6 +174,21 @@ impl<'a> VehicleSystem<'a> {
         Travel { z: -e.s, zd: -e.sd, zdd: 0.0 }
     }
 
+    /// The element's displacement and motion ratio at station `i`'s travel `omega` from the
+    /// reference (NaN where a trailing arm cannot reach). A step asks it at one state up to six
+    /// times (its domain check, projection and validity watch, the next step's right-hand side,
+    /// Jacobian and `f_t`), and an arm's costs two roots and four divisions: the last answer is kept.
+    fn link_at(&self, i: usize, omega: f64) -> Linkage {
+        let seen = &self.link_seen[i];
+        let (omega_seen, link) = seen.get();
+        if omega_seen == omega {
+            return link;
+        }
+        let link = self.mountings[i].at(omega).unwrap_or(Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
+        seen.set((omega, link));
+        link
+    }
+
     /// Station `i`'s travel and the element's displacement at `y`, without the road.
     pub fn linkage(&self, i: usize, y: &[f64]) -> StationEval {
         let v = self.vehicle;
@@ -180,23 +198,17 @@ impl<'a> VehicleSystem<'a> {
         let x = if self.nh == 4 { st.x } else { 0.0 };
         let w = y[o] - zb - x * th;
         let wd = y[o + 1] - vb - x * om;
-        let link = self.mountings[i].at(v.statics.stations[i].travel + w).unwrap_or(super::Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
+        let link = self.link_at(i, v.statics.stations[i].travel + w);
         StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() }
     }
 
     /// Station `i`'s motion at `(t, y)`: travel, the element's displacement, the road and the tyre.
     pub fn motion(&self, i: usize, t: f64, y: &[f64]) -> StationEval {
-        let v = self.vehicle;
-        let st = &v.stations[i];
-        let stat = &v.statics.stations[i];
+        let st = &self.vehicle.stations[i];
+        let stat = &self.vehicle.statics.stations[i];
         let o = self.offsets[i];
-        let (zb, th, vb, om) = self.hull(y);
         let (zw, vw) = (y[o], y[o + 1]);
-        let x = if self.nh == 4 { st.x } else { 0.0 };
-        let w = zw - zb - x * th;
-        let wd = vw - vb - x * om;
-        let link = self.mountings[i].at(stat.travel + w).unwrap_or(super::Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
-        let mut e = StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() };
+        let mut e = self.linkage(i, y);
         e.road = self.road_at(i, t);
         e.road_rate = self.speed * e.road.slope;
         e.deflection = e.road.h - zw + stat.tyre_deflection;
