@@ -44,6 +44,17 @@ impl<const N: usize> Lu<N> {
         self.decompose()
     }
 
+    /// Factorises `a` (`N x N` row-major) into `self` in place, as [`Self::factor`] would.
+    #[inline(always)]
+    pub fn refactor(&mut self, a: &[f64]) -> bool {
+        assert_eq!(a.len(), N * N);
+        for (row, ar) in self.lu.iter_mut().zip(a.chunks_exact(N)) {
+            row.copy_from_slice(ar);
+        }
+        self.perm = std::array::from_fn(|i| i);
+        self.decompose()
+    }
+
     /// LU in place of what `self.lu` holds, `perm` the identity on entry.
     #[inline(always)]
     fn decompose(&mut self) -> bool {
@@ -222,8 +233,27 @@ fn square<const N: usize>(a: &[f64]) -> [[f64; N]; N] {
 }
 
 impl BlockLu {
-    /// Factorises the `n x n` row-major `a` into `self`; false when singular.
+    /// Storage for the factors of an `n x n` block (the fixed sizes' own variant).
+    pub fn of_size(n: usize) -> Self {
+        match n {
+            2 => BlockLu::Two(Lu::identity()),
+            4 => BlockLu::Four(Lu::identity()),
+            6 => BlockLu::Six(Lu::identity()),
+            7 => BlockLu::Seven(Lu::identity()),
+            _ => BlockLu::default(),
+        }
+    }
+
+    /// Factorises the `n x n` row-major `a` into `self`; false when singular. A fixed size
+    /// already in its variant is factorised in place (a vehicle's hull, at every step).
     pub fn refactor(&mut self, a: &[f64], n: usize) -> bool {
+        match (n, &mut *self) {
+            (2, BlockLu::Two(lu)) => return lu.refactor(a),
+            (4, BlockLu::Four(lu)) => return lu.refactor(a),
+            (6, BlockLu::Six(lu)) => return lu.refactor(a),
+            (7, BlockLu::Seven(lu)) => return lu.refactor(a),
+            _ => {}
+        }
         let done = match n {
             2 => Lu::factor(square::<2>(a)).map(BlockLu::Two),
             4 => Lu::factor(square::<4>(a)).map(BlockLu::Four),

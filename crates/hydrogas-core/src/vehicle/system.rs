@@ -26,9 +26,9 @@
 //! the hull's Schur complement `S = H - sum B_i A_i^-1 C_i` (at most 4 x 4)
 //! too, so a step costs in proportion to the number of stations.
 
-use super::{Linkage, Suspension, Vehicle};
+use super::{Linkage, Mounting, Suspension, Vehicle};
 use crate::road::{Profile, Road};
-use crate::solver::{BlockLu, Rosenbrock};
+use crate::solver::{BlockLu, Lu, Rosenbrock};
 use crate::unit::driven::Partials;
 use crate::unit::Travel;
 use std::cell::Cell;
@@ -179,12 +179,17 @@ impl<'a> VehicleSystem<'a> {
     /// times (its domain check, projection and validity watch, the next step's right-hand side,
     /// Jacobian and `f_t`), and an arm's costs two roots and four divisions: the last answer is kept.
     fn link_at(&self, i: usize, omega: f64) -> Linkage {
+        let nan = Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN };
+        if let Mounting::Direct = self.vehicle.stations[i].mounting {
+            // Direct mounting: `s = -omega`, cheaper than a look at the last answer.
+            return self.mountings[i].at(omega).unwrap_or(nan);
+        }
         let seen = &self.link_seen[i];
         let (omega_seen, link) = seen.get();
         if omega_seen == omega {
             return link;
         }
-        let link = self.mountings[i].at(omega).unwrap_or(Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN });
+        let link = self.mountings[i].at(omega).unwrap_or(nan);
         seen.set((omega, link));
         link
     }
@@ -277,26 +282,126 @@ impl<'a> VehicleSystem<'a> {
         if self.nh == 4 { (2, Some(3)) } else { (1, None) }
     }
 
-    /// The hull's rate rows (`v_b`, and `omega` in pitch): the only hull rows a station's forces enter.
-    #[inline]
-    fn rate_rows(&self) -> &'static [usize] {
-        if self.nh == 4 { &[2, 3] } else { &[1] }
-    }
-
     /// `dw/d(hull states)` and `dw'/d(hull states)` of station `i`.
     fn hull_gradients(&self, i: usize) -> ([f64; 4], [f64; 4]) {
         let x = self.vehicle.stations[i].x;
         if self.nh == 4 { ([-1.0, -x, 0.0, 0.0], [0.0, 0.0, -1.0, -x]) } else { ([-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]) }
     }
+
+    /// [`Rosenbrock::factor`] for a hull of `NH` states: each station's share
+    /// ([`factor_station`], the common block sizes with their size known to the compiler), then
+    /// the hull's Schur complement `S = diag I - J_hh - sum B_i W_i`.
+    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
+        let mut schur = [0.0; 16];
+        let schur = &mut schur[..NH * NH];
+        for (s, j) in schur.iter_mut().zip(&jac.hh) {
+            *s = -j;
+        }
+        for c in 0..NH {
+            schur[c * NH + c] += diag;
+        }
+        for (i, (lu, (w, b))) in f.blocks.iter_mut().zip(f.w.iter_mut().zip(f.b.iter_mut())).enumerate() {
+            let (ss, sh, hs) = (&jac.ss[i], &jac.sh[i], &jac.hs[i]);
+            let x = self.vehicle.stations[i].x;
+            let ok = match lu {
+                BlockLu::Seven(l) => factor_station::<7, NH>(l, ss, sh, hs, diag, x, w, b, schur),
+                BlockLu::Six(l) => factor_station::<6, NH>(l, ss, sh, hs, diag, x, w, b, schur),
+                _ => self.factor_any::<NH>(lu, ss, sh, hs, diag, x, w, b, schur),
+            };
+            if !ok {
+                return false;
+            }
+        }
+        f.schur.refactor(schur, NH)
+    }
+
+    /// A station's share of the factorisation for a block of any size ([`factor_station`]'s steps).
+    #[allow(clippy::too_many_arguments)]
+    fn factor_any<const NH: usize>(&self, lu: &mut BlockLu, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, w: &mut [f64], b: &mut [f64], schur: &mut [f64]) -> bool {
+        let m = b.len() / NH;
+        if !lu.refactor_shifted(ss, diag, m) {
+            return false;
+        }
+        let solved = if NH == 4 { [0, 2] } else { [0, 1] };
+        for c in solved {
+            let col = &mut w[c * m..(c + 1) * m];
+            for (r, v) in col.iter_mut().enumerate() {
+                *v = -sh[r * NH + c];
+            }
+            lu.solve(col);
+        }
+        if NH == 4 {
+            for (from, to) in [(0, 1), (2, 3)] {
+                let (head, tail) = w.split_at_mut(to * m);
+                for (v, u) in tail[..m].iter_mut().zip(&head[from * m..(from + 1) * m]) {
+                    *v = x * u;
+                }
+            }
+        }
+        for (v, j) in b.iter_mut().zip(hs) {
+            *v = -j;
+        }
+        for r in rate_rows::<NH>() {
+            let brow = &b[r * m..(r + 1) * m];
+            for (sv, wcol) in schur[r * NH..(r + 1) * NH].iter_mut().zip(w.chunks_exact(m)) {
+                *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
+            }
+        }
+        true
+    }
+
+    /// [`Rosenbrock::solve_factored`] for a hull of `NH` states: each station's block solve and
+    /// its push on the hull ([`forward`]), the hull's, then each station's back substitution
+    /// ([`backward`]); the common block sizes with their size known to the compiler (loops
+    /// unrolled), the same sums in the same order for every size.
+    fn solve_with<const NH: usize>(&self, f: &Factor, x: &mut [f64]) {
+        let mut bh = [0.0; NH];
+        bh.copy_from_slice(&x[..NH]);
+        for ((lu, b), (&o, &m)) in f.blocks.iter().zip(&f.b).zip(self.offsets.iter().zip(&self.sizes)) {
+            let t = &mut x[o..o + m];
+            match lu {
+                BlockLu::Seven(l) => forward::<7, NH>(|t| l.solve(t), b, t, &mut bh),
+                BlockLu::Six(l) => forward::<6, NH>(|t| l.solve(t), b, t, &mut bh),
+                _ => {
+                    lu.solve(t);
+                    for r in rate_rows::<NH>() {
+                        bh[r] -= b[r * m..(r + 1) * m].iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
+                    }
+                }
+            }
+        }
+        f.schur.solve(&mut bh);
+        x[..NH].copy_from_slice(&bh);
+        for (w, (&o, &m)) in f.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
+            let t = &mut x[o..o + m];
+            match m {
+                7 => backward::<7, NH>(w, t, &bh),
+                6 => backward::<6, NH>(w, t, &bh),
+                _ => {
+                    for (col, c) in w.chunks_exact(m).zip(bh) {
+                        for (v, wk) in t.iter_mut().zip(col) {
+                            *v -= wk * c;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The hull's rate rows (`v_b`, and `omega` in pitch) for a hull of `NH` states: its last
+/// `NH / 2`, the only hull rows a station's forces enter.
+const fn rate_rows<const NH: usize>() -> std::ops::Range<usize> {
+    NH / 2..NH
 }
 
 /// A station's block solve `t = A^-1 t` and its push on the hull, `bh -= B t`
-/// (the hull's rate rows alone), for a block of `M` rows.
+/// (the hull's rate rows alone), for a block of `M` rows and a hull of `NH` states.
 #[inline(always)]
-fn forward<const M: usize>(solve: impl FnOnce(&mut [f64; M]), b: &[f64], t: &mut [f64], rows: &[usize], bh: &mut [f64; 4]) {
+fn forward<const M: usize, const NH: usize>(solve: impl FnOnce(&mut [f64; M]), b: &[f64], t: &mut [f64], bh: &mut [f64; NH]) {
     let t: &mut [f64; M] = t.try_into().expect("one value a row");
     solve(t);
-    for &r in rows {
+    for r in rate_rows::<NH>() {
         let brow: &[f64; M] = b[r * M..(r + 1) * M].try_into().expect("one value a row");
         bh[r] -= brow.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
     }
@@ -304,7 +409,7 @@ fn forward<const M: usize>(solve: impl FnOnce(&mut [f64; M]), b: &[f64], t: &mut
 
 /// A station's back substitution `t -= W x_hull` for a block of `M` rows.
 #[inline(always)]
-fn backward<const M: usize>(w: &[f64], t: &mut [f64], bh: [f64; 4]) {
+fn backward<const M: usize, const NH: usize>(w: &[f64], t: &mut [f64], bh: &[f64; NH]) {
     let t: &mut [f64; M] = t.try_into().expect("one value a row");
     for (col, c) in w.chunks_exact(M).zip(bh) {
         let col: &[f64; M] = col.try_into().expect("one value a row");
@@ -312,6 +417,56 @@ fn backward<const M: usize>(w: &[f64], t: &mut [f64], bh: [f64; 4]) {
             *v -= wk * c;
         }
     }
+}
+
+/// A station's share of the stage matrix's factorisation, for a block of `M` rows and a hull
+/// of `NH` states: its block `A = diag I - J_ss` factorised into `lu`, `W = A^-1 C` into `w`
+/// (`C = -J_sh`, column-major), `B = -J_hs` into `b`, and `S -= B W` (`S` the hull's Schur
+/// complement, `NH x NH` row-major). The station sees the hull through `w = z_w - z_b - x theta`
+/// alone, so in pitch `C`'s pitch columns are `x` times its heave columns: two solves, not
+/// four; and `B`'s rows are zero but for the hull's rate rows. False when `A` is singular.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn factor_station<const M: usize, const NH: usize>(
+    lu: &mut Lu<M>,
+    ss: &[f64],
+    sh: &[f64],
+    hs: &[f64],
+    diag: f64,
+    x: f64,
+    w: &mut [f64],
+    b: &mut [f64],
+    schur: &mut [f64],
+) -> bool {
+    if !lu.refactor_shifted(ss, diag) {
+        return false;
+    }
+    let solved = if NH == 4 { [0, 2] } else { [0, 1] };
+    for c in solved {
+        let col: &mut [f64; M] = (&mut w[c * M..(c + 1) * M]).try_into().expect("one value a row");
+        for (r, v) in col.iter_mut().enumerate() {
+            *v = -sh[r * NH + c];
+        }
+        lu.solve(col);
+    }
+    if NH == 4 {
+        for (from, to) in [(0, 1), (2, 3)] {
+            let (head, tail) = w.split_at_mut(to * M);
+            for (v, u) in tail[..M].iter_mut().zip(&head[from * M..(from + 1) * M]) {
+                *v = x * u;
+            }
+        }
+    }
+    for (v, j) in b.iter_mut().zip(hs) {
+        *v = -j;
+    }
+    for r in rate_rows::<NH>() {
+        let brow: &[f64; M] = b[r * M..(r + 1) * M].try_into().expect("one value a row");
+        for (sv, wcol) in schur[r * NH..(r + 1) * NH].iter_mut().zip(w.chunks_exact(M)) {
+            *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
+        }
+    }
+    true
 }
 
 impl Rosenbrock for VehicleSystem<'_> {
@@ -448,101 +603,24 @@ impl Rosenbrock for VehicleSystem<'_> {
         let n = self.vehicle.stations.len();
         let sizes: Vec<usize> = (0..n).map(|i| self.block(i)).collect();
         Factor {
-            blocks: vec![BlockLu::default(); n],
+            blocks: sizes.iter().map(|m| BlockLu::of_size(*m)).collect(),
             w: sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
             b: sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
-            schur: BlockLu::default(),
+            schur: BlockLu::of_size(nh),
         }
     }
 
     fn factor(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
-        let nh = self.nh;
-        let mut schur = [0.0; 16];
-        for (s, j) in schur.iter_mut().zip(&jac.hh) {
-            *s = -j;
+        match self.nh {
+            4 => self.factor_with::<4>(jac, diag, f),
+            _ => self.factor_with::<2>(jac, diag, f),
         }
-        for c in 0..nh {
-            schur[c * nh + c] += diag;
-        }
-        for i in 0..self.vehicle.stations.len() {
-            let m = self.block(i);
-            let lu = &mut f.blocks[i];
-            if !lu.refactor_shifted(&jac.ss[i], diag, m) {
-                return false;
-            }
-            // W = A^-1 C with C = -J_sh, one hull column at a time (column-major). The station
-            // sees the hull through w = z_w - z_b - x theta alone (`hull_gradients`), so C's pitch
-            // columns are x times its heave columns: two solves, not four.
-            let w = &mut f.w[i];
-            let solved = if nh == 4 { [0, 2].as_slice() } else { [0, 1].as_slice() };
-            for &c in solved {
-                let col = &mut w[c * m..(c + 1) * m];
-                for r in 0..m {
-                    col[r] = -jac.sh[i][r * nh + c];
-                }
-                lu.solve(col);
-            }
-            if nh == 4 {
-                let x = self.vehicle.stations[i].x;
-                for (from, to) in [(0, 1), (2, 3)] {
-                    let (head, tail) = w.split_at_mut(to * m);
-                    for (v, u) in tail[..m].iter_mut().zip(&head[from * m..(from + 1) * m]) {
-                        *v = x * u;
-                    }
-                }
-            }
-            // S -= B W with B = -J_hs, whose rows are zero but for the hull's rate rows.
-            let b = &mut f.b[i];
-            for (v, j) in b.iter_mut().zip(&jac.hs[i]) {
-                *v = -j;
-            }
-            for &r in self.rate_rows() {
-                let brow = &b[r * m..(r + 1) * m];
-                for (sv, wcol) in schur[r * nh..(r + 1) * nh].iter_mut().zip(w.chunks_exact(m)) {
-                    *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
-                }
-            }
-        }
-        f.schur.refactor(&schur[..nh * nh], nh)
     }
 
     fn solve_factored(&self, f: &Factor, x: &mut Vec<f64>) {
-        let nh = self.nh;
-        let mut bh = [0.0; 4];
-        bh[..nh].copy_from_slice(&x[..nh]);
-        // Every slice cut to its block's length, rows by chunks: no bounds checks in the loops.
-        let rows = self.rate_rows();
-        // The common block sizes with their size known to the compiler (loops unrolled); the same sums in the same order.
-        for ((lu, b), &o) in f.blocks.iter().zip(&f.b).zip(&self.offsets) {
-            let m = b.len() / nh;
-            let t = &mut x[o..o + m];
-            match lu {
-                BlockLu::Seven(l) => forward::<7>(|t| l.solve(t), b, t, rows, &mut bh),
-                BlockLu::Six(l) => forward::<6>(|t| l.solve(t), b, t, rows, &mut bh),
-                _ => {
-                    lu.solve(t);
-                    for &r in rows {
-                        bh[r] -= b[r * m..(r + 1) * m].iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
-                    }
-                }
-            }
-        }
-        f.schur.solve(&mut bh[..nh]);
-        x[..nh].copy_from_slice(&bh[..nh]);
-        for (w, &o) in f.w.iter().zip(&self.offsets) {
-            let m = w.len() / nh;
-            let t = &mut x[o..o + m];
-            match m {
-                7 => backward::<7>(w, t, bh),
-                6 => backward::<6>(w, t, bh),
-                _ => {
-                    for (col, c) in w.chunks_exact(m).zip(bh) {
-                        for (v, wk) in t.iter_mut().zip(col) {
-                            *v -= wk * c;
-                        }
-                    }
-                }
-            }
+        match self.nh {
+            4 => self.solve_with::<4>(f, x),
+            _ => self.solve_with::<2>(f, x),
         }
     }
 
