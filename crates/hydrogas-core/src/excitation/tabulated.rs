@@ -99,11 +99,12 @@ impl Tabulated {
     fn piece(&self, t: f64) -> usize {
         let last = self.t.len() - 2;
         if let Some(inv_h) = self.uniform {
-            let guess = ((t - self.t[0]) * inv_h).floor();
+            let guess = (t - self.t[0]) * inv_h;
             if !(guess >= 0.0) {
                 return 0;
             }
-            // The knots are i h only to rounding: step to the piece that holds t.
+            // The knots are i h only to rounding: step to the piece that holds t. (`as` truncates:
+            // the floor of a guess from 0, without the call to `floor` a baseline x86-64 build makes.)
             let mut i = (guess as usize).min(last);
             if t < self.t[i] && i > 0 {
                 i -= 1;

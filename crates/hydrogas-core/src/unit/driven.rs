@@ -138,8 +138,10 @@ impl PaperUnit {
         let mut j = [[0.0; N]; N];
         self.jacobian_at(t, y, &mut j);
         flatten(&j, p.jac);
+        // `travel_partials` needs the pressures' rates alone, not the gas's (a power and its log).
+        let [v1, v2, _] = self.volumes(t.z, y[paper::X]);
         let mut f = [0.0; N];
-        self.rhs_at(t, y, &mut f);
+        [f[paper::P1], f[paper::P2]] = self.pressure_rates(t, y, [v1, v2]);
         let (by_z, by_zd) = self.travel_partials(t, y, &f);
         p.by_z.fill(0.0);
         p.by_zd.fill(0.0);

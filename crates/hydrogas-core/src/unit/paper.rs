@@ -106,9 +106,8 @@ impl PaperUnit {
     #[inline(always)]
     pub(crate) fn rhs_at<const N: usize>(&self, tr: Travel, y: &[f64; N], dy: &mut [f64; N]) {
         let [v1, v2, vn] = self.volumes(tr.z, y[X]);
-        let q = self.flow(y);
         let af = self.float.area;
-        [dy[P1], dy[P2]] = self.oil.pressure_rates([v1, v2], [q - self.a1 * tr.zd, self.a2 * tr.zd - q - af * y[XDOT]]);
+        [dy[P1], dy[P2]] = self.pressure_rates(tr, y, [v1, v2]);
         dy[X] = y[XDOT];
         let temperature = y.get(TG).copied();
         let (pn, heating) = self.gas.pressure_and_heating(vn, temperature);
@@ -116,6 +115,14 @@ impl PaperUnit {
         if let (Some(gas), Some(t)) = (self.gas.thermal(), temperature) {
             dy[TG] = gas.temperature_rate_with(heating, t, vn, -af * y[XDOT]);
         }
+    }
+
+    /// The chambers' pressure rates `dP_1/dt`, `dP_2/dt` (continuity, eqs. 2-3) at their
+    /// volumes `[V_1, V_2]`: the orifice's flow and the pistons' displacement rates.
+    #[inline(always)]
+    pub(crate) fn pressure_rates(&self, tr: Travel, y: &[f64], volumes: [f64; 2]) -> [f64; 2] {
+        let q = self.flow(y);
+        self.oil.pressure_rates(volumes, [q - self.a1 * tr.zd, self.a2 * tr.zd - q - self.float.area * y[XDOT]])
     }
 
     /// Always inlined: the rig's system and the driven unit both call it, and a call a stage cost the rig 10 % of its stepping.
