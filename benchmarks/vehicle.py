@@ -12,7 +12,9 @@
   BDF and Radau at `rtol` 1e-6 on the first 10 s, per second of ride.
 - Pitch-plane vehicle `bmr-pitch` (six trailing-arm stations), the same road and run.
 - The cost of a step for 2, 4, 8 and 16 stations (direct mounting, 5 m between the end
-  stations, 10 s of the same road).
+  stations, 10 s of the same road): a step's cost a station and its spread, and the marginal
+  cost of a station, (cost(2n) - cost(n)) / n for 2->4, 4->8 and 8->16, and its spread (flat
+  for linear growth whatever the fixed part of a step; cubic growth would quadruple it).
 
 Times are the process's CPU time (time.process_time), best of 5 for the core:
 on a shared machine the wall clock measures the other jobs too.
@@ -188,6 +190,15 @@ def main() -> None:
     results["step_cost"] = costs
     results["step_cost_spread"] = max(per) / min(per)
     print(f"cost of a step a station: spread {max(per) / min(per):.2f}x over 2-16 stations")
+    # The marginal cost of a station, (cost(2n) - cost(n)) / n: what each doubling adds a station,
+    # free of the fixed part of a step; linear growth keeps it flat (cubic growth would quadruple it).
+    marginal = [{"stations_from": a["stations"], "stations_to": b["stations"], "us_per_step_station": (b["us_per_step"] - a["us_per_step"]) / a["stations"]}
+                for a, b in zip(costs, costs[1:])]
+    added = [m["us_per_step_station"] for m in marginal]
+    results["step_cost_marginal"] = marginal
+    results["step_cost_marginal_spread"] = max(added) / min(added)
+    print("marginal cost of a station: " + ", ".join(f"{m['stations_from']}->{m['stations_to']} {m['us_per_step_station']:.2f} us" for m in marginal)
+          + f" a step: spread {max(added) / min(added):.2f}x", flush=True)
     out = ROOT / "benchmarks" / "vehicle_results.json"
     out.write_text(json.dumps(results, indent=2) + "\n")
     print(f"wrote {out}")
