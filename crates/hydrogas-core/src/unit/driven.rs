@@ -90,6 +90,9 @@ pub trait Driven: Sync {
     }
     /// `dy = f(y, Z, dZ/dt)`; returns the compressive load `F_c` at `tr`.
     fn rhs(&self, y: &[f64], tr: Travel, dy: &mut [f64]) -> f64;
+    /// The compressive load `F_c` at `y` and `tr` alone, as [`Self::rhs`] returns it (a
+    /// vehicle's samples need the forces, not the unit's rates).
+    fn load(&self, y: &[f64], tr: Travel) -> f64;
     /// The partials of [`Self::rhs`] into `p`; returns the load with its partials in the motion.
     fn jacobian(&self, y: &[f64], tr: Travel, p: Partials<'_>) -> Load;
     /// Puts a state that integrates the travel back on the travel (the extended model's `zeta`).
@@ -182,6 +185,9 @@ impl Driven for PaperUnit {
         }
         -self.force(y, tr.zd, tr.zdd)
     }
+    fn load(&self, y: &[f64], tr: Travel) -> f64 {
+        -self.force(y, tr.zd, tr.zdd)
+    }
     fn jacobian(&self, y: &[f64], tr: Travel, mut p: Partials<'_>) -> Load {
         match y.len() {
             4 => self.driven_jacobian::<4>(y, tr, &mut p),
@@ -262,6 +268,9 @@ impl Driven for ExtendedUnit {
             _ => self.driven_rhs::<5>(&e, y, tr, dy),
         }
         self.load_of(&e, tr)
+    }
+    fn load(&self, y: &[f64], tr: Travel) -> f64 {
+        self.load_of(&self.evaluate(y, None), tr)
     }
     fn jacobian(&self, y: &[f64], tr: Travel, mut p: Partials<'_>) -> Load {
         let e = self.evaluate(y, None);

@@ -139,7 +139,7 @@ impl Watch<Vec<f64>> for Recorder<'_> {
         let v = sys.vehicle;
         let evals = &mut self.evals;
         evals.clear();
-        sys.evaluate(t, y, &mut self.dy, |_, e| evals.push(*e));
+        sys.evaluate_with(t, y, &mut self.dy, false, |_, e| evals.push(*e));
         let (zb, th, vb, om) = sys.hull(y);
         let (acc, pitch_acc) = if sys.nh == 4 { (self.dy[2], self.dy[3]) } else { (self.dy[1], 0.0) };
         let g = v.gravity;

@@ -224,7 +224,8 @@ impl<'a> VehicleSystem<'a> {
         e
     }
 
-    /// Station `i` at `(t, y)` with its forces; the unit's rates into `dy_unit` when asked.
+    /// Station `i` at `(t, y)` with its forces; the unit's rates into `dy_unit` when asked
+    /// (without them, the unit's load alone: `Driven::load`).
     pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
         let st = &self.vehicle.stations[i];
         let o = self.offsets[i];
@@ -235,10 +236,7 @@ impl<'a> VehicleSystem<'a> {
                 let yu = &y[o + 2..o + 2 + n];
                 let load = match dy_unit {
                     Some(dy) => u.driven().rhs(yu, Self::travel(&e), dy),
-                    None => {
-                        let mut scratch = [0.0; 8];
-                        u.driven().rhs(yu, Self::travel(&e), &mut scratch[..n])
-                    }
+                    None => u.driven().load(yu, Self::travel(&e)),
                 };
                 -load
             }
@@ -250,14 +248,20 @@ impl<'a> VehicleSystem<'a> {
     }
 
     /// `dy = f(t, y)`, calling `seen(i, eval)` for every station.
-    pub fn evaluate(&self, t: f64, y: &[f64], dy: &mut [f64], mut seen: impl FnMut(usize, &StationEval)) {
+    pub fn evaluate(&self, t: f64, y: &[f64], dy: &mut [f64], seen: impl FnMut(usize, &StationEval)) {
+        self.evaluate_with(t, y, dy, true, seen)
+    }
+
+    /// [`Self::evaluate`] without the units' own rates when `unit_rates` is false (their rows
+    /// of `dy` left as they were): the bodies' rates alone, all a sample needs.
+    pub fn evaluate_with(&self, t: f64, y: &[f64], dy: &mut [f64], unit_rates: bool, mut seen: impl FnMut(usize, &StationEval)) {
         let v = self.vehicle;
         let g = v.gravity;
         let (mut force, mut moment) = (0.0, 0.0);
         for (i, st) in v.stations.iter().enumerate() {
             let o = self.offsets[i];
             let m = self.block(i);
-            let e = self.station(i, t, y, Some(&mut dy[o + 2..o + m]));
+            let e = self.station(i, t, y, if unit_rates { Some(&mut dy[o + 2..o + m]) } else { None });
             let mu = v.statics.stations[i].unsprung_mass;
             dy[o] = y[o + 1];
             dy[o + 1] = (e.tyre - e.wheel_force) / mu - g;
