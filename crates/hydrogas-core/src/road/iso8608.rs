@@ -103,11 +103,16 @@ impl Iso8608 {
         let n = points.next_power_of_two();
         let dn = 1.0 / period;
         let mut rng = SplitMix64(seed);
-        let mut harmonics = Vec::with_capacity(n / 2);
-        // One more point than the transform's closes the spline's last piece (below).
+        let mut harmonics = Vec::new();
+        // The spectrum goes straight to its bit-reversed places (the transform's first step),
+        // the rest of both arrays left at +0. One more point than the transform's closes the
+        // spline's last piece (below).
+        let bits = n.trailing_zeros();
+        let reversed = |k: usize| k.reverse_bits() >> (usize::BITS - bits);
         let mut re = Vec::with_capacity(n + 1);
         re.resize(n, 0.0);
         let mut im = vec![0.0; n];
+        let mut top = 0;
         for k in 1..n / 2 {
             let nk = k as f64 * dn;
             let (lo, hi) = ((nk - 0.5 * dn).max(n_min), (nk + 0.5 * dn).min(n_max));
@@ -118,10 +123,22 @@ impl Iso8608 {
             let amp = (2.0 * gd0 * N0 * N0 * (1.0 / lo - 1.0 / hi)).sqrt();
             let phase = 2.0 * PI * rng.uniform();
             harmonics.push((nk, amp, phase));
-            re[k] = amp * phase.cos();
-            im[k] = amp * phase.sin();
+            re[reversed(k)] = amp * phase.cos();
+            im[reversed(k)] = amp * phase.sin();
+            top = k;
         }
-        fft_inverse(&mut re, &mut im);
+        // The harmonics lie below `K` (a power of two), so in bit-reversed order only every
+        // `g = N / K`-th value can be other than +0, at the start of its block of `g`. A butterfly
+        // whose second value is +0 hands on its first twice, to the bit (`a + 0 c = a`; +0 stays
+        // +0; no value is -0), so the transform's first `log2 g` passes make each block of `g`
+        // its first value over: that copy stands for them (a road of 1 km: 4 of 16 passes).
+        let g = n / (top + 1).next_power_of_two().min(n);
+        for (rb, ib) in re.chunks_exact_mut(g).zip(im.chunks_exact_mut(g)) {
+            let (r0, i0) = (rb[0], ib[0]);
+            rb.fill(r0);
+            ib.fill(i0);
+        }
+        butterflies(&mut re, &mut im, 2 * g);
         let step = period / n as f64;
         // One point past the period closes the last piece.
         let d: Vec<f64> = (0..=n).map(|j| j as f64 * step).collect();
@@ -174,6 +191,7 @@ impl Road for Iso8608 {
 
 /// In-place inverse DFT without normalisation, `x_j = sum_k X_k e^(2 pi i k j / N)`,
 /// by iterative radix-2 Cooley-Tukey (`N` a power of two).
+#[cfg(test)]
 fn fft_inverse(re: &mut [f64], im: &mut [f64]) {
     let n = re.len();
     assert!(n.is_power_of_two() && im.len() == n);
@@ -185,13 +203,21 @@ fn fft_inverse(re: &mut [f64], im: &mut [f64]) {
             im.swap(i, j);
         }
     }
+    butterflies(re, im, 2);
+}
+
+/// The butterflies of an inverse radix-2 transform in place, from its pass of blocks of
+/// `first` on (2 for the whole transform), its input in bit-reversed order.
+fn butterflies(re: &mut [f64], im: &mut [f64], first: usize) {
+    let n = re.len();
+    assert!(n.is_power_of_two() && im.len() == n);
     // Every twiddle from its own sine and cosine (no recurrence drift), worked out once for the
     // last pass: pass `len`'s `k`-th, `e^(2 pi i k / len)`, is the last's `k n / len`-th, and the
     // same number (`2 pi / len` and `2 pi / n` differ by a power of two, so their products with
     // `k` and `k n / len` round alike).
     let angle = 2.0 * PI / n as f64;
     let tw: Vec<(f64, f64)> = (0..n / 2).map(|k| (angle * k as f64).sin_cos()).map(|(s, c)| (c, s)).collect();
-    let mut len = 2;
+    let mut len = first;
     while len <= n {
         let half = len / 2;
         let stride = n / len;
