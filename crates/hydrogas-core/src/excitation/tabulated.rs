@@ -34,6 +34,13 @@ impl Tabulated {
     /// The spline through `(time, displacement)`: at least four samples,
     /// finite, time strictly increasing.
     pub fn new(time: Vec<f64>, displacement: Vec<f64>) -> Result<Self, Error> {
+        Self::new_with_scratch(time, displacement, Vec::new())
+    }
+
+    /// [`Self::new`] with `scratch` (any contents, any length) as the elimination's working
+    /// storage: a road hands its transform's spent imaginary part, one large array fewer to
+    /// allocate and fault in.
+    pub fn new_with_scratch(time: Vec<f64>, displacement: Vec<f64>, scratch: Vec<f64>) -> Result<Self, Error> {
         let n = time.len();
         if n != displacement.len() {
             return Err(Error::excitation(format!("{n} times but {} displacements", displacement.len())));
@@ -47,7 +54,7 @@ impl Tabulated {
         if let Some(i) = (1..n).find(|&i| time[i] <= time[i - 1]) {
             return Err(Error::excitation(format!("time must increase: sample {i} at {} s follows {} s", time[i], time[i - 1])));
         }
-        let m = natural_second_derivatives(&time, &displacement);
+        let m = natural_second_derivatives(&time, &displacement, scratch);
         let h = (time[n - 1] - time[0]) / (n - 1) as f64;
         let uniform = (0..n).all(|i| (time[i] - (time[0] + i as f64 * h)).abs() <= 1e-9 * h).then_some(1.0 / h);
         Ok(Tabulated { t: time, s: displacement, m, scales: OnceLock::new(), uniform })
@@ -123,12 +130,13 @@ impl Tabulated {
 
 /// Second derivatives of the natural cubic spline through `(t, s)` (Thomas' algorithm), the
 /// right-hand side eliminated in place of the result (a road's spline has 65,000 knots).
-fn natural_second_derivatives(t: &[f64], s: &[f64]) -> Vec<f64> {
+fn natural_second_derivatives(t: &[f64], s: &[f64], mut diag: Vec<f64>) -> Vec<f64> {
     let n = t.len();
     // Interior equations: h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (d_i - d_{i-1}).
     let h = |i: usize| t[i + 1] - t[i];
     let mut m = vec![0.0; n];
-    let mut diag = vec![0.0; n];
+    // Every value the elimination reads is written first (`diag[i]` for `i` in `1..n - 1`).
+    diag.resize(n, 0.0);
     let mut d_before = (s[1] - s[0]) / h(0);
     for i in 1..n - 1 {
         let d = (s[i + 1] - s[i]) / h(i);

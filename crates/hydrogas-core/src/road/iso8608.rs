@@ -111,7 +111,9 @@ impl Iso8608 {
         let reversed = |k: usize| k.reverse_bits() >> (usize::BITS - bits);
         let mut re = Vec::with_capacity(n + 1);
         re.resize(n, 0.0);
-        let mut im = vec![0.0; n];
+        // Spent after the transform, the imaginary part is the spline's working storage (n + 1).
+        let mut im = Vec::with_capacity(n + 1);
+        im.resize(n, 0.0);
         let mut top = 0;
         for k in 1..n / 2 {
             let nk = k as f64 * dn;
@@ -144,7 +146,7 @@ impl Iso8608 {
         let d: Vec<f64> = (0..=n).map(|j| j as f64 * step).collect();
         let mut h = re;
         h.push(h[0]);
-        let spline = Tabulated::new(d, h).map_err(|e| Error::parameter("road", e.to_string()))?;
+        let spline = Tabulated::new_with_scratch(d, h, im).map_err(|e| Error::parameter("road", e.to_string()))?;
         Ok(Iso8608 { gd0, n_min, n_max, seed, period, harmonics, spline })
     }
 
