@@ -178,6 +178,7 @@ impl<'a> VehicleSystem<'a> {
     /// reference (NaN where a trailing arm cannot reach). A step asks it at one state up to six
     /// times (its domain check, projection and validity watch, the next step's right-hand side,
     /// Jacobian and `f_t`), and an arm's costs two roots and four divisions: the last answer is kept.
+    #[inline(always)]
     fn link_at(&self, i: usize, omega: f64) -> Linkage {
         let nan = Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN };
         if let Mounting::Direct = self.vehicle.stations[i].mounting {
@@ -195,6 +196,7 @@ impl<'a> VehicleSystem<'a> {
     }
 
     /// Station `i`'s travel and the element's displacement at `y`, without the road.
+    #[inline(always)]
     pub fn linkage(&self, i: usize, y: &[f64]) -> StationEval {
         let v = self.vehicle;
         let st = &v.stations[i];
@@ -208,6 +210,7 @@ impl<'a> VehicleSystem<'a> {
     }
 
     /// Station `i`'s motion at `(t, y)`: travel, the element's displacement, the road and the tyre.
+    #[inline(always)]
     pub fn motion(&self, i: usize, t: f64, y: &[f64]) -> StationEval {
         let st = &self.vehicle.stations[i];
         let stat = &self.vehicle.statics.stations[i];
@@ -226,6 +229,7 @@ impl<'a> VehicleSystem<'a> {
 
     /// Station `i` at `(t, y)` with its forces; the unit's rates into `dy_unit` when asked
     /// (without them, the unit's load alone: `Driven::load`).
+    #[inline(always)]
     pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
         let st = &self.vehicle.stations[i];
         let o = self.offsets[i];
