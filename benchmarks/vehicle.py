@@ -179,6 +179,12 @@ def main() -> None:
           f"{st6['rejected_steps']} rejected)", flush=True)
 
     short = times[times <= 10.0 + 1e-9]
+    # What a ride costs before its first step (the road built, 1 km of ISO 8608: 65,536 knots;
+    # the run set up; the result handed over), in every figure below: a ride of one sample.
+    two = _core.CoreVehicle(vehicle(2))
+    fixed, _ = timed(lambda: _core.ride(two, road, SPEED, times[:1]), CORE_REPEAT)
+    results["ride_fixed_cpu_s"] = fixed
+    print(f"a ride's fixed cost (no step): {fixed * 1e3:.2f} ms CPU", flush=True)
     costs = []
     for n in (2, 4, 8, 16):
         v = _core.CoreVehicle(vehicle(n))
