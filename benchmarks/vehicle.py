@@ -2,13 +2,22 @@
 
 - Quarter vehicle `bmr-quarter` (the BMR unit, paper model, mounted directly; its numbers
   in tests/reference/scipy_vehicle.py's form), ISO 8608 class D, 1 km at 30 km/h (120 s),
-  sampled at 200 Hz. Equal accuracy as a work-precision comparison: the core at five
-  `rtol` (1e-3 .. 1e-5) and SciPy's solve_ivp LSODA with the analytic Jacobian
-  (tests/reference/scipy_vehicle.py) at four (1e-4 .. 1e-7), each run's error the largest
+  sampled at 200 Hz. Equal accuracy as a work-precision comparison: the core at ten
+  `rtol` (1e-3 .. 3e-8) and SciPy's solve_ivp LSODA with the analytic Jacobian
+  (tests/reference/scipy_vehicle.py) at five (1e-4 .. 1e-8), each run's error the largest
   (and the r.m.s.) difference of its hull acceleration from a tight run of the core
-  (`rtol` 1e-8), over the hull acceleration's r.m.s.; each solver's CPU time interpolated
+  (`rtol` 1e-10), over the hull acceleration's r.m.s.; each solver's CPU time interpolated
   (log-log, between its two runs that bracket it) at the same error, and the ratio of the
-  two times reported at the core's default error and at errors both solvers reach.
+  two times reported at the core's default error and at every error both solvers reach.
+  The core's runs span LSODA's errors (down to its tightest), so that no error LSODA
+  reaches is left out of the comparison; below `rtol` 1e-6 the core's `atol` follows its
+  `rtol` (`min(1e-6, rtol)`: the default 1e-6 there would floor its error), at and above
+  it is the rides' default. `work_precision_previous_range` repeats the comparison over
+  the runs this benchmark made before (core 1e-3 .. 1e-5, LSODA 1e-4 .. 1e-7), from the
+  same runs, for a before/after at one machine state.
+  The reference checked against SciPy's Radau at `rtol` 1e-8 on the first 10 s, and
+  against the core at `rtol` 1e-12 there (`reference_check`). (The reference was the core
+  at `rtol` 1e-8 while the tightest runs stopped at 1e-5 and 1e-7: 1.2e-6 from Radau.)
   BDF and Radau at `rtol` 1e-6 on the first 10 s, per second of ride.
 - Pitch-plane vehicle `bmr-pitch` (six trailing-arm stations), the same road and run.
 - The cost of a step for 2, 4, 8 and 16 stations (direct mounting, 5 m between the end
@@ -44,8 +53,13 @@ SPEED = 30 / 3.6
 RATE = 200.0
 # bmr-quarter's station (python/hydrogas/data/vehicles/bmr-quarter.toml) in the SciPy model's terms.
 QUARTER = {"wheel_mass": 250.0, "tyre_stiffness": 1.0e6, "tyre_damping": 1500.0}
-CORE_RTOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
-LSODA_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7]
+CORE_RTOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8]
+LSODA_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
+# The runs the comparison used before it spanned LSODA's errors (work_precision_previous_range).
+PREVIOUS_CORE_RTOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
+PREVIOUS_LSODA_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7]
+# The rides' default atol (RIDE_ATOL); below it the core's atol follows its rtol.
+RIDE_ATOL = 1e-6
 # Best of 5 for the core's runs (a fraction of a second each): on a shared machine a best of 3 still wandered by 50 %.
 CORE_REPEAT = 5
 
@@ -120,15 +134,16 @@ def main() -> None:
     results = {"cpu": cpu(), "duration_s": duration, "speed_m_s": SPEED, "road": road, "load_average_at_start": os.getloadavg()[0]}
 
     quarter = _core.CoreVehicle(vehicle(1))
-    ref = _core.ride(quarter, road, SPEED, times, rtol=1e-8, atol=1e-10)
+    ref = _core.ride(quarter, road, SPEED, times, rtol=1e-10, atol=1e-12)
     core_runs = []
     for rtol in CORE_RTOLS:
-        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol), CORE_REPEAT)
+        atol = min(RIDE_ATOL, rtol)
+        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol), CORE_REPEAT)
         e_max, e_rms = errors(run["hull_heave_acc"], ref["hull_heave_acc"], skip)
         st = run["meta"]["stats"]
-        core_runs.append({"rtol": rtol, "cpu_s": seconds, "steps": st["accepted_steps"] + st["rejected_steps"],
+        core_runs.append({"rtol": rtol, "atol": atol, "cpu_s": seconds, "steps": st["accepted_steps"] + st["rejected_steps"],
                           "rejected": st["rejected_steps"], "error_max": e_max, "error_rms": e_rms})
-        print(f"core quarter vehicle rtol {rtol:g}: {seconds:.3f} s CPU ({duration / seconds:.0f}x real time, "
+        print(f"core quarter vehicle rtol {rtol:g} atol {atol:g}: {seconds:.3f} s CPU ({duration / seconds:.0f}x real time, "
               f"{st['accepted_steps'] + st['rejected_steps']} steps), hull acceleration error max {e_max:.2e} rms {e_rms:.2e} of its r.m.s.",
               flush=True)
     default = min(core_runs, key=lambda r: abs(np.log(r["rtol"] / 3e-4)))
@@ -149,6 +164,19 @@ def main() -> None:
                            "error_max": e_max, "error_rms": e_rms})
         print(f"SciPy {method} rtol {rtol:g} over {span:.0f} s: {out['seconds']:.2f} s CPU, error max {e_max:.2e} rms {e_rms:.2e}", flush=True)
     results["quarter_scipy"] = scipy_runs
+    # The reference against an independent solver: SciPy's Radau (its own model, tests/reference) tight, on the first 10 s.
+    span = min(10.0, duration)
+    t_check = times[times <= span + 1e-9]
+    radau = scipy_vehicle.ride(veh, d, h, SPEED, t_check, rtol=1e-8, method="Radau")
+    tighter = _core.ride(quarter, road, SPEED, t_check, rtol=1e-12, atol=1e-14)
+    a_ref = ref["hull_heave_acc"][: len(t_check)]
+    check = {"span_s": span, "radau_rtol": 1e-8, "radau_cpu_s": radau["seconds"]}
+    for name, other in (("radau", radau["hull_heave_acc"]), ("core_rtol_1e-12", tighter["hull_heave_acc"])):
+        e_max, e_rms = errors(other, a_ref, skip)
+        check[f"{name}_error_max"], check[f"{name}_error_rms"] = e_max, e_rms
+    results["reference_check"] = check
+    print(f"reference (core rtol 1e-10) against Radau rtol 1e-8 over {span:.0f} s: max {check['radau_error_max']:.1e}, "
+          f"rms {check['radau_error_rms']:.1e}; against the core at rtol 1e-12: max {check['core_rtol_1e-12_error_max']:.1e}", flush=True)
     lsoda = [r for r in scipy_runs if r["method"] == "LSODA"]
     for r in scipy_runs:
         if r["span_s"] < duration:
@@ -156,16 +184,20 @@ def main() -> None:
     # Equal accuracy: each solver's time interpolated at the same error (largest sample error; r.m.s. error).
     wp = {key: work_precision(core_runs, lsoda, key) for key in ("error_max", "error_rms")}
     results["work_precision"] = wp
+    previous = ([r for r in core_runs if r["rtol"] in PREVIOUS_CORE_RTOLS], [r for r in lsoda if r["rtol"] in PREVIOUS_LSODA_RTOLS])
+    results["work_precision_previous_range"] = {key: work_precision(*previous, key) for key in ("error_max", "error_rms")}
     at_default = time_at(lsoda, default["error_max"])
     results["speedup_vs_lsoda_at_core_default_error"] = None if at_default is None else at_default / default["cpu_s"]
     for key, rows in wp.items():
         for row in rows:
             print(f"equal accuracy ({key} {row['error']:.2e}): core {row['core_cpu_s']:.3f} s, LSODA {row['lsoda_cpu_s']:.2f} s: "
                   f"{row['ratio']:.0f}x", flush=True)
-    if wp["error_max"]:
-        ratios = [row["ratio"] for row in wp["error_max"]]
-        results["speedup_vs_lsoda"] = {"min": min(ratios), "max": max(ratios)}
-        print(f"core vs LSODA at equal largest error: {min(ratios):.0f}x to {max(ratios):.0f}x", flush=True)
+    for key, name in (("error_max", "speedup_vs_lsoda"), ("error_rms", "speedup_vs_lsoda_rms")):
+        for rows, suffix in ((wp[key], ""), (results["work_precision_previous_range"][key], "_previous_range")):
+            if rows:
+                ratios = [row["ratio"] for row in rows]
+                results[name + suffix] = {"min": min(ratios), "max": max(ratios)}
+                print(f"core vs LSODA at equal {key}{suffix.replace('_', ' ')}: {min(ratios):.0f}x to {max(ratios):.0f}x", flush=True)
 
     import hydrogas as hg
     pitch = hg.load_vehicle("bmr-pitch").check().core
