@@ -140,4 +140,5 @@ def test_a_step_budget_ends_a_run_with_a_solver_error_not_a_nan(bmr):
     with pytest.raises(hg.SolverError, match="step budget") as err:
         hg.simulate(bmr, table, solver=hg.SolverSettings(step_budget=50))
     assert err.value.time > 0 and len(err.value.state) == 4
+    assert "state [" not in str(err.value)  # the state is for a program (err.state), not the one-line message
     assert all(np.isfinite(err.value.state))

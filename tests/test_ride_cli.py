@@ -106,3 +106,4 @@ def test_ride_limit_marks_a_drained_chamber_as_a_failed_point_with_its_reason_an
     assert len(table) == 2 and not table["valid"].any() and table["absorbed_power"].isna().all()
     for reason in table["invalid_reason"]:
         assert "solver stopped at t = " in reason and "compression chamber volume went to zero" in reason, reason
+        assert "state [" not in reason and len(reason) < 200, reason  # one sentence, not the state's tens of values

@@ -134,6 +134,8 @@ pub struct SolverStats {
 }
 
 /// A solve that could not go on: where it stopped, in what state, and why.
+/// Its message says when and why; the state (a vehicle's has tens of unnamed
+/// values) stays out of it, for a program to read (Python's `SolverError.state`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverFailure {
     pub time: f64,
@@ -143,12 +145,7 @@ pub struct SolverFailure {
 
 impl std::fmt::Display for SolverFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let human = crate::error::human;
-        let state: Vec<String> = self.state.iter().map(|v| human(*v)).collect();
-        if state.is_empty() {
-            return write!(f, "solver stopped at t = {} s: {}", human(self.time), self.reason);
-        }
-        write!(f, "solver stopped at t = {} s: {} (state [{}])", human(self.time), self.reason, state.join(", "))
+        write!(f, "solver stopped at t = {} s: {}", crate::error::human(self.time), self.reason)
     }
 }
 
