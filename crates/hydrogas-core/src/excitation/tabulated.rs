@@ -5,25 +5,42 @@
 
 use super::{Excitation, Kinematics};
 use crate::error::Error;
+use std::sync::OnceLock;
 
 /// `s(t)` through the samples `(t_i, s_i)`: cubic between samples, with the
 /// second derivatives `m_i` of the natural spline (`m_0 = m_n = 0`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Tabulated {
     t: Vec<f64>,
     s: Vec<f64>,
     m: Vec<f64>,
-    travel: (f64, f64),
-    rate: f64,
+    /// The travel's extremes and the rate scale, worked out on first ask: a road (a spline of
+    /// 65,000 knots for a 1 km ride) asks only [`Excitation::kinematics`], and working them out
+    /// took two thirds of building it.
+    scales: OnceLock<((f64, f64), f64)>,
     /// `1 / h` when the samples are equally spaced (to 1e-9 of a spacing): a
     /// piece is then found by a division, not a search.
     uniform: Option<f64>,
+}
+
+/// Two tables are equal when their knots are: the scales follow from them.
+impl PartialEq for Tabulated {
+    fn eq(&self, other: &Self) -> bool {
+        (&self.t, &self.s, &self.m, self.uniform) == (&other.t, &other.s, &other.m, other.uniform)
+    }
 }
 
 impl Tabulated {
     /// The spline through `(time, displacement)`: at least four samples,
     /// finite, time strictly increasing.
     pub fn new(time: Vec<f64>, displacement: Vec<f64>) -> Result<Self, Error> {
+        Self::new_with_scratch(time, displacement, Vec::new())
+    }
+
+    /// [`Self::new`] with `scratch` (any contents, any length) as the elimination's working
+    /// storage: a road hands its transform's spent imaginary part, one large array fewer to
+    /// allocate and fault in.
+    pub fn new_with_scratch(time: Vec<f64>, displacement: Vec<f64>, scratch: Vec<f64>) -> Result<Self, Error> {
         let n = time.len();
         if n != displacement.len() {
             return Err(Error::excitation(format!("{n} times but {} displacements", displacement.len())));
@@ -37,16 +54,23 @@ impl Tabulated {
         if let Some(i) = (1..n).find(|&i| time[i] <= time[i - 1]) {
             return Err(Error::excitation(format!("time must increase: sample {i} at {} s follows {} s", time[i], time[i - 1])));
         }
-        let m = natural_second_derivatives(&time, &displacement);
+        let m = natural_second_derivatives(&time, &displacement, scratch);
         let h = (time[n - 1] - time[0]) / (n - 1) as f64;
         let uniform = (0..n).all(|i| (time[i] - (time[0] + i as f64 * h)).abs() <= 1e-9 * h).then_some(1.0 / h);
-        let mut table = Tabulated { t: time, s: displacement, m, travel: (0.0, 0.0), rate: 0.0, uniform };
-        table.travel = table.extremes();
-        let vmax = (0..n - 1).map(|i| table.kinematics(table.t[i]).v.abs()).fold(0.0, f64::max);
-        let span = (table.travel.1 - table.travel.0).max(2e-3);
-        let duration = table.t[n - 1] - table.t[0];
-        table.rate = (2.0 * vmax / span).max(2.0 * std::f64::consts::PI / duration);
-        Ok(table)
+        Ok(Tabulated { t: time, s: displacement, m, scales: OnceLock::new(), uniform })
+    }
+
+    /// The travel's extremes ([`Self::extremes`]) and the rate scale: twice the largest speed
+    /// at a sample over the travel's span (at least 2 mm), at least one cycle over the record.
+    fn scales(&self) -> ((f64, f64), f64) {
+        *self.scales.get_or_init(|| {
+            let n = self.t.len();
+            let travel = self.extremes();
+            let vmax = (0..n - 1).map(|i| self.kinematics(self.t[i]).v.abs()).fold(0.0, f64::max);
+            let span = (travel.1 - travel.0).max(2e-3);
+            let duration = self.t[n - 1] - self.t[0];
+            (travel, (2.0 * vmax / span).max(2.0 * std::f64::consts::PI / duration))
+        })
     }
 
     /// First and last sample times.
@@ -82,11 +106,12 @@ impl Tabulated {
     fn piece(&self, t: f64) -> usize {
         let last = self.t.len() - 2;
         if let Some(inv_h) = self.uniform {
-            let guess = ((t - self.t[0]) * inv_h).floor();
+            let guess = (t - self.t[0]) * inv_h;
             if !(guess >= 0.0) {
                 return 0;
             }
-            // The knots are i h only to rounding: step to the piece that holds t.
+            // The knots are i h only to rounding: step to the piece that holds t. (`as` truncates:
+            // the floor of a guess from 0, without the call to `floor` a baseline x86-64 build makes.)
             let mut i = (guess as usize).min(last);
             if t < self.t[i] && i > 0 {
                 i -= 1;
@@ -103,27 +128,30 @@ impl Tabulated {
     }
 }
 
-/// Second derivatives of the natural cubic spline through `(t, s)` (Thomas' algorithm).
-fn natural_second_derivatives(t: &[f64], s: &[f64]) -> Vec<f64> {
+/// Second derivatives of the natural cubic spline through `(t, s)` (Thomas' algorithm), the
+/// right-hand side eliminated in place of the result (a road's spline has 65,000 knots).
+fn natural_second_derivatives(t: &[f64], s: &[f64], mut diag: Vec<f64>) -> Vec<f64> {
     let n = t.len();
-    let mut m = vec![0.0; n];
     // Interior equations: h_{i-1} m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_i m_{i+1} = 6 (d_i - d_{i-1}).
-    let h: Vec<f64> = (0..n - 1).map(|i| t[i + 1] - t[i]).collect();
-    let d: Vec<f64> = (0..n - 1).map(|i| (s[i + 1] - s[i]) / h[i]).collect();
-    let mut diag = vec![0.0; n];
-    let mut rhs = vec![0.0; n];
+    let h = |i: usize| t[i + 1] - t[i];
+    let mut m = vec![0.0; n];
+    // Every value the elimination reads is written first (`diag[i]` for `i` in `1..n - 1`).
+    diag.resize(n, 0.0);
+    let mut d_before = (s[1] - s[0]) / h(0);
     for i in 1..n - 1 {
-        diag[i] = 2.0 * (h[i - 1] + h[i]);
-        rhs[i] = 6.0 * (d[i] - d[i - 1]);
+        let d = (s[i + 1] - s[i]) / h(i);
+        diag[i] = 2.0 * (h(i - 1) + h(i));
+        m[i] = 6.0 * (d - d_before);
+        d_before = d;
     }
     for i in 2..n - 1 {
-        let w = h[i - 1] / diag[i - 1];
-        diag[i] -= w * h[i - 1];
-        rhs[i] -= w * rhs[i - 1];
+        let w = h(i - 1) / diag[i - 1];
+        diag[i] -= w * h(i - 1);
+        m[i] -= w * m[i - 1];
     }
     for i in (1..n - 1).rev() {
-        let next = if i + 1 < n - 1 { h[i] * m[i + 1] } else { 0.0 };
-        m[i] = (rhs[i] - next) / diag[i];
+        let next = if i + 1 < n - 1 { h(i) * m[i + 1] } else { 0.0 };
+        m[i] = (m[i] - next) / diag[i];
     }
     m
 }
@@ -146,11 +174,11 @@ impl Excitation for Tabulated {
     }
 
     fn travel(&self) -> (f64, f64) {
-        self.travel
+        self.scales().0
     }
 
     fn rate_scale(&self) -> f64 {
-        self.rate
+        self.scales().1
     }
 
     fn describe(&self) -> String {

@@ -90,6 +90,9 @@ pub trait Driven: Sync {
     }
     /// `dy = f(y, Z, dZ/dt)`; returns the compressive load `F_c` at `tr`.
     fn rhs(&self, y: &[f64], tr: Travel, dy: &mut [f64]) -> f64;
+    /// The compressive load `F_c` at `y` and `tr` alone, as [`Self::rhs`] returns it (a
+    /// vehicle's samples need the forces, not the unit's rates).
+    fn load(&self, y: &[f64], tr: Travel) -> f64;
     /// The partials of [`Self::rhs`] into `p`; returns the load with its partials in the motion.
     fn jacobian(&self, y: &[f64], tr: Travel, p: Partials<'_>) -> Load;
     /// Puts a state that integrates the travel back on the travel (the extended model's `zeta`).
@@ -138,8 +141,10 @@ impl PaperUnit {
         let mut j = [[0.0; N]; N];
         self.jacobian_at(t, y, &mut j);
         flatten(&j, p.jac);
+        // `travel_partials` needs the pressures' rates alone, not the gas's (a power and its log).
+        let [v1, v2, _] = self.volumes(t.z, y[paper::X]);
         let mut f = [0.0; N];
-        self.rhs_at(t, y, &mut f);
+        [f[paper::P1], f[paper::P2]] = self.pressure_rates(t, y, [v1, v2]);
         let (by_z, by_zd) = self.travel_partials(t, y, &f);
         p.by_z.fill(0.0);
         p.by_zd.fill(0.0);
@@ -178,6 +183,9 @@ impl Driven for PaperUnit {
             4 => self.driven_rhs::<4>(y, tr, dy),
             _ => self.driven_rhs::<5>(y, tr, dy),
         }
+        -self.force(y, tr.zd, tr.zdd)
+    }
+    fn load(&self, y: &[f64], tr: Travel) -> f64 {
         -self.force(y, tr.zd, tr.zdd)
     }
     fn jacobian(&self, y: &[f64], tr: Travel, mut p: Partials<'_>) -> Load {
@@ -260,6 +268,9 @@ impl Driven for ExtendedUnit {
             _ => self.driven_rhs::<5>(&e, y, tr, dy),
         }
         self.load_of(&e, tr)
+    }
+    fn load(&self, y: &[f64], tr: Travel) -> f64 {
+        self.load_of(&self.evaluate(y, None), tr)
     }
     fn jacobian(&self, y: &[f64], tr: Travel, mut p: Partials<'_>) -> Load {
         let e = self.evaluate(y, None);
