@@ -17,7 +17,7 @@ const G: f64 = 9.81;
 
 /// This thread's CPU time (s), from the kernel's scheduler statistics: on a
 /// shared, loaded machine the wall clock measures the other jobs too.
-fn cpu_seconds() -> f64 {
+pub fn cpu_seconds() -> f64 {
     std::fs::read_to_string("/proc/thread-self/schedstat")
         .ok()
         .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse::<f64>().ok()))
@@ -51,7 +51,7 @@ fn vehicle(n: usize, linear: bool) -> Vehicle {
 }
 
 /// `bmr-quarter` (`pitch` false) or `bmr-pitch` as their vehicle files give them.
-fn built_in(pitch: bool) -> Vehicle {
+pub fn built_in(pitch: bool) -> Vehicle {
     let stop = Some(Stop { travel: 0.15, stiffness: 5e6, damping: 2e6 });
     let unit = || Suspension::Unit(AnyUnit::Paper(PaperUnit::new(PaperParameters::bmr())));
     if !pitch {

@@ -213,7 +213,7 @@ fn ride_options(rtol: Option<f64>, atol: Option<f64>, step_budget: Option<usize>
         let known: Vec<String> = solver::METHODS.iter().map(|m| m.name.to_lowercase()).collect();
         pyo3::exceptions::PyValueError::new_err(format!("method: unknown integrator {method:?}; known: {}", known.join(", ")))
     })?;
-    Ok(RideOptions { rtol: rtol.unwrap_or(d.rtol), atol: atol.unwrap_or(d.atol), step_budget: step_budget.unwrap_or(d.step_budget), method: m })
+    Ok(RideOptions { rtol: rtol.unwrap_or(d.rtol), atol: atol.unwrap_or(d.atol), step_budget: step_budget.unwrap_or(d.step_budget), method: m, ..d })
 }
 
 /// The road length a ride needs when the spec gives none: the front's travel, the wheelbase and 10 m.

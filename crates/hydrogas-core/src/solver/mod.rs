@@ -2,9 +2,11 @@
 //! nothing of hydraulics. A model implements [`OdeSystem`]; the solver
 //! returns its state at the requested sample times.
 
+mod esdirk;
 mod linalg;
 mod rodas;
 
+pub use esdirk::{integrate_esdirk, solve_esdirk, Esdirk, Newton, ESDIRK4};
 pub use linalg::{BlockLu, DenseLu, Lu};
 pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS4, RODAS4P};
 
@@ -127,6 +129,11 @@ pub struct SolverStats {
     pub jacobian_evals: usize,
     pub decompositions: usize,
     pub linear_solves: usize,
+    /// Stage iterations of an implicit method ([`integrate_esdirk`]; 0 for a Rosenbrock one).
+    pub newton_iterations: usize,
+    /// Steps an implicit method retried smaller because its iterations did not converge
+    /// (counted among `rejected_steps` too).
+    pub newton_failures: usize,
     /// The step (s) the controller would take next, had the solve gone on
     /// (the last step's own size where it was cut short to end on the last sample):
     /// where a solve continued from the end ([`SolverOptions::first_step`]) can start.

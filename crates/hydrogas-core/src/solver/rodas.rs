@@ -82,9 +82,9 @@ pub const RODAS4P: Tableau = Tableau {
 };
 
 /// Step-size controller bounds and safety factor (Hairer's defaults).
-const SAFETY: f64 = 0.9;
-const MAX_SHRINK: f64 = 5.0;
-const MAX_GROW: f64 = 6.0;
+pub(super) const SAFETY: f64 = 0.9;
+pub(super) const MAX_SHRINK: f64 = 5.0;
+pub(super) const MAX_GROW: f64 = 6.0;
 
 /// Integrates `sys`, a system of `N` states with a dense Jacobian (its stage
 /// matrix factorised by [`Lu`]), as [`integrate`] does any [`Rosenbrock`] system.
@@ -167,7 +167,7 @@ impl<V, W: Watch<V>> Watch<V> for &mut W {
 }
 
 /// An [`OdeSystem`] of `N` states as a [`Rosenbrock`] system: arrays, dense LU.
-struct Fixed<'a, S, const N: usize>(&'a S);
+pub(super) struct Fixed<'a, S, const N: usize>(pub(super) &'a S);
 
 impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
     type State = [f64; N];
@@ -233,7 +233,7 @@ impl<const N: usize, S: OdeSystem<N>> Rosenbrock for Fixed<'_, S, N> {
 }
 
 /// An [`Observer`] of `N` states as a [`Watch`].
-struct FixedWatch<O>(O);
+pub(super) struct FixedWatch<O>(pub(super) O);
 
 impl<const N: usize, O: Observer<N>> Watch<[f64; N]> for FixedWatch<O> {
     #[inline(always)]
@@ -532,7 +532,7 @@ fn dense_at<V: AsRef<[f64]> + AsMut<[f64]>>(y0: &V, y1: &V, c2: &V, c3: &V, thet
 /// observed): where a step straddles the turn of the orifice's square root
 /// the estimate hardly moves with `h`, and shrinking by `err^(1/4)` alone
 /// took ten rejections to get through; by the observed `q`, two or three.
-fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f64 {
+pub(super) fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f64 {
     let Some((h_before, err_before)) = before else { return 1.0 };
     let q = (err_before / err).ln() / (h_before / h).ln();
     if !(q.is_finite() && q < 4.0) {
@@ -543,7 +543,7 @@ fn shrink_from_observed_order(before: Option<(f64, f64)>, h: f64, err: f64) -> f
 
 /// Root-mean-square of the error estimate weighted by `atol + rtol |y|`.
 #[inline(always)]
-fn error_norm(y: &[f64], y_new: &[f64], err: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
+pub(super) fn error_norm(y: &[f64], y_new: &[f64], err: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
     let n = y.len();
     // Every slice cut to the state's length (known to the compiler for arrays): no bounds checks in the loop.
     let (y_new, err, atol, rtol) = (&y_new[..n], &err[..n], &atol[..n], &rtol[..n]);
@@ -557,7 +557,7 @@ fn error_norm(y: &[f64], y_new: &[f64], err: &[f64], atol: &[f64], rtol: &[f64])
 }
 
 /// A first step from the weighted sizes of `y` and `f` (Hairer's heuristic).
-fn initial_step(y: &[f64], f: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
+pub(super) fn initial_step(y: &[f64], f: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
     let (mut dy, mut df) = (0.0, 0.0);
     let n = y.len();
     for i in 0..n {
@@ -570,14 +570,14 @@ fn initial_step(y: &[f64], f: &[f64], atol: &[f64], rtol: &[f64]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::solver::samples;
 
     /// Van der Pol with eps = 1e-6 from (2, -0.66) to t = 2, the classic stiff
     /// test, against `y1(2) = 1.706167732170469` (Hairer-Wanner II's reference run).
-    struct VanDerPol {
-        eps: f64,
+    pub(in crate::solver) struct VanDerPol {
+        pub(in crate::solver) eps: f64,
     }
     impl OdeSystem<2> for VanDerPol {
         fn rhs(&self, _t: f64, y: &[f64; 2], dy: &mut [f64; 2]) {
@@ -594,8 +594,8 @@ mod tests {
 
     /// y' = -lambda (y - cos t) - sin t has the exact solution y = cos t
     /// for y(0) = 1: stiff, and non-autonomous, so it exercises `f_t`.
-    struct Prothero {
-        lambda: f64,
+    pub(in crate::solver) struct Prothero {
+        pub(in crate::solver) lambda: f64,
     }
     impl OdeSystem<1> for Prothero {
         fn rhs(&self, t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {

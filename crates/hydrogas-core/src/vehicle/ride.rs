@@ -19,7 +19,7 @@ use super::{Suspension, Vehicle};
 use crate::error::Error;
 use crate::excitation::Kinematics;
 use crate::road::Road;
-use crate::solver::{integrate, SolverOptions, SolverStats, Tableau, Watch, RODAS4};
+use crate::solver::{integrate, integrate_esdirk, Esdirk, Newton, SolverOptions, SolverStats, Tableau, Watch, RODAS4};
 use rayon::prelude::*;
 
 /// Default relative tolerance of a ride. Against a run at `rtol` 1e-8 (a
@@ -49,11 +49,13 @@ pub struct RideOptions {
     pub atol: f64,
     pub step_budget: usize,
     pub method: &'static Tableau,
+    /// An implicit method in `method`'s place (`solver::integrate_esdirk`), with its iterations' settings.
+    pub implicit: Option<(&'static Esdirk, Newton)>,
 }
 
 impl Default for RideOptions {
     fn default() -> Self {
-        RideOptions { rtol: RIDE_RTOL, atol: RIDE_ATOL, step_budget: 5_000_000, method: RIDE_METHOD }
+        RideOptions { rtol: RIDE_RTOL, atol: RIDE_ATOL, step_budget: 5_000_000, method: RIDE_METHOD, implicit: None }
     }
 }
 
@@ -305,7 +307,10 @@ pub fn ride_keeping(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64
     // A step at most an eighth of the time a wheel takes to cross the road's shortest feature.
     let h_max = road.shortest_feature() / (8.0 * speed);
     let solver = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, h_max, ..SolverOptions::default() };
-    let stats = integrate(&sys, 0.0, sys.initial_state(), &atol, times, &solver, &mut rec)?;
+    let stats = match &opts.implicit {
+        None => integrate(&sys, 0.0, sys.initial_state(), &atol, times, &solver, &mut rec)?,
+        Some((method, newton)) => integrate_esdirk(&sys, 0.0, sys.initial_state(), &atol, times, &solver, method, newton, &mut rec)?,
+    };
     let invalid = rec.invalid.take();
     let columns = column_names(n).into_iter().zip(rec.cols).zip(&keep).filter(|(_, k)| **k).map(|(c, _)| c).collect();
     Ok(RideResult { columns, stats, invalid })

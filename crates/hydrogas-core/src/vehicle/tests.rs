@@ -692,3 +692,32 @@ fn a_ride_through_bump_stop_contact_completes_and_its_energy_balance_closes() {
     // And at the ride's default tolerances it completes too.
     ride(&v, &road, 30.0 / 3.6, &times(20.0, 200.0), &RideOptions::default()).unwrap();
 }
+
+#[test]
+fn the_implicit_integrator_rides_as_the_rosenbrock_one_does() {
+    // The closed form: the linear quarter vehicle's steady response on a sine road, ridden with
+    // ESDIRK4 (solver::integrate_esdirk) in RODAS4's place.
+    let implicit = Some((&crate::solver::ESDIRK4, crate::solver::Newton::default()));
+    let v = linear_quarter();
+    let (ms, mu) = (v.hull.mass, v.statics.stations[0].unsprung_mass);
+    let (speed, amplitude, wavelength) = (10.0, 0.005, 2.5);
+    let omega = 2.0 * std::f64::consts::PI * speed / wavelength;
+    let t = times(12.0, 400.0);
+    let r = ride(&v, &Sine::new(amplitude, wavelength).unwrap(), speed, &t, &RideOptions { rtol: 1e-7, atol: 1e-9, implicit, ..RideOptions::default() }).unwrap();
+    let (hb, _) = quarter_response(ms, mu, LIN_K, LIN_C, 1.2e6, 800.0, omega);
+    let acc = omega * omega * hb.abs2().sqrt() * amplitude;
+    let got = steady_amplitude(r.column("hull_heave_acc").unwrap(), &t, omega, 8.0);
+    assert!((got / acc - 1.0).abs() < 5e-3, "acceleration {got} vs {acc}");
+    assert!(r.stats.newton_iterations > 0);
+    // A second implementation: the BMR unit's quarter vehicle on an ISO road, against RODAS4 at rtol 1e-8.
+    let v = quarter(bmr());
+    let road = Iso8608::new(crate::road::class_gd0("D").unwrap(), 0.011, 2.83, 1, 60.0).unwrap();
+    let t = times(5.0, 200.0);
+    let reference = ride(&v, &road, 30.0 / 3.6, &t, &RideOptions { rtol: 1e-8, atol: 1e-10, ..RideOptions::default() }).unwrap();
+    let r = ride(&v, &road, 30.0 / 3.6, &t, &RideOptions { rtol: 1e-7, atol: 1e-9, implicit, ..RideOptions::default() }).unwrap();
+    let (a, b) = (r.column("hull_heave_acc").unwrap(), reference.column("hull_heave_acc").unwrap());
+    let rms = (b.iter().map(|x| x * x).sum::<f64>() / b.len() as f64).sqrt();
+    let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    eprintln!("ESDIRK4 at rtol 1e-7 against RODAS4 at 1e-8: largest hull-acceleration difference {:.2e} of its r.m.s., {:?}", worst / rms, r.stats);
+    assert!(worst < 2e-3 * rms, "{worst} of {rms}");
+}
