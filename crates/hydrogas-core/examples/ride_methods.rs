@@ -5,14 +5,14 @@
 //! from a RODAS4 run at `rtol` 1e-8 (`atol` 1e-10), after the first 2 s, over that signal's
 //! r.m.s.; CPU time of the thread, best of `repeat`. Prints one JSON line a run.
 //!
-//! cargo run --release --example ride_methods -- [q|p,...] [seconds] [repeat] [rtols] [kappa] [reuse_below] [filter] [min_rate] [refresh]
+//! cargo run --release --example ride_methods -- [q|p,...] [seconds] [repeat] [rtols] [kappa] [reuse_below] [filter] [min_rate] [refresh] [ESDIRK4|ESDIRK3]
 
 #[allow(dead_code)]
 #[path = "vehicle_cost.rs"]
 mod vehicle_cost;
 
 use hydrogas_core::road::{class_gd0, Iso8608};
-use hydrogas_core::solver::{Newton, ESDIRK4};
+use hydrogas_core::solver::{Newton, ESDIRK3, ESDIRK4};
 use hydrogas_core::vehicle::{ride, RideOptions, RideResult};
 use vehicle_cost::{built_in, cpu_seconds};
 
@@ -34,6 +34,7 @@ fn main() {
     let rtols: Vec<f64> = args.get(3).map_or(vec![1e-3, 3e-4, 1e-4, 3e-5, 1e-5], |a| a.split(',').map(|v| v.parse().unwrap()).collect());
     let d = Newton::default();
     let newton = Newton { kappa: num(4, d.kappa), reuse_below: num(5, d.reuse_below), filter_error: args.get(6).map_or(d.filter_error, |a| a == "1"), min_rate: num(7, d.min_rate), refresh: num(8, d.refresh as f64) as usize, ..d };
+    let method = if args.get(9).is_some_and(|a| a.eq_ignore_ascii_case("esdirk3")) { &ESDIRK3 } else { &ESDIRK4 };
     let speed = 30.0 / 3.6;
     let road = Iso8608::new(class_gd0("D").unwrap(), 0.011, 2.83, 1, speed * seconds + 10.0).unwrap();
     let times: Vec<f64> = (0..=(seconds * 200.0) as usize).map(|k| k as f64 / 200.0).collect();
@@ -42,7 +43,7 @@ fn main() {
         let v = built_in(w == "p");
         let reference = ride(&v, &road, speed, &times, &RideOptions { rtol: 1e-8, atol: 1e-10, ..RideOptions::default() }).unwrap();
         for &rtol in &rtols {
-            for implicit in [None, Some((&ESDIRK4, newton))] {
+            for implicit in [None, Some((method, newton))] {
                 let opts = RideOptions { rtol, implicit, ..RideOptions::default() };
                 let mut best = f64::INFINITY;
                 let mut run = None;
@@ -56,7 +57,7 @@ fn main() {
                 let s = r.stats;
                 let (hmax, hrms) = errors(&r, &reference, "hull_heave_acc", skip);
                 let (smax, srms) = errors(&r, &reference, "seat_acc", skip);
-                let name = if implicit.is_some() { "ESDIRK4" } else { opts.method.name };
+                let name = implicit.map_or(opts.method.name, |(m, _)| m.name);
                 println!(
                     "{{\"vehicle\": \"{}\", \"method\": \"{name}\", \"rtol\": {rtol:e}, \"cpu_s\": {best:.4}, \"steps\": {}, \"rejected\": {}, \"newton_iterations\": {}, \"newton_failures\": {}, \"jacobians\": {}, \"factorisations\": {}, \"rhs\": {}, \"hull_acc_err_max\": {hmax:.3e}, \"hull_acc_err_rms\": {hrms:.3e}, \"seat_acc_err_max\": {smax:.3e}, \"seat_acc_err_rms\": {srms:.3e}, \"kappa\": {}, \"reuse_below\": {}, \"filter\": {}, \"min_rate\": {}, \"refresh\": {}}}",
                     v.name, s.accepted_steps + s.rejected_steps, s.rejected_steps, s.newton_iterations, s.newton_failures, s.jacobian_evals, s.decompositions, s.rhs_evals,

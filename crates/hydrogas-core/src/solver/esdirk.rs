@@ -52,11 +52,14 @@ pub struct Esdirk {
     pub b_hat: [f64; MAX_STAGES],
     /// The dense output's weights `b*_j(theta) = sum_k dense[k][j] theta^(k+1)` (cubic, `b*(1) = b`).
     pub dense: [[f64; MAX_STAGES]; 3],
+    /// The embedded method's order `q`: the step-size controller's exponent is `1/(q + 1)`.
+    pub embedded_order: i32,
 }
 
 /// ESDIRK4(3)6L[2]SA (Kennedy and Carpenter, 2003): the implicit tableau of ARK4(3)6L[2]SA.
 pub const ESDIRK4: Esdirk = Esdirk {
     name: "ESDIRK4",
+    embedded_order: 3,
     stages: 6,
     gamma: 0.25,
     c: [0.0, 0.5, 83.0 / 250.0, 31.0 / 50.0, 17.0 / 20.0, 1.0],
@@ -77,6 +80,34 @@ pub const ESDIRK4: Esdirk = Esdirk {
         [0.9435358619438704, -0.02804707337482118, 0.17845550662359572, -0.10122577843957878, -0.06836538582654517, 0.07564686907347905],
         [-1.5092213742021874, 0.7902751755466377, 0.43662158309385163, 0.7832776393905126, 0.16516710635853937, -0.6661201301873538],
         [0.7236018074199884, -0.7622281021718165, -0.4283181491934466, -0.0014865656415992492, -0.3720422515270009, 0.8404732611138748],
+    ],
+};
+
+/// `gamma` of ESDIRK3(2)4L[2]SA, a root of its L-stability polynomial as Kennedy and Carpenter give it.
+const G3: f64 = 1767732205903.0 / 4055673282236.0;
+
+/// ESDIRK3(2)4L[2]SA (Kennedy and Carpenter, 2003): the implicit tableau of ARK3(2)4L[2]SA;
+/// four stages, three implicit, order 3 with an embedded order 2, stage order 2.
+pub const ESDIRK3: Esdirk = Esdirk {
+    name: "ESDIRK3",
+    embedded_order: 2,
+    stages: 4,
+    gamma: G3,
+    c: [0.0, 1767732205903.0 / 2027836641118.0, 0.6, 1.0, 0.0, 0.0],
+    a: [
+        [0.0; 6],
+        [G3, G3, 0.0, 0.0, 0.0, 0.0],
+        [2746238789719.0 / 10658868560708.0, -640167445237.0 / 6845629431997.0, G3, 0.0, 0.0, 0.0],
+        [1471266399579.0 / 7840856788654.0, -4482444167858.0 / 7529755066697.0, 11266239266428.0 / 11593286722821.0, G3, 0.0, 0.0],
+        [0.0; 6],
+        [0.0; 6],
+    ],
+    b_hat: [2756255671327.0 / 12835298489170.0, -10771552573575.0 / 22201958757719.0, 9247589265047.0 / 10645013368117.0, 2193209047091.0 / 5459859503100.0, 0.0, 0.0],
+    // Derived for this code as ESDIRK4's.
+    dense: [
+        [0.9978521682612221, -0.036973814856448024, 0.017225876146175847, 0.02189577044905006, 0.0, 0.0],
+        [-1.3110041435472173, 0.3843854777544664, 1.9042504700179095, -0.9776318042251585, 0.0, 0.0],
+        [0.5007929996327191, -0.9427091364749733, -0.9496864184423132, 1.3916025552845674, 0.0, 0.0],
     ],
 };
 
@@ -192,6 +223,7 @@ pub fn integrate_esdirk<S: Rosenbrock>(
     let mut jac_current = false;
     let mut lu_h = 0.0;
     let mut eta_old: f64 = 1.0;
+    let expo = 1.0 / (method.embedded_order as f64 + 1.0);
 
     while t < t_end {
         if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
@@ -278,10 +310,10 @@ pub fn integrate_esdirk<S: Rosenbrock>(
             h *= 0.25;
             continue;
         }
-        let mut fac = (err.sqrt().sqrt() / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
+        let mut fac = (err.powf(expo) / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
         if err <= 1.0 {
             if let Some((h_prev, err_prev)) = accepted_before {
-                let gus = (h_prev / h) * (err * err / err_prev).sqrt().sqrt() / SAFETY;
+                let gus = (h_prev / h) * (err * err / err_prev).powf(expo) / SAFETY;
                 fac = fac.max(gus.clamp(1.0 / MAX_GROW, MAX_SHRINK));
             }
             accepted_before = Some((h, err.max(1e-2)));
@@ -544,9 +576,10 @@ mod tests {
 
     #[test]
     fn the_tableau_meets_the_order_conditions() {
-        // Order 4 for b (the last row), order 3 for b_hat: the eight (four) rooted-tree conditions,
-        // an independent check of the transcribed fractions; rows sum to c.
-        let t = &ESDIRK4;
+        // Order 4 (3) for b (the last row), 3 (2) for b_hat: the eight (four, two) rooted-tree
+        // conditions, an independent check of the transcribed fractions; rows sum to c.
+        for (t, order) in [(&ESDIRK4, 4), (&ESDIRK3, 3)] {
+        let conditions_of = |p: usize| [1, 2, 4, 8][p - 1];
         let s = t.stages;
         let a = |i: usize, j: usize| t.a[i][j];
         let c = &t.c;
@@ -574,14 +607,17 @@ mod tests {
             ]
         };
         let b: Vec<f64> = (0..s).map(|j| a(s - 1, j)).collect();
-        for (k, r) in conditions(&b).iter().enumerate() {
-            assert!(r.abs() < 1e-13, "b, condition {k}: {r}");
+        for (k, r) in conditions(&b).iter().take(conditions_of(order)).enumerate() {
+            assert!(r.abs() < 1e-13, "{}: b, condition {k}: {r}", t.name);
         }
-        for (k, r) in conditions(&t.b_hat).iter().take(4).enumerate() {
-            assert!(r.abs() < 1e-13, "b_hat, condition {k}: {r}");
+        assert!(conditions(&b)[conditions_of(order)..].iter().any(|r| r.abs() > 1e-4) || order == 4);
+        let q = t.embedded_order as usize;
+        assert_eq!(q, order - 1);
+        for (k, r) in conditions(&t.b_hat).iter().take(conditions_of(q)).enumerate() {
+            assert!(r.abs() < 1e-13, "{}: b_hat, condition {k}: {r}", t.name);
         }
-        // The embedded method is of order 3 exactly (else its estimate would vanish on order-4 terms).
-        assert!(conditions(&t.b_hat)[4..].iter().any(|r| r.abs() > 1e-4));
+        // The embedded method is of its order exactly (else its estimate would vanish on the next order's terms).
+        assert!(conditions(&t.b_hat)[conditions_of(q)..conditions_of(q + 1)].iter().any(|r| r.abs() > 1e-4));
         // The dense output: order 3 at every theta (the conditions scaled by theta^order), b at 1.
         for theta in [0.0, 0.1, 0.37, 0.5, 0.8, 1.0] {
             let bs: Vec<f64> = (0..s).map(|j| theta * (t.dense[0][j] + theta * (t.dense[1][j] + theta * t.dense[2][j]))).collect();
@@ -592,15 +628,16 @@ mod tests {
                 sum(&|i| c[i] * c[i]) - theta.powi(3) / 3.0,
                 sum(&|i| ac[i]) - theta.powi(3) / 6.0,
             ];
-            assert!(r.iter().all(|v| v.abs() < 1e-14), "theta {theta}: {r:?}");
+            assert!(r.iter().all(|v| v.abs() < 1e-14), "{}: theta {theta}: {r:?}", t.name);
             if theta == 1.0 {
                 assert!(bs.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-14));
             }
         }
+        }
     }
 
     /// `y' = lambda y`: one step of `h lambda = z` from 1 (the stability function's value).
-    fn one_step(z: f64) -> f64 {
+    fn one_step(method: &Esdirk, z: f64) -> f64 {
         struct Linear(f64);
         impl OdeSystem<1> for Linear {
             fn rhs(&self, _t: f64, y: &[f64; 1], dy: &mut [f64; 1]) {
@@ -615,57 +652,65 @@ mod tests {
         }
         let opts = SolverOptions { rtol: 1e3, h_max: 1.0, first_step: 1.0, ..Default::default() };
         let mut end = 0.0;
-        solve_esdirk(&Linear(z), 0.0, [1.0], &[1e3], &[1.0], &opts, &ESDIRK4, &Newton::default(), samples(|_, _, y| end = y[0])).unwrap();
+        solve_esdirk(&Linear(z), 0.0, [1.0], &[1e3], &[1.0], &opts, method, &Newton::default(), samples(|_, _, y| end = y[0])).unwrap();
         end
     }
 
     #[test]
     fn it_is_l_stable() {
         // R(z) -> 0 as z -> -infinity (L-stable), |R| < 1 along the negative axis, and R(-0.1)
-        // within order 4 of exp(-0.1).
-        assert!(one_step(-1e8).abs() < 1e-6, "{}", one_step(-1e8));
-        assert!(one_step(-1e8).abs() < 1e-3 * one_step(-1e4).abs());
-        for z in [-0.5, -2.0, -10.0, -100.0, -1e4] {
-            assert!(one_step(z).abs() < 1.0, "R({z}) = {}", one_step(z));
+        // within the method's order of exp(-0.1).
+        for (m, close) in [(&ESDIRK4, 1e-6), (&ESDIRK3, 1e-5)] {
+            assert!(one_step(m, -1e8).abs() < 1e-6, "{}: {}", m.name, one_step(m, -1e8));
+            assert!(one_step(m, -1e8).abs() < 1e-3 * one_step(m, -1e4).abs());
+            for z in [-0.5, -2.0, -10.0, -100.0, -1e4] {
+                assert!(one_step(m, z).abs() < 1.0, "{}: R({z}) = {}", m.name, one_step(m, z));
+            }
+            assert!((one_step(m, -0.1) - (-0.1f64).exp()).abs() < close, "{}", m.name);
         }
-        assert!((one_step(-0.1) - (-0.1f64).exp()).abs() < 1e-6);
     }
 
     #[test]
     fn van_der_pol_matches_the_reference_value() {
-        let opts = SolverOptions { rtol: 1e-8, ..Default::default() };
-        let mut end = [0.0; 2];
-        let stats = solve_esdirk(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, &ESDIRK4, &Newton::default(), samples(|_, _, y| end = *y)).unwrap();
-        assert!((end[0] - 1.706_167_732_170_469).abs() < 1e-6, "{end:?}");
-        // Newton's iterations ran, and the Jacobian was kept over steps where they converged fast.
-        assert!(stats.newton_iterations >= 5 * stats.accepted_steps, "{stats:?}");
-        assert!(stats.jacobian_evals < stats.accepted_steps, "{stats:?}");
+        for m in [&ESDIRK4, &ESDIRK3] {
+            let opts = SolverOptions { rtol: 1e-8, ..Default::default() };
+            let mut end = [0.0; 2];
+            let stats = solve_esdirk(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, m, &Newton::default(), samples(|_, _, y| end = *y)).unwrap();
+            assert!((end[0] - 1.706_167_732_170_469).abs() < 1e-6, "{}: {end:?}", m.name);
+            // Newton's iterations ran (one at least a stage), and the Jacobian was kept over steps where they converged fast.
+            assert!(stats.newton_iterations >= (m.stages - 1) * stats.accepted_steps, "{stats:?}");
+            assert!(stats.jacobian_evals < stats.accepted_steps, "{stats:?}");
+        }
     }
 
     /// The end error of fixed steps `h` on the Prothero-Robinson problem.
-    fn prothero_error(lambda: f64, h: f64) -> f64 {
+    fn prothero_error(method: &Esdirk, lambda: f64, h: f64) -> f64 {
         let opts = SolverOptions { rtol: 1.0, h_max: h, first_step: h, ..Default::default() };
         let mut end = 0.0;
-        solve_esdirk(&Prothero { lambda }, 0.0, [1.0], &[1.0], &[2.0], &opts, &ESDIRK4, &Newton::default(), samples(|_, _, y| end = y[0])).unwrap();
+        solve_esdirk(&Prothero { lambda }, 0.0, [1.0], &[1.0], &[2.0], &opts, method, &Newton::default(), samples(|_, _, y| end = y[0])).unwrap();
         (end - 2f64.cos()).abs()
     }
 
     #[test]
-    fn fourth_order_convergence() {
-        // Halving the step on a non-stiff problem cuts the error by about 2^4.
-        let ratio = prothero_error(1.0, 0.1) / prothero_error(1.0, 0.05);
+    fn fourth_and_third_order_convergence() {
+        // Halving the step on a non-stiff problem cuts the error by about 2^4 (ESDIRK4), 2^3 (ESDIRK3).
+        let ratio = prothero_error(&ESDIRK4, 1.0, 0.1) / prothero_error(&ESDIRK4, 1.0, 0.05);
         assert!(ratio > 12.0 && ratio < 27.0, "ratio {ratio}");
+        let ratio = prothero_error(&ESDIRK3, 1.0, 0.1) / prothero_error(&ESDIRK3, 1.0, 0.05);
+        assert!(ratio > 6.0 && ratio < 12.0, "ratio {ratio}");
     }
 
     #[test]
     fn stiff_prothero_robinson_keeps_the_stage_order() {
         // Where h lambda is large the error falls with the stage order, 2, not 4 (order
         // reduction: Hairer and Wanner II, section IV.15), and stays small.
-        for lambda in [1e4, 1e6] {
-            let (e1, e2) = (prothero_error(lambda, 0.1), prothero_error(lambda, 0.05));
-            assert!(e1 < 1e-6, "lambda {lambda}: {e1}");
-            let ratio = e1 / e2;
-            assert!(ratio > 3.0, "lambda {lambda}: ratio {ratio}");
+        for m in [&ESDIRK4, &ESDIRK3] {
+            for lambda in [1e4, 1e6] {
+                let (e1, e2) = (prothero_error(m, lambda, 0.1), prothero_error(m, lambda, 0.05));
+                assert!(e1 < 1e-6, "{} lambda {lambda}: {e1}", m.name);
+                let ratio = e1 / e2;
+                assert!(ratio > 3.0, "{} lambda {lambda}: ratio {ratio}", m.name);
+            }
         }
     }
 

@@ -6,7 +6,7 @@ mod esdirk;
 mod linalg;
 mod rodas;
 
-pub use esdirk::{integrate_esdirk, solve_esdirk, Esdirk, Newton, ESDIRK4};
+pub use esdirk::{integrate_esdirk, solve_esdirk, Esdirk, Newton, ESDIRK3, ESDIRK4};
 pub use linalg::{BlockLu, DenseLu, Lu};
 pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS4, RODAS4P};
 
