@@ -8,7 +8,7 @@ error is the largest and the r.m.s. difference of its hull acceleration from a R
 method's CPU time interpolated (log-log, between its two runs that bracket the error) at the
 error of each RODAS4 run, and the ratio of the two times.
 
-CPU time of the thread, best of 3 (the machine is shared). Writes benchmarks/ride_methods.json.
+CPU time of the thread, best of 5 (the machine is shared: a best of 3 still wandered by 70 %). Writes benchmarks/ride_methods.json.
 
     python benchmarks/ride_methods.py [--quick]
 """
@@ -48,7 +48,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="20 s rides, one run each (a smoke run)")
     args = ap.parse_args()
-    seconds, repeat = (20.0, 1) if args.quick else (120.0, 3)
+    seconds, repeat = (20.0, 1) if args.quick else (120.0, 5)
     load = os.getloadavg()[0]
     all_runs = runs("ESDIRK4,ESDIRK3", seconds, repeat)
     results = {"cpu": cpu_model(), "load_average_at_start": load, "load_average_at_end": os.getloadavg()[0],

@@ -7,7 +7,10 @@
 //!
 //! is solved by simplified Newton iterations on the one matrix `I - h gamma J`
 //! of the step (the system's own `factor(jac, 1/(h gamma))`), `J` taken at the
-//! step's start and kept over later steps while the iterations converge fast.
+//! step's start and kept over later steps while the iterations converge fast, and
+//! taken again at a stage's iterate (the matrix factorised again) when that
+//! stage's iterations stall. Each stage starts from `F_i` extrapolated linearly
+//! in `c` from the two stages before.
 //! Unlike a Rosenbrock step, which is linearly implicit (its stages use `J`
 //! itself, so its accuracy rests on `J` holding over the step), `f` is met at
 //! the stages' actual values, and `J` only sets how fast the iterations converge.
@@ -17,7 +20,9 @@
 //! new state is the last stage's value (stiffly accurate); the error estimate
 //! is `h sum (b_j - bhat_j) F_j`, optionally filtered through
 //! `(I - h gamma J)^-1` as Hairer and Wanner do for Radau IIA. Samples come from
-//! the cubic Hermite interpolant of the step's ends and their derivatives.
+//! an order-3 continuous extension `y0 + h sum b*_j(theta) F_j` (cubic weights
+//! derived for this code: [`Esdirk::dense`]; the cubic Hermite interpolant of the
+//! step's ends, tried first, made samples on rides ten times less accurate).
 //!
 //! Newton's convergence control and the Jacobian's reuse follow Hairer and
 //! Wanner, "Solving Ordinary Differential Equations II", 2nd ed., 1996, section
@@ -30,7 +35,14 @@
 //! ARK4(3)6L[2]SA (C. A. Kennedy and M. H. Carpenter, "Additive Runge-Kutta
 //! schemes for convection-diffusion-reaction equations", Applied Numerical
 //! Mathematics 44 (2003) 139-181, table of ARK4(3)6L[2]SA): six stages, five
-//! of them implicit, `gamma = 1/4`, order 4 with an embedded order 3, stage order 2.
+//! of them implicit, `gamma = 1/4`, order 4 with an embedded order 3, stage order 2; and
+//! ESDIRK3(2)4L[2]SA, the implicit part of their ARK3(2)4L[2]SA (four stages, order 3(2)).
+//!
+//! Measured on rides (docs/vehicle.md section 8.1, `benchmarks/ride_methods.py`): slower than
+//! RODAS4 at equal error, 1.1 to 1.8 times its CPU time on `bmr-quarter` and 2.2 to 2.6 times on
+//! `bmr-pitch` at the rides' default error: fewer steps, but 12 to 17 iterations a step, and
+//! the stiffness that runs away within a step still cuts the steps, now by stalling the
+//! iterations. An experiment: rides reach it through `RideOptions::implicit`, no run names it.
 
 use super::rodas::{error_norm, initial_step, shrink_from_observed_order, Fixed, FixedWatch, Rosenbrock, Watch, MAX_GROW, MAX_SHRINK, SAFETY};
 use super::{Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
@@ -56,7 +68,7 @@ pub struct Esdirk {
     pub embedded_order: i32,
 }
 
-/// ESDIRK4(3)6L[2]SA (Kennedy and Carpenter, 2003): the implicit tableau of ARK4(3)6L[2]SA.
+/// ESDIRK4(3)6L\[2\]SA (Kennedy and Carpenter, 2003): the implicit tableau of ARK4(3)6L\[2\]SA.
 pub const ESDIRK4: Esdirk = Esdirk {
     name: "ESDIRK4",
     embedded_order: 3,
@@ -86,7 +98,7 @@ pub const ESDIRK4: Esdirk = Esdirk {
 /// `gamma` of ESDIRK3(2)4L[2]SA, a root of its L-stability polynomial as Kennedy and Carpenter give it.
 const G3: f64 = 1767732205903.0 / 4055673282236.0;
 
-/// ESDIRK3(2)4L[2]SA (Kennedy and Carpenter, 2003): the implicit tableau of ARK3(2)4L[2]SA;
+/// ESDIRK3(2)4L\[2\]SA (Kennedy and Carpenter, 2003): the implicit tableau of ARK3(2)4L\[2\]SA;
 /// four stages, three implicit, order 3 with an embedded order 2, stage order 2.
 pub const ESDIRK3: Esdirk = Esdirk {
     name: "ESDIRK3",

@@ -49,7 +49,8 @@ pub struct RideOptions {
     pub atol: f64,
     pub step_budget: usize,
     pub method: &'static Tableau,
-    /// An implicit method in `method`'s place (`solver::integrate_esdirk`), with its iterations' settings.
+    /// An implicit method in `method`'s place (`solver::integrate_esdirk`), with its iterations'
+    /// settings: an experiment, slower than RODAS4 at equal error (docs/vehicle.md section 8.1); `None` by default.
     pub implicit: Option<(&'static Esdirk, Newton)>,
 }
 
