@@ -44,7 +44,7 @@
 //! the stiffness that runs away within a step still cuts the steps, now by stalling the
 //! iterations. An experiment: rides reach it through `RideOptions::implicit`, no run names it.
 
-use super::rodas::{error_norm, initial_step, shrink_from_observed_order, Fixed, FixedWatch, Rosenbrock, Watch, MAX_GROW, MAX_SHRINK, SAFETY};
+use super::rodas::{error_norm, failure, initial_step, next_step, Controller, Fixed, FixedWatch, Frame, Rosenbrock, Watch};
 use super::{Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 
 /// Most stages a tableau may have.
@@ -188,25 +188,10 @@ pub fn integrate_esdirk<S: Rosenbrock>(
     mut observer: impl Watch<S::State>,
 ) -> Result<SolverStats, SolverFailure> {
     let mut stats = SolverStats::default();
-    let Some(&t_end) = sample_times.last() else { return Ok(stats) };
-    let fail = |t: f64, y: &S::State, reason: String| SolverFailure { time: t, state: y.as_ref().to_vec(), reason };
-    if let Some(reason) = sys.domain_error(t0, &y0) {
-        return Err(fail(t0, &y0, reason));
-    }
-    let mut rtol = sys.relative_weights();
-    for r in rtol.as_mut() {
-        *r *= opts.rtol;
-    }
-    let rtol = rtol;
+    let Some((mut frame, rtol)) = Frame::begin(sys, t0, &y0, sample_times, opts, &mut observer)? else { return Ok(stats) };
+    let (t_end, span) = (frame.t_end, frame.span);
     let mut t = t0;
     let mut y = y0;
-    let mut next = 0;
-    while next < sample_times.len() && sample_times[next] <= t0 {
-        observer.sample(next, sample_times[next], &y);
-        next += 1;
-    }
-    let span = t_end - t0;
-    let h_min = 1e-14 * t_end.abs().max(1.0);
     let mut w = Work {
         f: std::array::from_fn(|_| sys.zeros()),
         ystar: sys.zeros(),
@@ -225,8 +210,7 @@ pub fn integrate_esdirk<S: Rosenbrock>(
     let mut h = guess.min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
-    let mut accepted_before: Option<(f64, f64)> = None;
-    let mut rejected_before: Option<(f64, f64)> = None;
+    let mut control = Controller::new(method.embedded_order);
     let mut jac = sys.new_jacobian();
     let mut lu = sys.new_factor();
     // The Jacobian is at the current (t, y) (`jac_current`), or an earlier point's kept while
@@ -235,21 +219,9 @@ pub fn integrate_esdirk<S: Rosenbrock>(
     let mut jac_current = false;
     let mut lu_h = 0.0;
     let mut eta_old: f64 = 1.0;
-    let expo = 1.0 / (method.embedded_order as f64 + 1.0);
 
     while t < t_end {
-        if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
-            return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
-        }
-        if h < h_min {
-            let why = sys.collapse_reason(t, &y).or(last_domain_error.take()).unwrap_or_else(|| "error test failed repeatedly".into());
-            return Err(fail(t, &y, format!("step size fell below {} s ({why})", crate::error::human(h_min))));
-        }
-        let last = t + h >= t_end - 1e-12 * span;
-        let wanted = h;
-        if last {
-            h = t_end - t;
-        }
+        let (last, wanted) = frame.step_from(sys, t, &y, &mut h, &stats, opts, &mut last_domain_error)?;
         if !have_jac {
             sys.jacobian(t, &y, &mut jac);
             stats.jacobian_evals += 1;
@@ -322,24 +294,14 @@ pub fn integrate_esdirk<S: Rosenbrock>(
             h *= 0.25;
             continue;
         }
-        let mut fac = (err.powf(expo) / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
         if err <= 1.0 {
-            if let Some((h_prev, err_prev)) = accepted_before {
-                let gus = (h_prev / h) * (err * err / err_prev).powf(expo) / SAFETY;
-                fac = fac.max(gus.clamp(1.0 / MAX_GROW, MAX_SHRINK));
-            }
-            accepted_before = Some((h, err.max(1e-2)));
+            let fac = control.accept(h, err);
             let t_new = if last { t_end } else { t + h };
             sys.project(t_new, &mut w.y_new);
             sys.rhs(t_new, &w.y_new, &mut w.f_new);
             stats.rhs_evals += 1;
-            while next < sample_times.len() && sample_times[next] <= t_new {
-                let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
-                dense_at(method, &y, &w.f, h, theta, &mut w.ys);
-                sys.project(sample_times[next], &mut w.ys);
-                observer.sample(next, sample_times[next], &w.ys);
-                next += 1;
-            }
+            let Work { f, ys, .. } = &mut w;
+            frame.samples_to(sys, sample_times, t, h, t_new, ys, &mut observer, |theta, out| dense_at(method, &y, f, h, theta, out));
             t = t_new;
             std::mem::swap(&mut y, &mut w.y_new);
             std::mem::swap(&mut w.f[0], &mut w.f_new);
@@ -347,26 +309,14 @@ pub fn integrate_esdirk<S: Rosenbrock>(
             observer.step(t, &y);
             stats.accepted_steps += 1;
             if let Some(reason) = observer.halt() {
-                return Err(fail(t, &y, reason));
+                return Err(failure(t, &y, reason));
             }
-            let mut h_new = (h / fac).min(opts.h_max);
-            if rejected_last {
-                h_new = h_new.min(h);
-            }
+            (h, stats.next_step) = next_step(h, fac, opts.h_max, rejected_last, last, wanted);
             rejected_last = false;
-            rejected_before = None;
             last_domain_error = None;
-            h = h_new;
-            stats.next_step = if last { h_new.max(wanted.min(opts.h_max)) } else { h_new };
         } else {
             stats.rejected_steps += 1;
-            let h_tried = h;
-            h = if stats.accepted_steps == 0 && !rejected_last {
-                h * 0.1
-            } else {
-                h / fac.max(shrink_from_observed_order(rejected_before, h, err))
-            };
-            rejected_before = Some((h_tried, err));
+            h = control.reject(h, err, stats.accepted_steps == 0 && !rejected_last);
             rejected_last = true;
             // A rejected step retries with the Jacobian of its own start.
             if !jac_current {
@@ -374,10 +324,7 @@ pub fn integrate_esdirk<S: Rosenbrock>(
             }
         }
     }
-    while next < sample_times.len() {
-        observer.sample(next, sample_times[next], &y);
-        next += 1;
-    }
+    frame.finish(sample_times, &y, &mut observer);
     Ok(stats)
 }
 

@@ -260,25 +260,10 @@ pub fn integrate<S: Rosenbrock>(
     mut observer: impl Watch<S::State>,
 ) -> Result<SolverStats, SolverFailure> {
     let mut stats = SolverStats::default();
-    let Some(&t_end) = sample_times.last() else { return Ok(stats) };
-    let fail = |t: f64, y: &S::State, reason: String| SolverFailure { time: t, state: y.as_ref().to_vec(), reason };
-    if let Some(reason) = sys.domain_error(t0, &y0) {
-        return Err(fail(t0, &y0, reason));
-    }
-    let mut rtol = sys.relative_weights();
-    for r in rtol.as_mut() {
-        *r *= opts.rtol;
-    }
-    let rtol = rtol;
+    let Some((mut frame, rtol)) = Frame::begin(sys, t0, &y0, sample_times, opts, &mut observer)? else { return Ok(stats) };
+    let (t_end, span) = (frame.t_end, frame.span);
     let mut t = t0;
     let mut y = y0;
-    let mut next = 0;
-    while next < sample_times.len() && sample_times[next] <= t0 {
-        observer.sample(next, sample_times[next], &y);
-        next += 1;
-    }
-    let span = t_end - t0;
-    let h_min = 1e-14 * t_end.abs().max(1.0);
     let mut f0 = sys.zeros();
     sys.rhs(t, &y, &mut f0);
     stats.rhs_evals += 1;
@@ -286,8 +271,7 @@ pub fn integrate<S: Rosenbrock>(
     let mut h = guess.min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
-    let mut accepted_before: Option<(f64, f64)> = None; // (h, err) of the previous accepted step
-    let mut rejected_before: Option<(f64, f64)> = None; // (h, err) of the last rejection from this (t, y)
+    let mut control = Controller::new(3);
 
     let mut jac = sys.new_jacobian();
     let mut dfdt = sys.zeros();
@@ -303,18 +287,7 @@ pub fn integrate<S: Rosenbrock>(
         lu: sys.new_factor(),
     };
     while t < t_end {
-        if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
-            return Err(fail(t, &y, format!("step budget of {} steps exhausted", opts.step_budget)));
-        }
-        if h < h_min {
-            let why = sys.collapse_reason(t, &y).or(last_domain_error.take()).unwrap_or_else(|| "error test failed repeatedly".into());
-            return Err(fail(t, &y, format!("step size fell below {} s ({why})", crate::error::human(h_min))));
-        }
-        let last = t + h >= t_end - 1e-12 * span;
-        let wanted = h;
-        if last {
-            h = t_end - t;
-        }
+        let (last, wanted) = frame.step_from(sys, t, &y, &mut h, &stats, opts, &mut last_domain_error)?;
         // A rejected step retries from the same (t, y): its Jacobian still holds.
         if !rejected_last {
             sys.jacobian(t, &y, &mut jac);
@@ -343,61 +316,208 @@ pub fn integrate<S: Rosenbrock>(
             h *= 0.25;
             continue;
         }
-        let mut fac = (err.sqrt().sqrt() / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
         if err <= 1.0 {
-            // Gustafsson's predictive controller damps step-size oscillation.
-            if let Some((h_prev, err_prev)) = accepted_before {
-                let gus = (h_prev / h) * (err * err / err_prev).sqrt().sqrt() / SAFETY;
-                fac = fac.max(gus.clamp(1.0 / MAX_GROW, MAX_SHRINK));
-            }
-            accepted_before = Some((h, err.max(1e-2)));
+            let fac = control.accept(h, err);
             let t_new = if last { t_end } else { t + h };
             sys.project(t_new, &mut w.y_new);
-            if next < sample_times.len() && sample_times[next] <= t_new {
+            if frame.sample_before(sample_times, t_new) {
                 dense_sums(opts.method, &w.k, &mut w.c2, &mut w.c3);
-                while next < sample_times.len() && sample_times[next] <= t_new {
-                    let theta = ((sample_times[next] - t) / h).clamp(0.0, 1.0);
-                    dense_at(&y, &w.y_new, &w.c2, &w.c3, theta, &mut w.ys);
-                    sys.project(sample_times[next], &mut w.ys);
-                    observer.sample(next, sample_times[next], &w.ys);
-                    next += 1;
-                }
+                let Work { c2, c3, y_new, ys, .. } = &mut w;
+                frame.samples_to(sys, sample_times, t, h, t_new, ys, &mut observer, |theta, out| dense_at(&y, y_new, c2, c3, theta, out));
             }
             t = t_new;
             std::mem::swap(&mut y, &mut w.y_new);
             observer.step(t, &y);
             stats.accepted_steps += 1;
             if let Some(reason) = observer.halt() {
-                return Err(fail(t, &y, reason));
+                return Err(failure(t, &y, reason));
             }
             sys.rhs(t, &y, &mut f0);
             stats.rhs_evals += 1;
-            let mut h_new = (h / fac).min(opts.h_max);
-            if rejected_last {
-                h_new = h_new.min(h);
-            }
+            (h, stats.next_step) = next_step(h, fac, opts.h_max, rejected_last, last, wanted);
             rejected_last = false;
-            rejected_before = None;
             last_domain_error = None;
-            h = h_new;
-            stats.next_step = if last { h_new.max(wanted.min(opts.h_max)) } else { h_new };
         } else {
             stats.rejected_steps += 1;
-            let h_tried = h;
-            h = if stats.accepted_steps == 0 && !rejected_last {
-                h * 0.1
-            } else {
-                h / fac.max(shrink_from_observed_order(rejected_before, h, err))
-            };
-            rejected_before = Some((h_tried, err));
+            h = control.reject(h, err, stats.accepted_steps == 0 && !rejected_last);
             rejected_last = true;
         }
     }
-    while next < sample_times.len() {
-        observer.sample(next, sample_times[next], &y);
-        next += 1;
-    }
+    frame.finish(sample_times, &y, &mut observer);
     Ok(stats)
+}
+
+/// What a solve of either integrator (this one, [`super::integrate_esdirk`]) keeps for its
+/// whole run: its end, its smallest step, the next sample to hand out.
+pub(super) struct Frame {
+    pub(super) t_end: f64,
+    pub(super) span: f64,
+    pub(super) h_min: f64,
+    pub(super) next: usize,
+}
+
+impl Frame {
+    /// Checks the start state and hands out the samples at `t0`; with the relative
+    /// tolerances (`rtol` times each state's weight), or `None` when there are no samples.
+    pub(super) fn begin<S: Rosenbrock>(
+        sys: &S,
+        t0: f64,
+        y0: &S::State,
+        sample_times: &[f64],
+        opts: &SolverOptions,
+        observer: &mut impl Watch<S::State>,
+    ) -> Result<Option<(Self, S::State)>, SolverFailure> {
+        let Some(&t_end) = sample_times.last() else { return Ok(None) };
+        if let Some(reason) = sys.domain_error(t0, y0) {
+            return Err(failure(t0, y0, reason));
+        }
+        let mut rtol = sys.relative_weights();
+        for r in rtol.as_mut() {
+            *r *= opts.rtol;
+        }
+        let mut next = 0;
+        while next < sample_times.len() && sample_times[next] <= t0 {
+            observer.sample(next, sample_times[next], y0);
+            next += 1;
+        }
+        Ok(Some((Frame { t_end, span: t_end - t0, h_min: 1e-14 * t_end.abs().max(1.0), next }, rtol)))
+    }
+
+    /// Before a step of `h` from `(t, y)`: fails when the budget is spent or the step too small
+    /// (with the model's reason, else the last step's domain error, else the error test's);
+    /// else cuts `h` to end on the last sample if it (nearly) reaches it, and returns whether it
+    /// does and the step wanted before the cut.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn step_from<S: Rosenbrock>(
+        &self,
+        sys: &S,
+        t: f64,
+        y: &S::State,
+        h: &mut f64,
+        stats: &SolverStats,
+        opts: &SolverOptions,
+        last_domain_error: &mut Option<String>,
+    ) -> Result<(bool, f64), SolverFailure> {
+        if stats.accepted_steps + stats.rejected_steps >= opts.step_budget {
+            return Err(failure(t, y, format!("step budget of {} steps exhausted", opts.step_budget)));
+        }
+        if *h < self.h_min {
+            let why = sys.collapse_reason(t, y).or(last_domain_error.take()).unwrap_or_else(|| "error test failed repeatedly".into());
+            return Err(failure(t, y, format!("step size fell below {} s ({why})", crate::error::human(self.h_min))));
+        }
+        let wanted = *h;
+        let last = t + *h >= self.t_end - 1e-12 * self.span;
+        if last {
+            *h = self.t_end - t;
+        }
+        Ok((last, wanted))
+    }
+
+    /// Whether a sample falls at or before `t_new`.
+    #[inline(always)]
+    pub(super) fn sample_before(&self, sample_times: &[f64], t_new: f64) -> bool {
+        self.next < sample_times.len() && sample_times[self.next] <= t_new
+    }
+
+    /// Hands out the samples at or before `t_new`, the end of an accepted step of `h` from `t`,
+    /// each `interpolate(theta, ys)` at its fraction `theta` of the step, projected.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn samples_to<S: Rosenbrock>(
+        &mut self,
+        sys: &S,
+        sample_times: &[f64],
+        t: f64,
+        h: f64,
+        t_new: f64,
+        ys: &mut S::State,
+        observer: &mut impl Watch<S::State>,
+        mut interpolate: impl FnMut(f64, &mut S::State),
+    ) {
+        while self.sample_before(sample_times, t_new) {
+            let k = self.next;
+            interpolate(((sample_times[k] - t) / h).clamp(0.0, 1.0), ys);
+            sys.project(sample_times[k], ys);
+            observer.sample(k, sample_times[k], ys);
+            self.next += 1;
+        }
+    }
+
+    /// Hands out the samples left at the end, `y`.
+    pub(super) fn finish<V>(&mut self, sample_times: &[f64], y: &V, observer: &mut impl Watch<V>) {
+        while self.next < sample_times.len() {
+            observer.sample(self.next, sample_times[self.next], y);
+            self.next += 1;
+        }
+    }
+}
+
+/// A solve's failure at `(t, y)`.
+pub(super) fn failure<V: AsRef<[f64]>>(t: f64, y: &V, reason: String) -> SolverFailure {
+    SolverFailure { time: t, state: y.as_ref().to_vec(), reason }
+}
+
+/// The step-size controller of both integrators, for an error estimate of order `q + 1`
+/// (the embedded method's order `q`): the elementary controller with Gustafsson's predictive
+/// one after an accepted step, and after a second rejection the order the error showed.
+pub(super) struct Controller {
+    embedded_order: i32,
+    /// `(h, err)` of the previous accepted step.
+    accepted_before: Option<(f64, f64)>,
+    /// `(h, err)` of the last rejection from this `(t, y)`.
+    rejected_before: Option<(f64, f64)>,
+}
+
+impl Controller {
+    pub(super) fn new(embedded_order: i32) -> Self {
+        Controller { embedded_order, accepted_before: None, rejected_before: None }
+    }
+
+    /// `x^(1/(q+1))`.
+    #[inline(always)]
+    fn root(&self, x: f64) -> f64 {
+        if self.embedded_order == 3 {
+            x.sqrt().sqrt()
+        } else {
+            x.powf(1.0 / (self.embedded_order as f64 + 1.0))
+        }
+    }
+
+    /// After an accepted step of `h` (`err <= 1`): what `h` is divided by for the next one.
+    #[inline(always)]
+    pub(super) fn accept(&mut self, h: f64, err: f64) -> f64 {
+        let mut fac = (self.root(err) / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
+        // Gustafsson's predictive controller damps step-size oscillation.
+        if let Some((h_prev, err_prev)) = self.accepted_before {
+            let gus = (h_prev / h) * self.root(err * err / err_prev) / SAFETY;
+            fac = fac.max(gus.clamp(1.0 / MAX_GROW, MAX_SHRINK));
+        }
+        self.accepted_before = Some((h, err.max(1e-2)));
+        self.rejected_before = None;
+        fac
+    }
+
+    /// After a rejected step of `h` (`err > 1`): the step to try instead (a tenth when it
+    /// was the solve's first try).
+    #[inline(always)]
+    pub(super) fn reject(&mut self, h: f64, err: f64, first: bool) -> f64 {
+        let fac = (self.root(err) / SAFETY).clamp(1.0 / MAX_GROW, MAX_SHRINK);
+        let h_new = if first { h * 0.1 } else { h / fac.max(shrink_from_observed_order(self.rejected_before, h, err)) };
+        self.rejected_before = Some((h, err));
+        h_new
+    }
+}
+
+/// The step after an accepted one of `h` whose controller asked `h / fac` (no larger after a
+/// rejection), and what [`SolverStats::next_step`] then reports (at the end, the step wanted
+/// before it was cut to land there).
+#[inline(always)]
+pub(super) fn next_step(h: f64, fac: f64, h_max: f64, rejected_last: bool, last: bool, wanted: f64) -> (f64, f64) {
+    let mut h_new = (h / fac).min(h_max);
+    if rejected_last {
+        h_new = h_new.min(h);
+    }
+    (h_new, if last { h_new.max(wanted.min(h_max)) } else { h_new })
 }
 
 /// The vectors of a step, kept from step to step.
