@@ -39,7 +39,7 @@
 //! ESDIRK3(2)4L[2]SA, the implicit part of their ARK3(2)4L[2]SA (four stages, order 3(2)).
 //!
 //! Measured on rides (docs/vehicle.md section 8.1, `benchmarks/ride_methods.py`): slower than
-//! RODAS4 at equal error, 1.1 to 1.8 times its CPU time on `bmr-quarter` and 2.2 to 2.6 times on
+//! RODAS4 at equal error, 1.6 to 2.0 times its CPU time on `bmr-quarter` and 2.1 to 2.7 times on
 //! `bmr-pitch` at the rides' default error: fewer steps, but 12 to 17 iterations a step, and
 //! the stiffness that runs away within a step still cuts the steps, now by stalling the
 //! iterations. An experiment: rides reach it through `RideOptions::implicit`, no run names it.
