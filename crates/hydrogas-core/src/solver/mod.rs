@@ -2,9 +2,11 @@
 //! nothing of hydraulics. A model implements [`OdeSystem`]; the solver
 //! returns its state at the requested sample times.
 
+mod esdirk;
 mod linalg;
 mod rodas;
 
+pub use esdirk::{integrate_esdirk, solve_esdirk, Esdirk, Newton, ESDIRK3, ESDIRK4};
 pub use linalg::{BlockLu, DenseLu, Lu};
 pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS4, RODAS4P};
 
@@ -127,6 +129,11 @@ pub struct SolverStats {
     pub jacobian_evals: usize,
     pub decompositions: usize,
     pub linear_solves: usize,
+    /// Stage iterations of an implicit method ([`integrate_esdirk`]; 0 for a Rosenbrock one).
+    pub newton_iterations: usize,
+    /// Steps an implicit method retried smaller because its iterations did not converge
+    /// (counted among `rejected_steps` too).
+    pub newton_failures: usize,
     /// The step (s) the controller would take next, had the solve gone on
     /// (the last step's own size where it was cut short to end on the last sample):
     /// where a solve continued from the end ([`SolverOptions::first_step`]) can start.
@@ -134,6 +141,8 @@ pub struct SolverStats {
 }
 
 /// A solve that could not go on: where it stopped, in what state, and why.
+/// Its message says when and why; the state (a vehicle's has tens of unnamed
+/// values) stays out of it, for a program to read (Python's `SolverError.state`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverFailure {
     pub time: f64,
@@ -143,12 +152,7 @@ pub struct SolverFailure {
 
 impl std::fmt::Display for SolverFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let human = crate::error::human;
-        let state: Vec<String> = self.state.iter().map(|v| human(*v)).collect();
-        if state.is_empty() {
-            return write!(f, "solver stopped at t = {} s: {}", human(self.time), self.reason);
-        }
-        write!(f, "solver stopped at t = {} s: {} (state [{}])", human(self.time), self.reason, state.join(", "))
+        write!(f, "solver stopped at t = {} s: {}", crate::error::human(self.time), self.reason)
     }
 }
 
