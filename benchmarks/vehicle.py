@@ -21,7 +21,9 @@
   BDF and Radau at `rtol` 1e-6 on the first 10 s, per second of ride.
 - Pitch-plane vehicle `bmr-pitch` (six trailing-arm stations), the same road and run.
 - The cost of a step for 2, 4, 8 and 16 stations (direct mounting, 5 m between the end
-  stations, 10 s of the same road): a step's cost a station and its spread, and the marginal
+  stations, 10 s of the same road): a step's cost a station and its spread (each run's CPU
+  time less the same vehicle's ride of one sample, which builds the whole 1 km road and
+  solves the static state: a step does neither; with it as well), and the marginal
   cost of a station, (cost(2n) - cost(n)) / n for 2->4, 4->8 and 8->16, and its spread (flat
   for linear growth whatever the fixed part of a step; cubic growth would quadruple it).
 
@@ -221,13 +223,23 @@ def main() -> None:
     for n in (2, 4, 8, 16):
         v = _core.CoreVehicle(vehicle(n))
         s, r = timed(lambda: _core.ride(v, road, SPEED, short), CORE_REPEAT)
+        # A step's cost leaves out what the ride pays once before its first step (the 1 km road
+        # built for a 10 s run, the static solve): the same vehicle's ride of one sample.
+        setup, _ = timed(lambda: _core.ride(v, road, SPEED, times[:1]), CORE_REPEAT)
         steps = r["meta"]["stats"]["accepted_steps"] + r["meta"]["stats"]["rejected_steps"]
-        costs.append({"stations": n, "cpu_s": s, "steps": steps, "us_per_step": s / steps * 1e6, "us_per_step_station": s / steps * 1e6 / n})
-        print(f"{n:2d} stations: {s / steps * 1e6:6.2f} us a step, {s / steps * 1e6 / n:5.2f} us a step a station", flush=True)
+        net = max(s - setup, 0.0) / steps * 1e6
+        costs.append({"stations": n, "cpu_s": s, "setup_cpu_s": setup, "steps": steps,
+                      "us_per_step": net, "us_per_step_station": net / n,
+                      "us_per_step_with_setup": s / steps * 1e6, "us_per_step_station_with_setup": s / steps * 1e6 / n})
+        print(f"{n:2d} stations: {net:6.2f} us a step ({s / steps * 1e6:6.2f} with the ride's setup of {setup * 1e3:.2f} ms), "
+              f"{net / n:5.2f} us a step a station", flush=True)
     per = [c["us_per_step_station"] for c in costs]
+    gross = [c["us_per_step_station_with_setup"] for c in costs]
     results["step_cost"] = costs
     results["step_cost_spread"] = max(per) / min(per)
-    print(f"cost of a step a station: spread {max(per) / min(per):.2f}x over 2-16 stations")
+    results["step_cost_spread_with_setup"] = max(gross) / min(gross)
+    print(f"cost of a step a station: spread {max(per) / min(per):.2f}x over 2-16 stations "
+          f"({max(gross) / min(gross):.2f}x with each ride's setup spread over its steps)")
     # The marginal cost of a station, (cost(2n) - cost(n)) / n: what each doubling adds a station,
     # free of the fixed part of a step; linear growth keeps it flat (cubic growth would quadruple it).
     marginal = [{"stations_from": a["stations"], "stations_to": b["stations"], "us_per_step_station": (b["us_per_step"] - a["us_per_step"]) / a["stations"]}
