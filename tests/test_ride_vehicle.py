@@ -161,3 +161,26 @@ def test_every_number_of_the_built_in_files_is_marked_sourced_derived_or_assumed
             code = line.split("#", 1)[0]
             if "=" in code and any(ch.isdigit() for ch in code) and not code.strip().startswith(("name", "position")):
                 assert any(tag in line for tag in ("[sourced]", "[derived]", "[assumed]")), f"{name}:{number}: {line}"
+
+
+def test_an_invalid_ride_says_which_station_and_when_in_the_one_validity_wording():
+    import re
+    import warnings
+
+    import numpy as np
+
+    from hydrogas.ride.road import ISO8608
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hg.ValidityWarning)
+        r = hg.ride("bmr-pitch", ISO8608("E", seed=0), "25 km/h", "100 m")
+    assert not r.valid
+    m = re.fullmatch(r"stations\[(\d)\]: the rebound-chamber pressure p1 fell below zero absolute at t = ([0-9.]+) s: "
+                     r"real oil cavitates there", r.invalid_reason)
+    assert m, r.invalid_reason
+    k, when = int(m.group(1)), float(m.group(2))
+    # The sampled series agrees: that station's p1 first goes below zero within a sample of the stated time.
+    t, p1 = r.data["time"], r.data[f"p1_{k}"]
+    first = t[np.argmax(p1 < 0)]
+    assert (p1 < 0).any() and abs(first - when) <= 1.5 / r.sample_rate, (first, when)
+    assert (p1[t < when - 1.5 / r.sample_rate] >= 0).all()

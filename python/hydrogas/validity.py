@@ -60,7 +60,9 @@ def reason(invalid: dict | None) -> str | None:
                 "docs/physics.md section 6): use the extended model, which does (--unit bmr-extended)")
     if unit == "Pa":
         floor = "below zero absolute" if value <= 0 else "to the oil's vapour pressure"
-        lowest, when = float(invalid.get("lowest", value)), float(invalid.get("lowest_time", time))
+        if "lowest" not in invalid:  # a record that keeps only the first instant (a ride's station)
+            return f"{words} fell {floor} {at}: real oil cavitates there"
+        lowest, when = float(invalid["lowest"]), float(invalid.get("lowest_time", time))
         return (f"{words} fell {floor} {at} (minimum {human(lowest / 1e6, 'MPa', 3)} at t = {human(when, 's')}): "
                 "real oil cavitates there")
     if unit == "m^3":

@@ -11,6 +11,7 @@ import numpy as np
 from ..columns import RIDE_HULL_SERIES, RIDE_STATION_SERIES
 from ..errors import ParameterError
 from ..files import write_atomic
+from ..validity import reason
 from .measures import flat, ride_measures
 
 #: Series of the hull (SI): time (s), distance of the front station (m), heave (m), pitch (rad, nose up),
@@ -54,6 +55,19 @@ def measure_columns(n_stations: int) -> list[str]:
     return list(MEASURE_HULL_COLUMNS) + [f"{c}_{i}" for i in range(n_stations) for c in MEASURE_STATION_COLUMNS]
 
 
+def station_reason(invalid) -> str | None:
+    """The validity sentence (hydrogas.validity's one wording) for the core's ride record
+    ``(t, "stations[0].p1", value)``: ``stations[0]: the rebound-chamber pressure p1 fell
+    below zero absolute at t = 63.3913 s: real oil cavitates there``; None for another form."""
+    try:
+        t, what, value = invalid
+        station, _, quantity = str(what).rpartition(".")
+        sentence = reason({"time": float(t), "quantity": quantity, "value": float(value)})
+    except (TypeError, ValueError):
+        return None
+    return f"{station}: {sentence}" if station else sentence
+
+
 @dataclass(frozen=True)
 class RideResult:
     """One ride: ``data`` (name -> array, SI, the core's columns), the run's
@@ -87,7 +101,9 @@ class RideResult:
 
     @property
     def invalid_reason(self) -> str:
-        return "" if self.valid else str(self.meta.get("invalid_reason") or "outside the model's validity")
+        if self.valid:
+            return ""
+        return station_reason(self.meta.get("invalid")) or str(self.meta.get("invalid_reason") or "outside the model's validity")
 
     @property
     def n_stations(self) -> int:
