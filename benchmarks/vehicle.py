@@ -213,12 +213,6 @@ def main() -> None:
           f"{st6['rejected_steps']} rejected)", flush=True)
 
     short = times[times <= 10.0 + 1e-9]
-    # What a ride costs before its first step (the road built, 1 km of ISO 8608: 65,536 knots;
-    # the run set up; the result handed over), in every figure below: a ride of one sample.
-    two = _core.CoreVehicle(vehicle(2))
-    fixed, _ = timed(lambda: _core.ride(two, road, SPEED, times[:1]), CORE_REPEAT)
-    results["ride_fixed_cpu_s"] = fixed
-    print(f"a ride's fixed cost (no step): {fixed * 1e3:.2f} ms CPU", flush=True)
     costs = []
     for n in (2, 4, 8, 16):
         v = _core.CoreVehicle(vehicle(n))
@@ -233,6 +227,9 @@ def main() -> None:
                       "us_per_step_with_setup": s / steps * 1e6, "us_per_step_station_with_setup": s / steps * 1e6 / n})
         print(f"{n:2d} stations: {net:6.2f} us a step ({s / steps * 1e6:6.2f} with the ride's setup of {setup * 1e3:.2f} ms), "
               f"{net / n:5.2f} us a step a station", flush=True)
+    # What a ride costs before its first step (the road built, 1 km of ISO 8608: 65,536 knots;
+    # the run set up; the result handed over): the 2-station vehicle's ride of one sample.
+    results["ride_fixed_cpu_s"] = costs[0]["setup_cpu_s"]
     per = [c["us_per_step_station"] for c in costs]
     gross = [c["us_per_step_station_with_setup"] for c in costs]
     results["step_cost"] = costs
