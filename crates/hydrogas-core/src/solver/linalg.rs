@@ -56,33 +56,26 @@ impl<const N: usize> Lu<N> {
     }
 
     /// LU in place of what `self.lu` holds, `perm` the identity on entry.
+    /// Up to [`UNROLLED`] rows, each elimination step is its own instance
+    /// ([`eliminate`]): its loops' bounds are then constants and unroll fully
+    /// (the one loop over `k` left their bounds to run time and cost as much
+    /// again in counting and bounds checks). The same operations in the same
+    /// order either way.
     #[inline(always)]
     fn decompose(&mut self) -> bool {
         let Lu { lu: a, perm, inv_diag } = self;
+        if N <= UNROLLED {
+            macro_rules! steps {
+                ($($k:literal)*) => {
+                    $( if $k < N && !eliminate::<N, $k>(a, perm, inv_diag) { return false; } )*
+                };
+            }
+            steps!(0 1 2 3 4 5 6 7);
+            return true;
+        }
         for k in 0..N {
-            let mut p = k;
-            let mut best = a[k][k].abs();
-            for (i, row) in a.iter().enumerate().skip(k + 1) {
-                if row[k].abs() > best {
-                    best = row[k].abs();
-                    p = i;
-                }
-            }
-            if !(best > 0.0 && best.is_finite()) {
+            if !eliminate_at(a, perm, inv_diag, k) {
                 return false;
-            }
-            if p != k {
-                a.swap(k, p);
-                perm.swap(k, p);
-            }
-            let inv = 1.0 / a[k][k];
-            inv_diag[k] = inv;
-            for i in k + 1..N {
-                let l = a[i][k] * inv;
-                a[i][k] = l;
-                for j in k + 1..N {
-                    a[i][j] -= l * a[k][j];
-                }
             }
         }
         true
@@ -90,22 +83,127 @@ impl<const N: usize> Lu<N> {
 
     /// Solves `A x = b` in place. Always inlined: six a step, and a call
     /// costs as much as the solve (the 5-state system's were not inlined).
+    /// Up to [`UNROLLED`] rows each row's substitution is its own instance, as in
+    /// [`Self::decompose`]: loops of constant bounds, unrolled.
     #[inline(always)]
     pub fn solve(&self, b: &mut [f64; N]) {
         let mut x: [f64; N] = std::array::from_fn(|i| b[self.perm[i]]);
-        for i in 0..N {
-            for j in 0..i {
-                x[i] -= self.lu[i][j] * x[j];
+        if N <= UNROLLED {
+            macro_rules! rows {
+                ($($i:literal)*; $($r:literal)*) => {
+                    $( if $i < N { forward_row::<N, $i>(&self.lu, &mut x); } )*
+                    $( if $r < N { backward_row::<N, $r>(&self.lu, &self.inv_diag, &mut x); } )*
+                };
             }
-        }
-        for i in (0..N).rev() {
-            for j in i + 1..N {
-                x[i] -= self.lu[i][j] * x[j];
+            rows!(1 2 3 4 5 6 7; 7 6 5 4 3 2 1 0);
+        } else {
+            for i in 0..N {
+                for j in 0..i {
+                    x[i] -= self.lu[i][j] * x[j];
+                }
             }
-            x[i] *= self.inv_diag[i];
+            for i in (0..N).rev() {
+                for j in i + 1..N {
+                    x[i] -= self.lu[i][j] * x[j];
+                }
+                x[i] *= self.inv_diag[i];
+            }
         }
         *b = x;
     }
+}
+
+/// The largest [`Lu`] whose factorisation and solve are unrolled step by step.
+const UNROLLED: usize = 8;
+
+/// Step `K` of the elimination of an `N x N` matrix: the pivot in column `K`
+/// below the diagonal, the rows swapped, the multipliers and the update of the
+/// trailing block; false when the pivot is zero or not finite. A `K` past the
+/// matrix does nothing (the unrolled callers name eight steps whatever `N`).
+#[inline(always)]
+fn eliminate<const N: usize, const K: usize>(a: &mut [[f64; N]; N], perm: &mut [usize; N], inv_diag: &mut [f64; N]) -> bool {
+    if K >= N {
+        return true;
+    }
+    let mut p = K;
+    let mut best = a[K][K].abs();
+    for (i, row) in a.iter().enumerate().skip(K + 1) {
+        if row[K].abs() > best {
+            best = row[K].abs();
+            p = i;
+        }
+    }
+    if !(best > 0.0 && best.is_finite()) {
+        return false;
+    }
+    if p != K {
+        a.swap(K, p);
+        perm.swap(K, p);
+    }
+    let inv = 1.0 / a[K][K];
+    inv_diag[K] = inv;
+    let (head, tail) = a.split_at_mut(K + 1);
+    let pivot = &head[K];
+    for row in tail.iter_mut() {
+        let l = row[K] * inv;
+        row[K] = l;
+        for j in K + 1..N {
+            row[j] -= l * pivot[j];
+        }
+    }
+    true
+}
+
+/// [`eliminate`] with the step `k` known at run time only (the sizes past [`UNROLLED`]).
+fn eliminate_at<const N: usize>(a: &mut [[f64; N]; N], perm: &mut [usize; N], inv_diag: &mut [f64; N], k: usize) -> bool {
+    let mut p = k;
+    let mut best = a[k][k].abs();
+    for (i, row) in a.iter().enumerate().skip(k + 1) {
+        if row[k].abs() > best {
+            best = row[k].abs();
+            p = i;
+        }
+    }
+    if !(best > 0.0 && best.is_finite()) {
+        return false;
+    }
+    if p != k {
+        a.swap(k, p);
+        perm.swap(k, p);
+    }
+    let inv = 1.0 / a[k][k];
+    inv_diag[k] = inv;
+    for i in k + 1..N {
+        let l = a[i][k] * inv;
+        a[i][k] = l;
+        for j in k + 1..N {
+            a[i][j] -= l * a[k][j];
+        }
+    }
+    true
+}
+
+/// Forward substitution of row `I` (`L` unit lower triangular): `x_I -= sum_{j<I} L_Ij x_j`, in order.
+#[inline(always)]
+fn forward_row<const N: usize, const I: usize>(lu: &[[f64; N]; N], x: &mut [f64; N]) {
+    if I >= N {
+        return;
+    }
+    for j in 0..I {
+        x[I] -= lu[I][j] * x[j];
+    }
+}
+
+/// Back substitution of row `I`: `x_I = (x_I - sum_{j>I} U_Ij x_j) / U_II`, the sum in order.
+#[inline(always)]
+fn backward_row<const N: usize, const I: usize>(lu: &[[f64; N]; N], inv_diag: &[f64; N], x: &mut [f64; N]) {
+    if I >= N {
+        return;
+    }
+    for j in I + 1..N {
+        x[I] -= lu[I][j] * x[j];
+    }
+    x[I] *= inv_diag[I];
 }
 
 /// An LU factorisation with partial pivoting of a square matrix whose size
@@ -375,6 +473,50 @@ mod tests {
             formed.solve(&mut w);
             assert_eq!(z, w, "{n}");
         }
+    }
+
+    /// A matrix of uniform entries in `[-1, 1)` from a linear congruential generator (no crate).
+    fn random_matrix<const N: usize>(seed: &mut u64) -> [[f64; N]; N] {
+        std::array::from_fn(|_| {
+            std::array::from_fn(|_| {
+                *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (*seed >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+            })
+        })
+    }
+
+    /// The unrolled factorisation and solve (up to `UNROLLED` rows) and the loops past it
+    /// against the run-time sized one (the same pivots and sums), and the solution against `b`.
+    fn unrolled_as_dense<const N: usize>() {
+        let mut seed = 7 + N as u64;
+        for _ in 0..50 {
+            let a = random_matrix::<N>(&mut seed);
+            let b: [f64; N] = random_matrix::<N>(&mut seed)[0];
+            let mut x = b;
+            Lu::factor(a).expect("a random matrix is regular").solve(&mut x);
+            let mut y = b.to_vec();
+            DenseLu::factor(a.iter().flatten().copied().collect(), N).unwrap().solve(&mut y);
+            for i in 0..N {
+                assert!((x[i] - y[i]).abs() <= 1e-12 * y[i].abs().max(1.0), "{N}: {x:?} {y:?}");
+                let res: f64 = (0..N).map(|j| a[i][j] * x[j]).sum::<f64>() - b[i];
+                let size: f64 = (0..N).map(|j| (a[i][j] * x[j]).abs()).sum();
+                assert!(res.abs() <= 1e-10 * size.max(1.0), "{N}: residual {res}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_unrolled_lu_solves_as_the_dense_one_at_every_size() {
+        unrolled_as_dense::<1>();
+        unrolled_as_dense::<2>();
+        unrolled_as_dense::<3>();
+        unrolled_as_dense::<4>();
+        unrolled_as_dense::<5>();
+        unrolled_as_dense::<6>();
+        unrolled_as_dense::<7>();
+        unrolled_as_dense::<8>();
+        unrolled_as_dense::<9>();
+        unrolled_as_dense::<12>();
     }
 
     #[test]
