@@ -55,6 +55,14 @@ impl<const N: usize> Lu<N> {
         self.decompose()
     }
 
+    /// Factorises `a` into `self` in place, as [`Self::factor`] would.
+    #[inline(always)]
+    pub fn refactor_matrix(&mut self, a: [[f64; N]; N]) -> bool {
+        self.lu = a;
+        self.perm = std::array::from_fn(|i| i);
+        self.decompose()
+    }
+
     /// LU in place of what `self.lu` holds, `perm` the identity on entry.
     /// Up to [`UNROLLED`] rows, each elimination step is its own instance
     /// ([`eliminate`]): its loops' bounds are then constants and unroll fully

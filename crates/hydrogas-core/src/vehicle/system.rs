@@ -95,14 +95,48 @@ pub struct Blocks {
     pub hs: Vec<Vec<f64>>,
 }
 
-/// The factorised stage matrix.
+/// The factorised stage matrix: each station's share ([`Arrow`]) and the hull's Schur
+/// complement (`Lu<2>` for a hull in heave, `Lu<4>` in heave and pitch).
 pub struct Factor {
+    arrow: Arrow,
+    hull2: Lu<2>,
+    hull4: Lu<4>,
+}
+
+/// The stations' shares of the factorisation. Where every station's block has one of the
+/// common sizes (2: a linear element; 6 and 7: a unit of 4 or 5 states with its wheel),
+/// one array of [`Fixed`] of that size, its loops unrolled and the stations' states one
+/// after another with no offsets to look up; otherwise [`Mixed`].
+enum Arrow {
+    Two(Vec<Fixed<2>>),
+    Six(Vec<Fixed<6>>),
+    Seven(Vec<Fixed<7>>),
+    Mixed(Mixed),
+}
+
+/// A station's share of the factorisation for a block of `M` rows: its block's factors,
+/// `W = A^-1 C` (one column a hull state, up to 4) and `B`'s rows of the hull's rate states
+/// (up to 2: the only hull rows a station's forces enter).
+#[derive(Clone, Copy, Debug)]
+struct Fixed<const M: usize> {
+    lu: Lu<M>,
+    w: [[f64; M]; 4],
+    b: [[f64; M]; 2],
+}
+
+impl<const M: usize> Fixed<M> {
+    fn new() -> Self {
+        Fixed { lu: Lu::identity(), w: [[0.0; M]; 4], b: [[0.0; M]; 2] }
+    }
+}
+
+/// The stations' shares for blocks of sizes known at run time only.
+struct Mixed {
     blocks: Vec<BlockLu>,
     /// `A_i^-1 C_i` (`m x nh`, column-major: one column a hull state).
     w: Vec<Vec<f64>>,
     /// `B_i` (`nh x m`).
     b: Vec<Vec<f64>>,
-    schur: BlockLu,
 }
 
 impl<'a> VehicleSystem<'a> {
@@ -125,6 +159,19 @@ impl<'a> VehicleSystem<'a> {
     #[inline]
     pub fn block(&self, i: usize) -> usize {
         self.sizes[i]
+    }
+
+    /// Storage for a factorised stage matrix whose stations' blocks have sizes known at run
+    /// time only ([`Rosenbrock::new_factor`] takes it for mixed sizes; a test takes it to check
+    /// the fixed sizes' factorisation against).
+    pub(crate) fn new_factor_mixed(&self) -> Factor {
+        let nh = self.nh;
+        let mixed = Mixed {
+            blocks: self.sizes.iter().map(|&m| BlockLu::of_size(m)).collect(),
+            w: self.sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
+            b: self.sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
+        };
+        Factor { arrow: Arrow::Mixed(mixed), hull2: Lu::identity(), hull4: Lu::identity() }
     }
 
     /// The state at static equilibrium.
@@ -297,35 +344,33 @@ impl<'a> VehicleSystem<'a> {
     }
 
     /// [`Rosenbrock::factor`] for a hull of `NH` states: each station's share
-    /// ([`factor_station`], the common block sizes with their size known to the compiler), then
-    /// the hull's Schur complement `S = diag I - J_hh - sum B_i W_i`.
-    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
-        let mut schur = [0.0; 16];
-        let schur = &mut schur[..NH * NH];
-        for (s, j) in schur.iter_mut().zip(&jac.hh) {
-            *s = -j;
-        }
-        for c in 0..NH {
-            schur[c * NH + c] += diag;
-        }
-        for (i, (lu, (w, b))) in f.blocks.iter_mut().zip(f.w.iter_mut().zip(f.b.iter_mut())).enumerate() {
-            let (ss, sh, hs) = (&jac.ss[i], &jac.sh[i], &jac.hs[i]);
-            let x = self.vehicle.stations[i].x;
-            let ok = match lu {
-                BlockLu::Seven(l) => factor_station::<7, NH>(l, ss, sh, hs, diag, x, w, b, schur),
-                BlockLu::Six(l) => factor_station::<6, NH>(l, ss, sh, hs, diag, x, w, b, schur),
-                _ => self.factor_any::<NH>(lu, ss, sh, hs, diag, x, w, b, schur),
-            };
-            if !ok {
-                return false;
+    /// ([`factor_station`] for the common block sizes, their size known to the compiler;
+    /// [`Self::factor_any`] otherwise), then the hull's Schur complement
+    /// `S = diag I - J_hh - sum B_i W_i` into `hull`.
+    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, arrow: &mut Arrow, hull: &mut Lu<NH>) -> bool {
+        let mut schur = [[0.0; NH]; NH];
+        for (r, (srow, jrow)) in schur.iter_mut().zip(jac.hh.as_chunks::<NH>().0).enumerate() {
+            for (s, j) in srow.iter_mut().zip(jrow) {
+                *s = -j;
             }
+            srow[r] += diag;
         }
-        f.schur.refactor(schur, NH)
+        let blocks = jac.ss.iter().zip(jac.sh.iter().zip(&jac.hs)).zip(&self.vehicle.stations);
+        let ok = match arrow {
+            Arrow::Two(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<2, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Six(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<6, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Seven(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<7, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Mixed(mx) => {
+                let shares = mx.blocks.iter_mut().zip(mx.w.iter_mut().zip(mx.b.iter_mut()));
+                shares.zip(blocks).all(|((lu, (w, b)), ((ss, (sh, hs)), st))| Self::factor_any::<NH>(lu, ss, sh, hs, diag, st.x, w, b, &mut schur))
+            }
+        };
+        ok && hull.refactor_matrix(schur)
     }
 
     /// A station's share of the factorisation for a block of any size ([`factor_station`]'s steps).
     #[allow(clippy::too_many_arguments)]
-    fn factor_any<const NH: usize>(&self, lu: &mut BlockLu, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, w: &mut [f64], b: &mut [f64], schur: &mut [f64]) -> bool {
+    fn factor_any<const NH: usize>(lu: &mut BlockLu, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, w: &mut [f64], b: &mut [f64], schur: &mut [[f64; NH]; NH]) -> bool {
         let m = b.len() / NH;
         if !lu.refactor_shifted(ss, diag, m) {
             return false;
@@ -351,7 +396,7 @@ impl<'a> VehicleSystem<'a> {
         }
         for r in rate_rows::<NH>() {
             let brow = &b[r * m..(r + 1) * m];
-            for (sv, wcol) in schur[r * NH..(r + 1) * NH].iter_mut().zip(w.chunks_exact(m)) {
+            for (sv, wcol) in schur[r].iter_mut().zip(w.chunks_exact(m)) {
                 *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
             }
         }
@@ -362,36 +407,54 @@ impl<'a> VehicleSystem<'a> {
     /// its push on the hull ([`forward`]), the hull's, then each station's back substitution
     /// ([`backward`]); the common block sizes with their size known to the compiler (loops
     /// unrolled), the same sums in the same order for every size.
-    fn solve_with<const NH: usize>(&self, f: &Factor, x: &mut [f64]) {
-        let mut bh = [0.0; NH];
-        bh.copy_from_slice(&x[..NH]);
-        for ((lu, b), (&o, &m)) in f.blocks.iter().zip(&f.b).zip(self.offsets.iter().zip(&self.sizes)) {
-            let t = &mut x[o..o + m];
-            match lu {
-                BlockLu::Seven(l) => forward::<7, NH>(|t| l.solve(t), b, t, &mut bh),
-                BlockLu::Six(l) => forward::<6, NH>(|t| l.solve(t), b, t, &mut bh),
-                _ => {
+    fn solve_with<const NH: usize>(&self, arrow: &Arrow, hull: &Lu<NH>, x: &mut [f64]) {
+        let (xh, xs) = x.split_at_mut(NH);
+        let xh: &mut [f64; NH] = xh.try_into().expect("the hull's states first");
+        let mut bh = *xh;
+        match arrow {
+            Arrow::Two(fs) => solve_fixed::<2, NH>(fs, hull, &mut bh, xs),
+            Arrow::Six(fs) => solve_fixed::<6, NH>(fs, hull, &mut bh, xs),
+            Arrow::Seven(fs) => solve_fixed::<7, NH>(fs, hull, &mut bh, xs),
+            Arrow::Mixed(mx) => {
+                for ((lu, b), (&o, &m)) in mx.blocks.iter().zip(&mx.b).zip(self.offsets.iter().zip(&self.sizes)) {
+                    let t = &mut xs[o - NH..o - NH + m];
                     lu.solve(t);
                     for r in rate_rows::<NH>() {
                         bh[r] -= b[r * m..(r + 1) * m].iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
                     }
                 }
-            }
-        }
-        f.schur.solve(&mut bh);
-        x[..NH].copy_from_slice(&bh);
-        for (w, (&o, &m)) in f.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
-            let t = &mut x[o..o + m];
-            match m {
-                7 => backward::<7, NH>(w, t, &bh),
-                6 => backward::<6, NH>(w, t, &bh),
-                _ => {
+                hull.solve(&mut bh);
+                for (w, (&o, &m)) in mx.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
+                    let t = &mut xs[o - NH..o - NH + m];
                     for (col, c) in w.chunks_exact(m).zip(bh) {
                         for (v, wk) in t.iter_mut().zip(col) {
                             *v -= wk * c;
                         }
                     }
                 }
+            }
+        }
+        *xh = bh;
+    }
+}
+
+/// [`VehicleSystem::solve_with`] for stations of blocks of `M` rows each, their states one
+/// after another in `xs`: each station's block solve `t = A^-1 t` and its push on the hull's
+/// rate rows `bh -= B t`, the hull's solve, then each station's back substitution `t -= W x_hull`.
+#[inline(always)]
+fn solve_fixed<const M: usize, const NH: usize>(fs: &[Fixed<M>], hull: &Lu<NH>, bh: &mut [f64; NH], xs: &mut [f64]) {
+    let ts = xs.as_chunks_mut::<M>().0;
+    for (f, t) in fs.iter().zip(ts.iter_mut()) {
+        f.lu.solve(t);
+        for (r, brow) in rate_rows::<NH>().zip(&f.b) {
+            bh[r] -= brow.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
+        }
+    }
+    hull.solve(bh);
+    for (f, t) in fs.iter().zip(ts.iter_mut()) {
+        for (col, c) in f.w.iter().zip(bh.iter()) {
+            for (v, wk) in t.iter_mut().zip(col) {
+                *v -= wk * c;
             }
         }
     }
@@ -403,74 +466,38 @@ const fn rate_rows<const NH: usize>() -> std::ops::Range<usize> {
     NH / 2..NH
 }
 
-/// A station's block solve `t = A^-1 t` and its push on the hull, `bh -= B t`
-/// (the hull's rate rows alone), for a block of `M` rows and a hull of `NH` states.
-#[inline(always)]
-fn forward<const M: usize, const NH: usize>(solve: impl FnOnce(&mut [f64; M]), b: &[f64], t: &mut [f64], bh: &mut [f64; NH]) {
-    let t: &mut [f64; M] = t.try_into().expect("one value a row");
-    solve(t);
-    for r in rate_rows::<NH>() {
-        let brow: &[f64; M] = b[r * M..(r + 1) * M].try_into().expect("one value a row");
-        bh[r] -= brow.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
-    }
-}
-
-/// A station's back substitution `t -= W x_hull` for a block of `M` rows.
-#[inline(always)]
-fn backward<const M: usize, const NH: usize>(w: &[f64], t: &mut [f64], bh: &[f64; NH]) {
-    let t: &mut [f64; M] = t.try_into().expect("one value a row");
-    for (col, c) in w.chunks_exact(M).zip(bh) {
-        let col: &[f64; M] = col.try_into().expect("one value a row");
-        for (v, wk) in t.iter_mut().zip(col) {
-            *v -= wk * c;
-        }
-    }
-}
-
 /// A station's share of the stage matrix's factorisation, for a block of `M` rows and a hull
-/// of `NH` states: its block `A = diag I - J_ss` factorised into `lu`, `W = A^-1 C` into `w`
-/// (`C = -J_sh`, column-major), `B = -J_hs` into `b`, and `S -= B W` (`S` the hull's Schur
-/// complement, `NH x NH` row-major). The station sees the hull through `w = z_w - z_b - x theta`
-/// alone, so in pitch `C`'s pitch columns are `x` times its heave columns: two solves, not
-/// four; and `B`'s rows are zero but for the hull's rate rows. False when `A` is singular.
+/// of `NH` states: its block `A = diag I - J_ss` factorised, `W = A^-1 C` (`C = -J_sh`, one
+/// column a hull state), `B = -J_hs`'s rate rows, and `S -= B W` (`S` the hull's Schur
+/// complement). The station sees the hull through `w = z_w - z_b - x theta` alone, so in pitch
+/// `C`'s pitch columns are `x` times its heave columns: two solves, not four; and `B`'s rows
+/// are zero but for the hull's rate rows. False when `A` is singular.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn factor_station<const M: usize, const NH: usize>(
-    lu: &mut Lu<M>,
-    ss: &[f64],
-    sh: &[f64],
-    hs: &[f64],
-    diag: f64,
-    x: f64,
-    w: &mut [f64],
-    b: &mut [f64],
-    schur: &mut [f64],
-) -> bool {
-    if !lu.refactor_shifted(ss, diag) {
+fn factor_station<const M: usize, const NH: usize>(f: &mut Fixed<M>, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, schur: &mut [[f64; NH]; NH]) -> bool {
+    if !f.lu.refactor_shifted(ss, diag) {
         return false;
     }
+    let sh = sh.as_chunks::<NH>().0;
+    assert_eq!(sh.len(), M);
     let solved = if NH == 4 { [0, 2] } else { [0, 1] };
     for c in solved {
-        let col: &mut [f64; M] = (&mut w[c * M..(c + 1) * M]).try_into().expect("one value a row");
-        for (r, v) in col.iter_mut().enumerate() {
-            *v = -sh[r * NH + c];
+        let col = &mut f.w[c];
+        for (v, row) in col.iter_mut().zip(sh) {
+            *v = -row[c];
         }
-        lu.solve(col);
+        f.lu.solve(col);
     }
     if NH == 4 {
-        for (from, to) in [(0, 1), (2, 3)] {
-            let (head, tail) = w.split_at_mut(to * M);
-            for (v, u) in tail[..M].iter_mut().zip(&head[from * M..(from + 1) * M]) {
-                *v = x * u;
-            }
-        }
+        f.w[1] = f.w[0].map(|u| x * u);
+        f.w[3] = f.w[2].map(|u| x * u);
     }
-    for (v, j) in b.iter_mut().zip(hs) {
-        *v = -j;
+    let hs = hs.as_chunks::<M>().0;
+    assert_eq!(hs.len(), NH);
+    for (brow, jrow) in f.b.iter_mut().zip(&hs[NH / 2..]) {
+        *brow = jrow.map(|j| -j);
     }
-    for r in rate_rows::<NH>() {
-        let brow: &[f64; M] = b[r * M..(r + 1) * M].try_into().expect("one value a row");
-        for (sv, wcol) in schur[r * NH..(r + 1) * NH].iter_mut().zip(w.chunks_exact(M)) {
+    for (srow, brow) in schur[NH / 2..].iter_mut().zip(&f.b) {
+        for (sv, wcol) in srow.iter_mut().zip(&f.w) {
             *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
         }
     }
@@ -607,28 +634,29 @@ impl Rosenbrock for VehicleSystem<'_> {
     }
 
     fn new_factor(&self) -> Factor {
-        let nh = self.nh;
-        let n = self.vehicle.stations.len();
-        let sizes: Vec<usize> = (0..n).map(|i| self.block(i)).collect();
-        Factor {
-            blocks: sizes.iter().map(|m| BlockLu::of_size(*m)).collect(),
-            w: sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
-            b: sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
-            schur: BlockLu::of_size(nh),
-        }
+        let n = self.sizes.len();
+        let arrow = match self.sizes.first() {
+            Some(&m) if self.sizes.iter().all(|&k| k == m) && matches!(m, 2 | 6 | 7) => match m {
+                2 => Arrow::Two(vec![Fixed::new(); n]),
+                6 => Arrow::Six(vec![Fixed::new(); n]),
+                _ => Arrow::Seven(vec![Fixed::new(); n]),
+            },
+            _ => return self.new_factor_mixed(),
+        };
+        Factor { arrow, hull2: Lu::identity(), hull4: Lu::identity() }
     }
 
     fn factor(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
         match self.nh {
-            4 => self.factor_with::<4>(jac, diag, f),
-            _ => self.factor_with::<2>(jac, diag, f),
+            4 => self.factor_with::<4>(jac, diag, &mut f.arrow, &mut f.hull4),
+            _ => self.factor_with::<2>(jac, diag, &mut f.arrow, &mut f.hull2),
         }
     }
 
     fn solve_factored(&self, f: &Factor, x: &mut Vec<f64>) {
         match self.nh {
-            4 => self.solve_with::<4>(f, x),
-            _ => self.solve_with::<2>(f, x),
+            4 => self.solve_with::<4>(&f.arrow, &f.hull4, x),
+            _ => self.solve_with::<2>(&f.arrow, &f.hull2, x),
         }
     }
 
