@@ -721,3 +721,64 @@ fn the_implicit_integrator_rides_as_the_rosenbrock_one_does() {
     eprintln!("ESDIRK4 at rtol 1e-7 against RODAS4 at 1e-8: largest hull-acceleration difference {:.2e} of its r.m.s., {:?}", worst / rms, r.stats);
     assert!(worst < 2e-3 * rms, "{worst} of {rms}");
 }
+
+/// A state of `sys` off equilibrium, every state moved by its own amount (wheels in bump and
+/// rebound, units off their static state).
+fn shaken(sys: &system::VehicleSystem) -> Vec<f64> {
+    let mut y = sys.initial_state();
+    for (k, v) in y.iter_mut().enumerate().take(sys.nh) {
+        *v = [0.01, 0.004, -0.2, 0.05][k];
+    }
+    for (i, st) in sys.vehicle.stations.iter().enumerate() {
+        let o = sys.offsets[i];
+        y[o] = 0.03 * ((i as f64) * 1.7).sin();
+        y[o + 1] = 0.5 * ((i as f64) * 0.9 + 0.3).cos();
+        if let Suspension::Unit(u) = &st.suspension {
+            for (k, tol) in u.driven().tolerances(1e-3, 0.0).iter().enumerate() {
+                y[o + 2 + k] += tol * (1.0 + 0.3 * k as f64 + 0.1 * i as f64);
+            }
+        }
+    }
+    y
+}
+
+#[test]
+fn the_fixed_size_stage_solve_is_the_run_time_sized_one() {
+    use crate::solver::Rosenbrock;
+    let linear = || Suspension::Linear { stiffness: 2e5, damping: 3e3, static_force: -4e4 };
+    // A thermal charge: 5 unit states, a block of 7.
+    let thermal = || {
+        let mut map = PaperParameters::bmr().to_map();
+        map.insert("gas.time_constant".into(), 2.0);
+        Suspension::Unit(AnyUnit::build(&map, "paper", "thermal").unwrap())
+    };
+    let vehicles = [quarter(bmr()), quarter(thermal()), linear_quarter(), pitch_plane(6, bmr), pitch_plane(4, thermal), pitch_plane(3, linear), pitch_plane(2, || extended_bmr(&[("oil.air_fraction", 0.01)]))];
+    let road = Iso8608::new(1024e-6, 0.011, 2.83, 5, 200.0).unwrap();
+    for v in &vehicles {
+        let sys = system::VehicleSystem::new(v, &road, 10.0);
+        let y = shaken(&sys);
+        let mut jac = sys.new_jacobian();
+        sys.jacobian(1.37, &y, &mut jac);
+        let n = sys.dim;
+        for diag in [437.0, 3.1e4] {
+            let (mut fixed, mut mixed) = (sys.new_factor(), sys.new_factor_mixed());
+            assert!(sys.factor(&jac, diag, &mut fixed) && sys.factor(&jac, diag, &mut mixed), "{}", v.name);
+            for seed in 0..3 {
+                let b: Vec<f64> = (0..n).map(|k| ((k + 7 * seed) as f64 * 0.77).sin() * 10f64.powi(k as i32 % 5 - 2)).collect();
+                let (mut x, mut z) = (b.clone(), b.clone());
+                sys.solve_factored(&fixed, &mut x);
+                sys.solve_factored(&mixed, &mut z);
+                for k in 0..n {
+                    assert!((x[k] - z[k]).abs() <= 1e-12 * z[k].abs().max(1e-300), "{} [{k}]: {} vs {}", v.name, x[k], z[k]);
+                }
+                // And it solves the stage matrix `diag I - J` (the dense Jacobian).
+                let j = dense(&sys, &jac);
+                for r in 0..n {
+                    let res: f64 = (0..n).map(|c| (if r == c { diag } else { 0.0 } - j[r][c]) * x[c]).sum::<f64>() - b[r];
+                    let size: f64 = (0..n).map(|c| ((if r == c { diag } else { 0.0 } - j[r][c]) * x[c]).abs()).sum();
+                    assert!(res.abs() <= 1e-10 * size.max(b[r].abs()).max(1e-300), "{} row {r}: residual {res}", v.name);
+                }
+            }
+        }
+    }
+}
