@@ -332,15 +332,198 @@ impl<'a> VehicleSystem<'a> {
         }
     }
 
-    /// Hull rows of the velocity states: `(heave, pitch)` indices of `(v_b, omega)` rows.
-    fn hull_rate_rows(&self) -> (usize, Option<usize>) {
-        if self.nh == 4 { (2, Some(3)) } else { (1, None) }
-    }
-
     /// `dw/d(hull states)` and `dw'/d(hull states)` of station `i`.
     fn hull_gradients(&self, i: usize) -> ([f64; 4], [f64; 4]) {
         let x = self.vehicle.stations[i].x;
         if self.nh == 4 { ([-1.0, -x, 0.0, 0.0], [0.0, 0.0, -1.0, -x]) } else { ([-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]) }
+    }
+
+    /// [`Rosenbrock::jacobian`] for a hull of `NH` states: each station's blocks
+    /// ([`Self::jacobian_station`], the unit's common state counts with their size known to the
+    /// compiler) and its share of the hull's.
+    /// `fixed` false: every station by [`Self::jacobian_any`].
+    fn jacobian_with<const NH: usize>(&self, t: f64, y: &[f64], jac: &mut Blocks, fixed: bool) {
+        let v = self.vehicle;
+        let hh: &mut [[f64; NH]; NH] = jac.hh.as_chunks_mut::<NH>().0.try_into().expect("the hull's block");
+        *hh = [[0.0; NH]; NH];
+        let (hv, hw) = (NH / 2, NH - 1); // the hull's rate rows: v_b, and omega in pitch
+        hh[0][hv] = 1.0; // d z_b' / d v_b
+        if NH == 4 {
+            hh[1][hw] = 1.0; // d theta' / d omega
+        }
+        let inv_m = 1.0 / v.hull.mass;
+        let inv_i = if NH == 4 { 1.0 / v.hull.pitch_inertia } else { 0.0 };
+        let blocks = jac.ss.iter_mut().zip(jac.sh.iter_mut().zip(jac.hs.iter_mut()));
+        for (i, (ss, (sh, hs))) in blocks.enumerate() {
+            match if fixed { self.sizes[i] } else { 0 } {
+                2 => self.jacobian_station::<0, 2, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+                6 => self.jacobian_station::<4, 6, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+                7 => self.jacobian_station::<5, 7, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+                _ => self.jacobian_any::<NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+            }
+        }
+    }
+
+    /// The Jacobian as [`Rosenbrock::jacobian`] gives it, every station's blocks by the
+    /// run-time sized [`Self::jacobian_any`] (a test checks the fixed sizes' against it).
+    pub(crate) fn jacobian_general(&self, t: f64, y: &[f64], jac: &mut Blocks) {
+        match self.nh {
+            4 => self.jacobian_with::<4>(t, y, jac, false),
+            _ => self.jacobian_with::<2>(t, y, jac, false),
+        }
+    }
+
+    /// Station `i`'s element: its tension and the partials of `F` (tension) in `(w, w')`,
+    /// and a unit's own partials into `ju` (`NU x NU` row-major), `bz`, `bzd` (its rates in
+    /// `Z`, `dZ/dt`) and `lby` (`dF/dy_unit`, tension). The tension comes with its partials
+    /// (a unit's `Driven::jacobian` returns the load its `rhs` would), not from a second rhs.
+    #[inline(always)]
+    fn element_partials(&self, i: usize, e: &mut StationEval, yu: &[f64], ju: &mut [f64], bz: &mut [f64], bzd: &mut [f64], lby: &mut [f64]) -> (f64, f64) {
+        let st = &self.vehicle.stations[i];
+        match &st.suspension {
+            Suspension::Unit(u) => {
+                let load = u.driven().jacobian(yu, Self::travel(e), Partials { jac: ju, by_z: bz, by_zd: bzd, load_by_y: lby });
+                // Z = -s, dZ/dt = -r w': dZ/dw = -r, d(dZ/dt)/dw = -r' w', d(dZ/dt)/dw' = -r.
+                for l in lby.iter_mut() {
+                    *l = -*l;
+                }
+                e.tension = -load.force;
+                (load.by_z * e.ratio + load.by_zd * e.ratio_slope * e.wd, load.by_zd * e.ratio)
+            }
+            Suspension::Linear { stiffness, damping, .. } => {
+                e.tension = Self::linear_tension(&st.suspension, e);
+                (stiffness * e.ratio + damping * e.ratio_slope * e.wd, damping * e.ratio)
+            }
+        }
+    }
+
+    /// Station `i`'s blocks of the Jacobian for a unit of `NU` states (`M = NU + 2` rows with
+    /// the wheel's) and a hull of `NH` states, and its share of the hull's block `hh`: the
+    /// arrays of fixed size, the loops unrolled, the same values as [`Self::jacobian_any`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian_station<const NU: usize, const M: usize, const NH: usize>(
+        &self,
+        i: usize,
+        t: f64,
+        y: &[f64],
+        ss: &mut [f64],
+        sh: &mut [f64],
+        hs: &mut [f64],
+        hh: &mut [[f64; NH]; NH],
+        inv_m: f64,
+        inv_i: f64,
+    ) {
+        let v = self.vehicle;
+        let st = &v.stations[i];
+        let o = self.offsets[i];
+        let mut e = self.motion(i, t, y);
+        let mu = v.statics.stations[i].unsprung_mass;
+        let (mut ju, mut bz, mut bzd, mut lby) = ([[0.0; NU]; NU], [0.0; NU], [0.0; NU], [0.0; NU]);
+        let (df_dw, df_dwd) = self.element_partials(i, &mut e, &y[o + 2..o + M], ju.as_flattened_mut(), &mut bz, &mut bzd, &mut lby);
+        let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
+        let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
+        let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
+        let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
+        let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
+        let ss: &mut [[f64; M]; M] = ss.as_chunks_mut::<M>().0.try_into().expect("the station's block");
+        ss[0] = [0.0; M];
+        ss[0][1] = 1.0;
+        ss[1][0] = (dft_dz - dfw_dw) / mu;
+        ss[1][1] = (dft_dv - dfw_dwd) / mu;
+        for (s, l) in ss[1][2..].iter_mut().zip(&lby) {
+            *s = -e.ratio * l / mu;
+        }
+        let dfu_dw: [f64; NU] = std::array::from_fn(|j| -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd);
+        let dfu_dwd: [f64; NU] = std::array::from_fn(|j| -bzd[j] * e.ratio);
+        for (j, (row, jrow)) in ss[2..].iter_mut().zip(&ju).enumerate() {
+            row[0] = dfu_dw[j];
+            row[1] = dfu_dwd[j];
+            row[2..].copy_from_slice(jrow);
+        }
+        let (gw, gwd) = self.hull_gradients(i);
+        let sh: &mut [[f64; NH]; M] = sh.as_chunks_mut::<NH>().0.try_into().expect("the station's hull columns");
+        sh[0] = [0.0; NH];
+        for c in 0..NH {
+            sh[1][c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
+            for j in 0..NU {
+                sh[2 + j][c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
+            }
+        }
+        let hs: &mut [[f64; M]; NH] = hs.as_chunks_mut::<M>().0.try_into().expect("the station's hull rows");
+        for row in hs[..NH / 2].iter_mut() {
+            *row = [0.0; M];
+        }
+        let scales = [inv_m, st.x * inv_i];
+        for (k, (row, hrow)) in hs[NH / 2..].iter_mut().zip(hh[NH / 2..].iter_mut()).enumerate() {
+            let scale = scales[k];
+            row[0] = dfw_dw * scale;
+            row[1] = dfw_dwd * scale;
+            for (h, l) in row[2..].iter_mut().zip(&lby) {
+                *h = e.ratio * l * scale;
+            }
+            for c in 0..NH {
+                hrow[c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
+            }
+        }
+    }
+
+    /// [`Self::jacobian_station`] for a block of any size.
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian_any<const NH: usize>(&self, i: usize, t: f64, y: &[f64], ss: &mut [f64], sh: &mut [f64], hs: &mut [f64], hh: &mut [[f64; NH]; NH], inv_m: f64, inv_i: f64) {
+        let v = self.vehicle;
+        let st = &v.stations[i];
+        let m = self.block(i);
+        let nu = m - 2;
+        let nh = NH;
+        let o = self.offsets[i];
+        let mut e = self.motion(i, t, y);
+        let mu = v.statics.stations[i].unsprung_mass;
+        let (mut ju, mut bz, mut bzd, mut lby) = (vec![0.0; nu * nu], vec![0.0; nu], vec![0.0; nu], vec![0.0; nu]);
+        let (df_dw, df_dwd) = self.element_partials(i, &mut e, &y[o + 2..o + m], &mut ju, &mut bz, &mut bzd, &mut lby);
+        let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
+        let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
+        let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
+        let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
+        let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
+        ss.fill(0.0);
+        ss[1] = 1.0;
+        ss[m] = (dft_dz - dfw_dw) / mu;
+        ss[m + 1] = (dft_dv - dfw_dwd) / mu;
+        for k in 0..nu {
+            ss[m + 2 + k] = -e.ratio * lby[k] / mu;
+        }
+        let mut dfu_dw = vec![0.0; nu];
+        let mut dfu_dwd = vec![0.0; nu];
+        for j in 0..nu {
+            dfu_dw[j] = -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd;
+            dfu_dwd[j] = -bzd[j] * e.ratio;
+            let row = (2 + j) * m;
+            ss[row] = dfu_dw[j];
+            ss[row + 1] = dfu_dwd[j];
+            ss[row + 2..row + 2 + nu].copy_from_slice(&ju[j * nu..(j + 1) * nu]);
+        }
+        let (gw, gwd) = self.hull_gradients(i);
+        sh.fill(0.0);
+        for c in 0..nh {
+            sh[nh + c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
+            for j in 0..nu {
+                sh[(2 + j) * nh + c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
+            }
+        }
+        hs.fill(0.0);
+        let scales = [inv_m, st.x * inv_i];
+        for (k, r) in rate_rows::<NH>().enumerate() {
+            let scale = scales[k];
+            hs[r * m] = dfw_dw * scale;
+            hs[r * m + 1] = dfw_dwd * scale;
+            for k in 0..nu {
+                hs[r * m + 2 + k] = e.ratio * lby[k] * scale;
+            }
+            for c in 0..nh {
+                hh[r][c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
+            }
+        }
     }
 
     /// [`Rosenbrock::factor`] for a hull of `NH` states: each station's share
@@ -529,95 +712,9 @@ impl Rosenbrock for VehicleSystem<'_> {
     }
 
     fn jacobian(&self, t: f64, y: &Vec<f64>, jac: &mut Blocks) {
-        let v = self.vehicle;
-        let nh = self.nh;
-        let (hv, hw) = self.hull_rate_rows();
-        jac.hh.fill(0.0);
-        jac.hh[hv] = 1.0; // d z_b' / d v_b
-        if let Some(hw) = hw {
-            jac.hh[nh + hw] = 1.0; // d theta' / d omega
-        }
-        let inv_m = 1.0 / v.hull.mass;
-        let inv_i = if nh == 4 { 1.0 / v.hull.pitch_inertia } else { 0.0 };
-        for (i, st) in v.stations.iter().enumerate() {
-            let m = self.block(i);
-            let nu = m - 2;
-            let o = self.offsets[i];
-            // The motion alone: the element's tension comes with its partials below (a
-            // unit's `Driven::jacobian` returns the load its `rhs` would), not from a second rhs.
-            let mut e = self.motion(i, t, y);
-            let mu = v.statics.stations[i].unsprung_mass;
-            // Element: F and its partials in (w, w', y_unit); the unit's rates' partials in (w, w').
-            let (mut ju, mut bz, mut bzd, mut lby) = ([0.0; 64], [0.0; 8], [0.0; 8], [0.0; 8]);
-            let (df_dw, df_dwd) = match &st.suspension {
-                Suspension::Unit(u) => {
-                    let yu = &y[o + 2..o + m];
-                    let load = u.driven().jacobian(
-                        yu,
-                        Self::travel(&e),
-                        Partials { jac: &mut ju[..nu * nu], by_z: &mut bz[..nu], by_zd: &mut bzd[..nu], load_by_y: &mut lby[..nu] },
-                    );
-                    // Z = -s, dZ/dt = -r w': dZ/dw = -r, d(dZ/dt)/dw = -r' w', d(dZ/dt)/dw' = -r.
-                    for k in 0..nu {
-                        lby[k] = -lby[k];
-                    }
-                    e.tension = -load.force;
-                    (load.by_z * e.ratio + load.by_zd * e.ratio_slope * e.wd, load.by_zd * e.ratio)
-                }
-                Suspension::Linear { stiffness, damping, .. } => {
-                    e.tension = Self::linear_tension(&st.suspension, &e);
-                    (stiffness * e.ratio + damping * e.ratio_slope * e.wd, damping * e.ratio)
-                }
-            };
-            let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
-            let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
-            let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
-            let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
-            let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
-            let ss = &mut jac.ss[i];
-            ss.fill(0.0);
-            ss[1] = 1.0;
-            ss[m] = (dft_dz - dfw_dw) / mu;
-            ss[m + 1] = (dft_dv - dfw_dwd) / mu;
-            for k in 0..nu {
-                ss[m + 2 + k] = -e.ratio * lby[k] / mu;
-            }
-            let mut dfu_dw = [0.0; 8];
-            let mut dfu_dwd = [0.0; 8];
-            for j in 0..nu {
-                dfu_dw[j] = -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd;
-                dfu_dwd[j] = -bzd[j] * e.ratio;
-                let row = (2 + j) * m;
-                ss[row] = dfu_dw[j];
-                ss[row + 1] = dfu_dwd[j];
-                ss[row + 2..row + 2 + nu].copy_from_slice(&ju[j * nu..(j + 1) * nu]);
-            }
-            let (gw, gwd) = self.hull_gradients(i);
-            let sh = &mut jac.sh[i];
-            sh.fill(0.0);
-            for c in 0..nh {
-                sh[nh + c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
-                for j in 0..nu {
-                    sh[(2 + j) * nh + c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
-                }
-            }
-            let hs = &mut jac.hs[i];
-            hs.fill(0.0);
-            let x = st.x;
-            let mut row = |r: usize, scale: f64| {
-                hs[r * m] = dfw_dw * scale;
-                hs[r * m + 1] = dfw_dwd * scale;
-                for k in 0..nu {
-                    hs[r * m + 2 + k] = e.ratio * lby[k] * scale;
-                }
-                for c in 0..nh {
-                    jac.hh[r * nh + c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
-                }
-            };
-            row(hv, inv_m);
-            if let Some(hw) = hw {
-                row(hw, x * inv_i);
-            }
+        match self.nh {
+            4 => self.jacobian_with::<4>(t, y, jac, true),
+            _ => self.jacobian_with::<2>(t, y, jac, true),
         }
     }
 

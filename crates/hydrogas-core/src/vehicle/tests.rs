@@ -743,7 +743,7 @@ fn shaken(sys: &system::VehicleSystem) -> Vec<f64> {
 }
 
 #[test]
-fn the_fixed_size_stage_solve_is_the_run_time_sized_one() {
+fn the_fixed_size_jacobian_and_stage_solve_are_the_run_time_sized_ones() {
     use crate::solver::Rosenbrock;
     let linear = || Suspension::Linear { stiffness: 2e5, damping: 3e3, static_force: -4e4 };
     // A thermal charge: 5 unit states, a block of 7.
@@ -759,6 +759,10 @@ fn the_fixed_size_stage_solve_is_the_run_time_sized_one() {
         let y = shaken(&sys);
         let mut jac = sys.new_jacobian();
         sys.jacobian(1.37, &y, &mut jac);
+        // The fixed-size blocks are the run-time sized ones, to the bit.
+        let mut general = sys.new_jacobian();
+        sys.jacobian_general(1.37, &y, &mut general);
+        assert_eq!((&jac.hh, &jac.ss, &jac.sh, &jac.hs), (&general.hh, &general.ss, &general.sh, &general.hs), "{}", v.name);
         let n = sys.dim;
         for diag in [437.0, 3.1e4] {
             let (mut fixed, mut mixed) = (sys.new_factor(), sys.new_factor_mixed());
