@@ -73,15 +73,38 @@ pub struct VehicleSystem<'a> {
     pub dim: usize,
     /// Size of each station's block: 2 and its element's states (asked at every stage).
     sizes: Vec<usize>,
-    front: f64,
-    /// Each station's mounting with its constants worked out (`geometry::Prepared`).
-    mountings: Vec<super::geometry::Prepared>,
-    /// The road under each wheel at the last instant asked: a step asks it at
+    /// What each station's evaluation needs, in one place.
+    plans: Vec<Plan>,
+}
+
+/// A station's constants as its evaluation reads them, one record a station (not one
+/// look-up in each of the vehicle's, the statics' and the system's arrays), and what it keeps.
+#[derive(Clone, Debug)]
+struct Plan {
+    /// First state and block size.
+    o: usize,
+    m: usize,
+    /// Position ahead of the hull's CG, in the travel `w = z_w - z_b - x theta`: 0 for a hull
+    /// in heave alone.
+    x_travel: f64,
+    /// How far behind the front wheel (`front - x`).
+    lag: f64,
+    /// The static travel, unsprung mass and tyre deflection (`vehicle::statics`).
+    travel: f64,
+    unsprung_mass: f64,
+    tyre_deflection: f64,
+    tyre_stiffness: f64,
+    tyre_damping: f64,
+    contact_length: f64,
+    direct: bool,
+    /// The mounting with its constants worked out (`geometry::Prepared`).
+    mounting: super::geometry::Prepared,
+    /// The road under the wheel at the last instant asked: a step asks it at
     /// five instants but nine times (its last stages, the next step's first
     /// right-hand side, Jacobian and `f_t` share the step's end).
-    road_seen: Vec<Cell<(f64, Profile)>>,
-    /// Each element's linkage at the last travel asked (`link_at`).
-    link_seen: Vec<Cell<(f64, Linkage)>>,
+    road_seen: Cell<(f64, Profile)>,
+    /// The element's linkage at the last travel asked (`link_at`).
+    link_seen: Cell<(f64, Linkage)>,
 }
 
 /// The arrow-shaped Jacobian: hull block, and per station its own block and its two couplings.
@@ -148,11 +171,31 @@ impl<'a> VehicleSystem<'a> {
             offsets.push(dim);
             dim += 2 + st.suspension.states();
         }
-        let road_seen = vec![Cell::new((f64::NAN, Profile::FLAT)); vehicle.stations.len()];
-        let sizes = vehicle.stations.iter().map(|st| 2 + st.suspension.states()).collect();
-        let mountings = vehicle.stations.iter().map(|st| super::geometry::Prepared::new(st.mounting)).collect();
-        let link_seen = vec![Cell::new((f64::NAN, Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN })); vehicle.stations.len()];
-        VehicleSystem { vehicle, road, speed, nh, offsets, dim, sizes, front: vehicle.front(), mountings, road_seen, link_seen }
+        let sizes: Vec<usize> = vehicle.stations.iter().map(|st| 2 + st.suspension.states()).collect();
+        let front = vehicle.front();
+        let plans = vehicle
+            .stations
+            .iter()
+            .zip(&vehicle.statics.stations)
+            .enumerate()
+            .map(|(i, (st, stat))| Plan {
+                o: offsets[i],
+                m: sizes[i],
+                x_travel: if nh == 4 { st.x } else { 0.0 },
+                lag: front - st.x,
+                travel: stat.travel,
+                unsprung_mass: stat.unsprung_mass,
+                tyre_deflection: stat.tyre_deflection,
+                tyre_stiffness: st.tyre_stiffness,
+                tyre_damping: st.tyre_damping,
+                contact_length: st.contact_length,
+                direct: matches!(st.mounting, Mounting::Direct),
+                mounting: super::geometry::Prepared::new(st.mounting),
+                road_seen: Cell::new((f64::NAN, Profile::FLAT)),
+                link_seen: Cell::new((f64::NAN, Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN })),
+            })
+            .collect();
+        VehicleSystem { vehicle, road, speed, nh, offsets, dim, sizes, plans }
     }
 
     /// Size of station `i`'s block.
@@ -192,18 +235,19 @@ impl<'a> VehicleSystem<'a> {
 
     /// Distance along the road of station `i` at `t`.
     pub fn distance(&self, i: usize, t: f64) -> f64 {
-        self.speed * t - (self.front - self.vehicle.stations[i].x)
+        self.speed * t - self.plans[i].lag
     }
 
-    /// The road under station `i`'s wheel at `t` (over its tyre's contact length).
-    fn road_at(&self, i: usize, t: f64) -> Profile {
-        let seen = &self.road_seen[i];
-        let (t_seen, profile) = seen.get();
+    /// The road under a station's wheel at `t` (over its tyre's contact length, `road::averaged`).
+    #[inline(always)]
+    fn road_at(&self, p: &Plan, t: f64) -> Profile {
+        let (t_seen, profile) = p.road_seen.get();
         if t_seen == t {
             return profile;
         }
-        let profile = crate::road::averaged(self.road, self.distance(i, t), self.vehicle.stations[i].contact_length);
-        seen.set((t, profile));
+        let d = self.speed * t - p.lag;
+        let profile = if p.contact_length > 0.0 { crate::road::averaged(self.road, d, p.contact_length) } else { self.road.at(d) };
+        p.road_seen.set((t, profile));
         profile
     }
 
@@ -221,54 +265,59 @@ impl<'a> VehicleSystem<'a> {
         Travel { z: -e.s, zd: -e.sd, zdd: 0.0 }
     }
 
-    /// The element's displacement and motion ratio at station `i`'s travel `omega` from the
+    /// The element's displacement and motion ratio at a station's travel `omega` from the
     /// reference (NaN where a trailing arm cannot reach). A step asks it at one state up to six
     /// times (its domain check, projection and validity watch, the next step's right-hand side,
     /// Jacobian and `f_t`), and an arm's costs two roots and four divisions: the last answer is kept.
     #[inline(always)]
-    fn link_at(&self, i: usize, omega: f64) -> Linkage {
+    fn link_at(p: &Plan, omega: f64) -> Linkage {
         let nan = Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN };
-        if let Mounting::Direct = self.vehicle.stations[i].mounting {
+        if p.direct {
             // Direct mounting: `s = -omega`, cheaper than a look at the last answer.
-            return self.mountings[i].at(omega).unwrap_or(nan);
+            return Linkage { s: -omega, ratio: -1.0, ratio_slope: 0.0 };
         }
-        let seen = &self.link_seen[i];
-        let (omega_seen, link) = seen.get();
+        let (omega_seen, link) = p.link_seen.get();
         if omega_seen == omega {
             return link;
         }
-        let link = self.mountings[i].at(omega).unwrap_or(nan);
-        seen.set((omega, link));
+        let link = p.mounting.at(omega).unwrap_or(nan);
+        p.link_seen.set((omega, link));
         link
     }
 
     /// Station `i`'s travel and the element's displacement at `y`, without the road.
     #[inline(always)]
     pub fn linkage(&self, i: usize, y: &[f64]) -> StationEval {
-        let v = self.vehicle;
-        let st = &v.stations[i];
-        let o = self.offsets[i];
-        let (zb, th, vb, om) = self.hull(y);
-        let x = if self.nh == 4 { st.x } else { 0.0 };
-        let w = y[o] - zb - x * th;
-        let wd = y[o + 1] - vb - x * om;
-        let link = self.link_at(i, v.statics.stations[i].travel + w);
+        self.linkage_of(&self.plans[i], y, self.hull(y))
+    }
+
+    /// A station's travel and element displacement at `y`, the hull's `(z_b, theta, v_b, omega)` given.
+    #[inline(always)]
+    fn linkage_of(&self, p: &Plan, y: &[f64], (zb, th, vb, om): (f64, f64, f64, f64)) -> StationEval {
+        let (zw, vw) = (y[p.o], y[p.o + 1]);
+        let x = p.x_travel;
+        let w = zw - zb - x * th;
+        let wd = vw - vb - x * om;
+        let link = Self::link_at(p, p.travel + w);
         StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() }
     }
 
     /// Station `i`'s motion at `(t, y)`: travel, the element's displacement, the road and the tyre.
     #[inline(always)]
     pub fn motion(&self, i: usize, t: f64, y: &[f64]) -> StationEval {
-        let st = &self.vehicle.stations[i];
-        let stat = &self.vehicle.statics.stations[i];
-        let o = self.offsets[i];
-        let (zw, vw) = (y[o], y[o + 1]);
-        let mut e = self.linkage(i, y);
-        e.road = self.road_at(i, t);
+        self.motion_of(&self.plans[i], t, y, self.hull(y))
+    }
+
+    /// [`Self::motion`] of a station, the hull's states given.
+    #[inline(always)]
+    fn motion_of(&self, p: &Plan, t: f64, y: &[f64], hull: (f64, f64, f64, f64)) -> StationEval {
+        let (zw, vw) = (y[p.o], y[p.o + 1]);
+        let mut e = self.linkage_of(p, y, hull);
+        e.road = self.road_at(p, t);
         e.road_rate = self.speed * e.road.slope;
-        e.deflection = e.road.h - zw + stat.tyre_deflection;
+        e.deflection = e.road.h - zw + p.tyre_deflection;
         e.deflection_rate = e.road_rate - vw;
-        let raw = st.tyre_stiffness * e.deflection + st.tyre_damping * e.deflection_rate;
+        let raw = p.tyre_stiffness * e.deflection + p.tyre_damping * e.deflection_rate;
         e.contact = raw > 0.0;
         e.tyre = raw.max(0.0);
         e
@@ -278,13 +327,16 @@ impl<'a> VehicleSystem<'a> {
     /// (without them, the unit's load alone: `Driven::load`).
     #[inline(always)]
     pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
-        let st = &self.vehicle.stations[i];
-        let o = self.offsets[i];
-        let mut e = self.motion(i, t, y);
+        self.station_of(&self.vehicle.stations[i], &self.plans[i], t, y, self.hull(y), dy_unit)
+    }
+
+    /// [`Self::station`] of a station and its plan, the hull's states given.
+    #[inline(always)]
+    fn station_of(&self, st: &super::Station, p: &Plan, t: f64, y: &[f64], hull: (f64, f64, f64, f64), dy_unit: Option<&mut [f64]>) -> StationEval {
+        let mut e = self.motion_of(p, t, y, hull);
         e.tension = match &st.suspension {
             Suspension::Unit(u) => {
-                let n = u.driven().states();
-                let yu = &y[o + 2..o + 2 + n];
+                let yu = &y[p.o + 2..p.o + p.m];
                 let load = match dy_unit {
                     Some(dy) => u.driven().rhs(yu, Self::travel(&e), dy),
                     None => u.driven().load(yu, Self::travel(&e)),
@@ -308,12 +360,12 @@ impl<'a> VehicleSystem<'a> {
     pub fn evaluate_with(&self, t: f64, y: &[f64], dy: &mut [f64], unit_rates: bool, mut seen: impl FnMut(usize, &StationEval)) {
         let v = self.vehicle;
         let g = v.gravity;
+        let hull = self.hull(y);
         let (mut force, mut moment) = (0.0, 0.0);
-        for (i, st) in v.stations.iter().enumerate() {
-            let o = self.offsets[i];
-            let m = self.block(i);
-            let e = self.station(i, t, y, if unit_rates { Some(&mut dy[o + 2..o + m]) } else { None });
-            let mu = v.statics.stations[i].unsprung_mass;
+        for (i, (st, p)) in v.stations.iter().zip(&self.plans).enumerate() {
+            let o = p.o;
+            let e = self.station_of(st, p, t, y, hull, if unit_rates { Some(&mut dy[o + 2..o + p.m]) } else { None });
+            let mu = p.unsprung_mass;
             dy[o] = y[o + 1];
             dy[o + 1] = (e.tyre - e.wheel_force) / mu - g;
             force += e.wheel_force;
@@ -366,6 +418,7 @@ impl<'a> VehicleSystem<'a> {
 
     /// The Jacobian as [`Rosenbrock::jacobian`] gives it, every station's blocks by the
     /// run-time sized [`Self::jacobian_any`] (a test checks the fixed sizes' against it).
+    #[cfg(test)]
     pub(crate) fn jacobian_general(&self, t: f64, y: &[f64], jac: &mut Blocks) {
         match self.nh {
             4 => self.jacobian_with::<4>(t, y, jac, false),
