@@ -4,7 +4,7 @@
   in tests/reference/scipy_vehicle.py's form), ISO 8608 class D, 1 km at 30 km/h (120 s),
   sampled at 200 Hz. Equal accuracy as a work-precision comparison: the core at ten
   `rtol` (1e-3 .. 3e-8) and SciPy's solve_ivp LSODA with the analytic Jacobian
-  (tests/reference/scipy_vehicle.py) at five (1e-4 .. 1e-8), each run's error the largest
+  (tests/reference/scipy_vehicle.py) at nine (1e-4 .. 1e-8, half decades), each run's error the largest
   (and the r.m.s.) difference of its hull acceleration from a tight run of the core
   (`rtol` 1e-10), over the hull acceleration's r.m.s.; each solver's CPU time interpolated
   (log-log, between its two runs that bracket it) at the same error, and the ratio of the
@@ -15,6 +15,12 @@
   it is the rides' default. `work_precision_previous_range` repeats the comparison over
   the runs this benchmark made before (core 1e-3 .. 1e-5, LSODA 1e-4 .. 1e-7), from the
   same runs, for a before/after at one machine state.
+  Equal work: each solver is timed for the same job, the four series SciPy's model forms (hull
+  acceleration, wheel travel, unit force, tyre force) at the samples from the road's samples:
+  SciPy's solve_ivp and its forming of the series; the core's ride asked for those columns, less
+  its setup (a ride of one sample: the ISO road generated and the static state solved, neither of
+  which SciPy's timed part does). `quarter_core` is the ride as a user runs it (every column,
+  setup included), for the 0.3 s target.
   The reference checked against SciPy's Radau at `rtol` 1e-8 on the first 10 s, and
   against the core at `rtol` 1e-12 there (`reference_check`). (The reference was the core
   at `rtol` 1e-8 while the tightest runs stopped at 1e-5 and 1e-7: 1.2e-6 from Radau.)
@@ -58,10 +64,15 @@ RATE = 200.0
 # bmr-quarter's station (python/hydrogas/data/vehicles/bmr-quarter.toml) in the SciPy model's terms.
 QUARTER = {"wheel_mass": 250.0, "tyre_stiffness": 1.0e6, "tyre_damping": 1500.0}
 CORE_RTOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8]
-LSODA_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8]
+# Half decades: LSODA's error falls steeply with its rtol (100 % largest error at 1e-4, 1.8 % at 1e-5), so
+# whole decades left the interpolation at the core's errors spanning a factor of 57 in error.
+LSODA_RTOLS = [1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8]
 # The runs the comparison used before it spanned LSODA's errors (work_precision_previous_range).
 PREVIOUS_CORE_RTOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
 PREVIOUS_LSODA_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7]
+# What both solvers are timed for (equal work): the series SciPy's model forms (hull acceleration,
+# wheel travel, unit force, tyre force), from the solution over the road, without each one's setup.
+QUARTER_COLUMNS = ["hull_heave_acc", "wheel_travel_0", "unit_force_0", "tyre_force_0"]
 # The rides' default atol (RIDE_ATOL); below it the core's atol follows its rtol.
 RIDE_ATOL = 1e-6
 # Best of 5 for the core's runs (a fraction of a second each): on a shared machine a best of 3 still wandered by 50 %.
@@ -140,18 +151,25 @@ def main() -> None:
     quarter = _core.CoreVehicle(vehicle(1))
     ref = _core.ride(quarter, road, SPEED, times, rtol=1e-10, atol=1e-12)
     core_runs = []
+    # The core's setup (the ISO road generated, the static state solved: SciPy's timed part has neither;
+    # it is handed the road's samples and its static state is closed-form): a ride of one sample.
+    setup, _ = timed(lambda: _core.ride(quarter, road, SPEED, times[:1], columns=QUARTER_COLUMNS), CORE_REPEAT)
     for rtol in CORE_RTOLS:
         atol = min(RIDE_ATOL, rtol)
-        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol), CORE_REPEAT)
+        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol, columns=QUARTER_COLUMNS), CORE_REPEAT)
         e_max, e_rms = errors(run["hull_heave_acc"], ref["hull_heave_acc"], skip)
         st = run["meta"]["stats"]
-        core_runs.append({"rtol": rtol, "atol": atol, "cpu_s": seconds, "steps": st["accepted_steps"] + st["rejected_steps"],
+        core_runs.append({"rtol": rtol, "atol": atol, "cpu_s": max(seconds - setup, 1e-9), "cpu_s_with_setup": seconds,
+                          "steps": st["accepted_steps"] + st["rejected_steps"],
                           "rejected": st["rejected_steps"], "error_max": e_max, "error_rms": e_rms})
-        print(f"core quarter vehicle rtol {rtol:g} atol {atol:g}: {seconds:.3f} s CPU ({duration / seconds:.0f}x real time, "
-              f"{st['accepted_steps'] + st['rejected_steps']} steps), hull acceleration error max {e_max:.2e} rms {e_rms:.2e} of its r.m.s.",
+        print(f"core quarter vehicle rtol {rtol:g} atol {atol:g}: {seconds - setup:.3f} s CPU net of its setup of {setup * 1e3:.1f} ms "
+              f"({st['accepted_steps'] + st['rejected_steps']} steps), hull acceleration error max {e_max:.2e} rms {e_rms:.2e} of its r.m.s.",
               flush=True)
     default = min(core_runs, key=lambda r: abs(np.log(r["rtol"] / 3e-4)))
-    results["quarter_core"] = dict(default, real_time_factor=duration / default["cpu_s"])
+    # The ride as a user runs it (every column, the setup included): the 0.3 s target.
+    whole, _ = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=default["rtol"], atol=default["atol"]), CORE_REPEAT)
+    results["quarter_core"] = dict(default, cpu_s=whole, real_time_factor=duration / whole, setup_cpu_s=setup)
+    print(f"core quarter vehicle as a user runs it (every column, setup included): {whole:.3f} s CPU ({duration / whole:.0f}x real time)", flush=True)
     results["quarter_core_runs"] = core_runs
 
     # SciPy over the same road, sampled finely and splined the same way.
@@ -164,9 +182,11 @@ def main() -> None:
         t_run = times[times <= span + 1e-9]
         out = scipy_vehicle.ride(veh, d, h, SPEED, t_run, rtol=rtol, method=method)
         e_max, e_rms = errors(out["hull_heave_acc"], ref["hull_heave_acc"][: len(t_run)], skip)
-        scipy_runs.append({"method": method, "rtol": rtol, "span_s": span, "cpu_s": out["seconds"], "nfev": int(out["nfev"]),
-                           "error_max": e_max, "error_rms": e_rms})
-        print(f"SciPy {method} rtol {rtol:g} over {span:.0f} s: {out['seconds']:.2f} s CPU, error max {e_max:.2e} rms {e_rms:.2e}", flush=True)
+        seconds = out["seconds"] + out["output_seconds"]
+        scipy_runs.append({"method": method, "rtol": rtol, "span_s": span, "cpu_s": seconds, "solve_cpu_s": out["seconds"],
+                           "nfev": int(out["nfev"]), "error_max": e_max, "error_rms": e_rms})
+        print(f"SciPy {method} rtol {rtol:g} over {span:.0f} s: {seconds:.2f} s CPU ({out['seconds']:.2f} s solve_ivp), "
+              f"error max {e_max:.2e} rms {e_rms:.2e}", flush=True)
     results["quarter_scipy"] = scipy_runs
     # The reference against an independent solver: SciPy's Radau (its own model, tests/reference) tight, on the first 10 s.
     span = min(10.0, duration)
@@ -184,7 +204,7 @@ def main() -> None:
     lsoda = [r for r in scipy_runs if r["method"] == "LSODA"]
     for r in scipy_runs:
         if r["span_s"] < duration:
-            r["ratio_per_ride_second"] = (r["cpu_s"] / r["span_s"]) / (default["cpu_s"] / duration)
+            r["ratio_per_ride_second"] = (r["cpu_s"] / r["span_s"]) / (default["cpu_s"] / duration)  # default: net, 4 columns
     # Equal accuracy: each solver's time interpolated at the same error (largest sample error; r.m.s. error).
     wp = {key: work_precision(core_runs, lsoda, key) for key in ("error_max", "error_rms")}
     results["work_precision"] = wp

@@ -157,7 +157,8 @@ def make_system(veh, distance, elevation, speed):
 
 
 def ride(veh, distance, elevation, speed, times, rtol=1e-6, method="LSODA", shortest=1.0 / 2.83):
-    """The quarter vehicle from static equilibrium, sampled at times; outputs, steps, seconds.
+    """The quarter vehicle from static equilibrium, sampled at times; outputs, steps, seconds
+    (solve_ivp's) and output_seconds (forming the output series from its solution).
 
     Steps are held to an eighth of the time a wheel takes over the road's
     shortest wavelength `shortest` (m), as the core holds its own.
@@ -173,6 +174,9 @@ def ride(veh, distance, elevation, speed, times, rtol=1e-6, method="LSODA", shor
     seconds = _time.process_time() - t0
     if not sol.success:
         raise RuntimeError(f"solve_ivp ({method}) failed: {sol.message}")
+    t1 = _time.process_time()
     out = outputs(sol.t, sol.y)
-    out.update({"time": sol.t, "nfev": sol.nfev, "njev": sol.njev, "seconds": seconds})
+    # The series themselves are part of the job (the core forms them as it samples): timed apart.
+    output_seconds = _time.process_time() - t1
+    out.update({"time": sol.t, "nfev": sol.nfev, "njev": sol.njev, "seconds": seconds, "output_seconds": output_seconds})
     return out
