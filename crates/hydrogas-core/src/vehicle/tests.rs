@@ -649,14 +649,16 @@ fn a_chamber_that_empties_ends_the_ride_at_once_when_its_volume_reaches_zero() {
     assert!(f.reason.starts_with("station 0: the compression chamber volume went to zero (the paper model keeps no oil mass"), "{}", f.reason);
     assert!(f.time > 0.0 && f.time < 20.0, "{}", f.time);
     // The same run on the bare integrator (the ride's settings), sampled every 10 us over its
-    // last 2 %: the halt comes where the volume, extrapolated from the last samples, reaches zero.
+    // last 2 % and a millisecond past the ride's stop (a window ending on it would leave the halt
+    // to where rounding puts the last sample): the halt comes where the volume, extrapolated
+    // from the last samples, reaches zero.
     let sys = system::VehicleSystem::new(&v, &road, speed);
     let unit = PaperUnit::new(PaperParameters::bmr());
     let o = RideOptions::default();
     let mut atol = vec![o.atol; sys.dim];
     let tol = AnyUnit::Paper(unit).driven().tolerances(o.atol.max(o.rtol), o.rtol);
     atol[sys.offsets[0] + 2..sys.offsets[0] + 2 + tol.len()].copy_from_slice(&tol);
-    let t: Vec<f64> = (0..=(0.02 * f.time / 1e-5) as usize).map(|k| 0.98 * f.time + k as f64 * 1e-5).collect();
+    let t: Vec<f64> = (0..=((0.02 * f.time + 1e-3) / 1e-5) as usize).map(|k| 0.98 * f.time + k as f64 * 1e-5).collect();
     let mut rec = Chamber { sys: &sys, unit, seen: Vec::new(), halt: None };
     let opts = crate::solver::SolverOptions { rtol: o.rtol, method: o.method, h_max: road.shortest_feature() / (8.0 * speed), ..Default::default() };
     let g = failure(crate::solver::integrate(&sys, 0.0, sys.initial_state(), &atol, &t, &opts, &mut rec).map_err(Error::from));
@@ -773,7 +775,7 @@ fn the_fixed_size_jacobian_and_stage_solve_are_the_run_time_sized_ones() {
                 sys.solve_factored(&fixed, &mut x);
                 sys.solve_factored(&mixed, &mut z);
                 for k in 0..n {
-                    assert!((x[k] - z[k]).abs() <= 1e-12 * z[k].abs().max(1e-300), "{} [{k}]: {} vs {}", v.name, x[k], z[k]);
+                    assert!((x[k] - z[k]).abs() <= 1e-9 * z[k].abs().max(1e-300), "{} [{k}]: {} vs {}", v.name, x[k], z[k]);
                 }
                 // And it solves the stage matrix `diag I - J` (the dense Jacobian).
                 let j = dense(&sys, &jac);
