@@ -119,50 +119,37 @@ pub struct Blocks {
 }
 
 /// The factorised stage matrix: each station's share ([`Arrow`]) and the hull's Schur
-/// complement: of the condensed system (`Lu<1>` for a hull in heave, `Lu<2>` in heave and
-/// pitch) where the stations' blocks have one common size, of the whole (`Lu<2>`, `Lu<4>`)
-/// otherwise.
+/// complement (`Lu<2>` for a hull in heave, `Lu<4>` in heave and pitch).
 pub struct Factor {
     arrow: Arrow,
-    hull1: Lu<1>,
     hull2: Lu<2>,
     hull4: Lu<4>,
-    /// The condensed system's `1 / diag` and the hull's `(diag I - J_hh)` in its rate rows'
-    /// position columns (`H_vq`).
-    inv_d: f64,
-    hull_vq: [[f64; 2]; 2],
 }
 
 /// The stations' shares of the factorisation. Where every station's block has one of the
-/// common sizes (2: a linear element; 6 and 7: a unit of 4 or 5 states with its wheel), the
-/// stage system condensed ([`condense_station`]): one array of [`Condensed`] of that size, its
-/// loops unrolled and the stations' states one after another with no offsets to look up;
-/// otherwise [`Mixed`], the whole system's block elimination.
+/// common sizes (2: a linear element; 6 and 7: a unit of 4 or 5 states with its wheel),
+/// one array of [`Fixed`] of that size, its loops unrolled and the stations' states one
+/// after another with no offsets to look up; otherwise [`Mixed`].
 enum Arrow {
-    Two(Vec<Condensed<1>>),
-    Six(Vec<Condensed<5>>),
-    Seven(Vec<Condensed<6>>),
+    Two(Vec<Fixed<2>>),
+    Six(Vec<Fixed<6>>),
+    Seven(Vec<Fixed<7>>),
     Mixed(Mixed),
 }
 
-/// A station's share of the condensed factorisation, for a block of `K + 1` rows (the wheel's
-/// travel `z_w` condensed out, `K` left: `v_w` and the element's states), `A'` its condensed
-/// block: `A'`'s factors, `W' = A'^-1 C'` (columns `v_b` and `omega`), `B'` (rows `v_b` and
-/// `omega`), and the columns the right-hand side's `z_w`, `z_b` and `theta` rows enter by:
-/// `A`'s and `B`'s column `z_w` (`a_zw`, `b_zw`), `C`'s columns `z_b` and `theta` (`c_q`).
+/// A station's share of the factorisation for a block of `M` rows: its block's factors,
+/// `W = A^-1 C` (one column a hull state, up to 4) and `B`'s rows of the hull's rate states
+/// (up to 2: the only hull rows a station's forces enter).
 #[derive(Clone, Copy, Debug)]
-struct Condensed<const K: usize> {
-    lu: Lu<K>,
-    w: [[f64; K]; 2],
-    b: [[f64; K]; 2],
-    b_zw: [f64; 2],
-    a_zw: [f64; K],
-    c_q: [[f64; K]; 2],
+struct Fixed<const M: usize> {
+    lu: Lu<M>,
+    w: [[f64; M]; 4],
+    b: [[f64; M]; 2],
 }
 
-impl<const K: usize> Condensed<K> {
+impl<const M: usize> Fixed<M> {
     fn new() -> Self {
-        Condensed { lu: Lu::identity(), w: [[0.0; K]; 2], b: [[0.0; K]; 2], b_zw: [0.0; 2], a_zw: [0.0; K], c_q: [[0.0; K]; 2] }
+        Fixed { lu: Lu::identity(), w: [[0.0; M]; 4], b: [[0.0; M]; 2] }
     }
 }
 
@@ -227,7 +214,7 @@ impl<'a> VehicleSystem<'a> {
             w: self.sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
             b: self.sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
         };
-        Factor { arrow: Arrow::Mixed(mixed), hull1: Lu::identity(), hull2: Lu::identity(), hull4: Lu::identity(), inv_d: 0.0, hull_vq: [[0.0; 2]; 2] }
+        Factor { arrow: Arrow::Mixed(mixed), hull2: Lu::identity(), hull4: Lu::identity() }
     }
 
     /// The state at static equilibrium.
@@ -592,10 +579,11 @@ impl<'a> VehicleSystem<'a> {
         }
     }
 
-    /// [`Rosenbrock::factor`] for a hull of `NH` states by the whole system's block
-    /// elimination ([`Self::factor_any`] each station's share), then the hull's Schur
-    /// complement `S = diag I - J_hh - sum B_i W_i` into `hull`.
-    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, mx: &mut Mixed, hull: &mut Lu<NH>) -> bool {
+    /// [`Rosenbrock::factor`] for a hull of `NH` states: each station's share
+    /// ([`factor_station`] for the common block sizes, their size known to the compiler;
+    /// [`Self::factor_any`] otherwise), then the hull's Schur complement
+    /// `S = diag I - J_hh - sum B_i W_i` into `hull`.
+    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, arrow: &mut Arrow, hull: &mut Lu<NH>) -> bool {
         let mut schur = [[0.0; NH]; NH];
         for (r, (srow, jrow)) in schur.iter_mut().zip(jac.hh.as_chunks::<NH>().0).enumerate() {
             for (s, j) in srow.iter_mut().zip(jrow) {
@@ -604,34 +592,14 @@ impl<'a> VehicleSystem<'a> {
             srow[r] += diag;
         }
         let blocks = jac.ss.iter().zip(jac.sh.iter().zip(&jac.hs)).zip(&self.vehicle.stations);
-        let shares = mx.blocks.iter_mut().zip(mx.w.iter_mut().zip(mx.b.iter_mut()));
-        let ok = shares.zip(blocks).all(|((lu, (w, b)), ((ss, (sh, hs)), st))| Self::factor_any::<NH>(lu, ss, sh, hs, diag, st.x, w, b, &mut schur));
-        ok && hull.refactor_matrix(schur)
-    }
-
-    /// [`Rosenbrock::factor`] condensed, for a hull of `NQ` position states (`z_b`, and
-    /// `theta` in pitch) and as many rates: each station's share ([`condense_station`]) and
-    /// the condensed hull's Schur complement `S = H_vv + H_vq / diag - sum B'_i W'_i` into
-    /// `hull` (`H = diag I - J_hh`).
-    fn factor_condensed<const NQ: usize>(&self, jac: &Blocks, diag: f64, f: &mut Factor, hull: &mut Lu<NQ>) -> bool {
-        let nh = 2 * NQ;
-        let inv_d = 1.0 / diag;
-        f.inv_d = inv_d;
-        let mut schur = [[0.0; NQ]; NQ];
-        for (k, srow) in schur.iter_mut().enumerate() {
-            let hrow = &jac.hh[(NQ + k) * nh..(NQ + k + 1) * nh];
-            for (j, sv) in srow.iter_mut().enumerate() {
-                let vq = -hrow[j];
-                f.hull_vq[k][j] = vq;
-                *sv = ((if k == j { diag } else { 0.0 }) - hrow[NQ + j]) + vq * inv_d;
+        let ok = match arrow {
+            Arrow::Two(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<2, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Six(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<6, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Seven(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<7, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Mixed(mx) => {
+                let shares = mx.blocks.iter_mut().zip(mx.w.iter_mut().zip(mx.b.iter_mut()));
+                shares.zip(blocks).all(|((lu, (w, b)), ((ss, (sh, hs)), st))| Self::factor_any::<NH>(lu, ss, sh, hs, diag, st.x, w, b, &mut schur))
             }
-        }
-        let blocks = jac.ss.iter().zip(jac.sh.iter().zip(&jac.hs)).zip(&self.vehicle.stations);
-        let ok = match &mut f.arrow {
-            Arrow::Two(fs) => fs.iter_mut().zip(blocks).all(|(c, ((ss, (sh, hs)), st))| condense_station::<1, 2, NQ>(c, ss, sh, hs, diag, inv_d, st.x, &mut schur)),
-            Arrow::Six(fs) => fs.iter_mut().zip(blocks).all(|(c, ((ss, (sh, hs)), st))| condense_station::<5, 6, NQ>(c, ss, sh, hs, diag, inv_d, st.x, &mut schur)),
-            Arrow::Seven(fs) => fs.iter_mut().zip(blocks).all(|(c, ((ss, (sh, hs)), st))| condense_station::<6, 7, NQ>(c, ss, sh, hs, diag, inv_d, st.x, &mut schur)),
-            Arrow::Mixed(_) => unreachable!("a mixed vehicle's stage matrix is not condensed"),
         };
         ok && hull.refactor_matrix(schur)
     }
@@ -671,26 +639,34 @@ impl<'a> VehicleSystem<'a> {
         true
     }
 
-    /// [`Rosenbrock::solve_factored`] for a hull of `NH` states by the whole system's block
-    /// elimination: each station's block solve and its push on the hull's rate rows, the
-    /// hull's, then each station's back substitution.
-    fn solve_with<const NH: usize>(&self, mx: &Mixed, hull: &Lu<NH>, x: &mut [f64]) {
+    /// [`Rosenbrock::solve_factored`] for a hull of `NH` states: each station's block solve and
+    /// its push on the hull ([`forward`]), the hull's, then each station's back substitution
+    /// ([`backward`]); the common block sizes with their size known to the compiler (loops
+    /// unrolled), the same sums in the same order for every size.
+    fn solve_with<const NH: usize>(&self, arrow: &Arrow, hull: &Lu<NH>, x: &mut [f64]) {
         let (xh, xs) = x.split_at_mut(NH);
         let xh: &mut [f64; NH] = xh.try_into().expect("the hull's states first");
         let mut bh = *xh;
-        for ((lu, b), (&o, &m)) in mx.blocks.iter().zip(&mx.b).zip(self.offsets.iter().zip(&self.sizes)) {
-            let t = &mut xs[o - NH..o - NH + m];
-            lu.solve(t);
-            for r in rate_rows::<NH>() {
-                bh[r] -= b[r * m..(r + 1) * m].iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
-            }
-        }
-        hull.solve(&mut bh);
-        for (w, (&o, &m)) in mx.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
-            let t = &mut xs[o - NH..o - NH + m];
-            for (col, c) in w.chunks_exact(m).zip(bh) {
-                for (v, wk) in t.iter_mut().zip(col) {
-                    *v -= wk * c;
+        match arrow {
+            Arrow::Two(fs) => solve_fixed::<2, NH>(fs, hull, &mut bh, xs),
+            Arrow::Six(fs) => solve_fixed::<6, NH>(fs, hull, &mut bh, xs),
+            Arrow::Seven(fs) => solve_fixed::<7, NH>(fs, hull, &mut bh, xs),
+            Arrow::Mixed(mx) => {
+                for ((lu, b), (&o, &m)) in mx.blocks.iter().zip(&mx.b).zip(self.offsets.iter().zip(&self.sizes)) {
+                    let t = &mut xs[o - NH..o - NH + m];
+                    lu.solve(t);
+                    for r in rate_rows::<NH>() {
+                        bh[r] -= b[r * m..(r + 1) * m].iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
+                    }
+                }
+                hull.solve(&mut bh);
+                for (w, (&o, &m)) in mx.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
+                    let t = &mut xs[o - NH..o - NH + m];
+                    for (col, c) in w.chunks_exact(m).zip(bh) {
+                        for (v, wk) in t.iter_mut().zip(col) {
+                            *v -= wk * c;
+                        }
+                    }
                 }
             }
         }
@@ -698,47 +674,25 @@ impl<'a> VehicleSystem<'a> {
     }
 }
 
-/// [`Rosenbrock::solve_factored`] condensed ([`condense_station`]), for stations of blocks of
-/// `M = K + 1` rows each, their states one after another in `xs`, and a hull of `NQ` position
-/// states and as many rates in `xh`. With `beta = b_zw / diag` and `g = b_q / diag`: each
-/// station's condensed right-hand side `b' = b_(v_w, y) - a_zw beta - C_q g`, its block solve
-/// `u = A'^-1 b'` and its push on the hull's condensed rate rows `r -= B' u + b_zw beta`; the
-/// hull's solve `v = S^-1 r` (`r` from `b_v - H_vq g`); each station's back substitution
-/// `u -= W' v`, `z_w = (b_zw + v_w) / diag`; the hull's `q = (b_q + v) / diag`.
+/// [`VehicleSystem::solve_with`] for stations of blocks of `M` rows each, their states one
+/// after another in `xs`: each station's block solve `t = A^-1 t` and its push on the hull's
+/// rate rows `bh -= B t`, the hull's solve, then each station's back substitution `t -= W x_hull`.
 #[inline(always)]
-fn solve_condensed<const K: usize, const M: usize, const NQ: usize>(fs: &[Condensed<K>], f: &Factor, hull: &Lu<NQ>, xh: &mut [f64], xs: &mut [f64]) {
-    let inv_d = f.inv_d;
-    let bq: [f64; NQ] = std::array::from_fn(|k| xh[k]);
-    let g = bq.map(|b| b * inv_d);
-    let mut r: [f64; NQ] = std::array::from_fn(|k| xh[NQ + k] - f.hull_vq[k][..NQ].iter().zip(&g).map(|(h, g)| h * g).sum::<f64>());
+fn solve_fixed<const M: usize, const NH: usize>(fs: &[Fixed<M>], hull: &Lu<NH>, bh: &mut [f64; NH], xs: &mut [f64]) {
     let ts = xs.as_chunks_mut::<M>().0;
-    for (c, t) in fs.iter().zip(ts.iter_mut()) {
-        let beta = t[0] * inv_d;
-        let mut u: [f64; K] = std::array::from_fn(|k| {
-            let mut v = t[k + 1] - c.a_zw[k] * beta;
-            for (cq, gq) in c.c_q[..NQ].iter().zip(&g) {
-                v -= cq[k] * gq;
-            }
-            v
-        });
-        c.lu.solve(&mut u);
-        for (k, rk) in r.iter_mut().enumerate() {
-            *rk -= c.b[k].iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() + c.b_zw[k] * beta;
+    for (f, t) in fs.iter().zip(ts.iter_mut()) {
+        f.lu.solve(t);
+        for (r, brow) in rate_rows::<NH>().zip(&f.b) {
+            bh[r] -= brow.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
         }
-        t[1..].copy_from_slice(&u);
     }
-    hull.solve(&mut r);
-    for (c, t) in fs.iter().zip(ts.iter_mut()) {
-        for (wcol, vk) in c.w[..NQ].iter().zip(&r) {
-            for (v, wk) in t[1..].iter_mut().zip(wcol) {
-                *v -= wk * vk;
+    hull.solve(bh);
+    for (f, t) in fs.iter().zip(ts.iter_mut()) {
+        for (col, c) in f.w.iter().zip(bh.iter()) {
+            for (v, wk) in t.iter_mut().zip(col) {
+                *v -= wk * c;
             }
         }
-        t[0] = (t[0] + t[1]) * inv_d;
-    }
-    for k in 0..NQ {
-        xh[NQ + k] = r[k];
-        xh[k] = (bq[k] + r[k]) * inv_d;
     }
 }
 
@@ -748,77 +702,42 @@ const fn rate_rows<const NH: usize>() -> std::ops::Range<usize> {
     NH / 2..NH
 }
 
-/// A station's share of the condensed stage matrix's factorisation, for a block of `M = K + 1`
-/// rows and a hull of `NQ` position states (`z_b`, and `theta` in pitch) and as many rates.
-///
-/// The wheel's row of the stage matrix `diag I - J` is `diag z_w - v_w = b_zw` (`z_w' = v_w`,
-/// the Jacobian's row `e_(v_w)`), and so are the hull's position rows (`z_b' = v_b`,
-/// `theta' = omega`): `z_w = (b_zw + v_w) / diag` and `q = (b_q + v) / diag` put into the
-/// other rows leave a system in the rates and the elements' states alone, one row and column
-/// fewer a station and half the hull's. In the station's other rows (`A = diag I - J_ss`,
-/// `C = -J_sh`) that adds `A`'s column `z_w` over `diag` to its column `v_w` and `C`'s position
-/// columns over `diag` to its rate columns (`A'`, `C'`); in the hull's rate rows
-/// (`B = -J_hs`) `B`'s column `z_w` over `diag` to its column `v_w` (`B'`). `A'` is factorised,
-/// `W' = A'^-1 C'` (in pitch `C'`'s column `omega` is `x` times its column `v_b`: the station
-/// sees the hull through `w = z_w - z_b - x theta` alone, one solve), and `S -= B' W'`.
-/// False when `A'` is singular.
+/// A station's share of the stage matrix's factorisation, for a block of `M` rows and a hull
+/// of `NH` states: its block `A = diag I - J_ss` factorised, `W = A^-1 C` (`C = -J_sh`, one
+/// column a hull state), `B = -J_hs`'s rate rows, and `S -= B W` (`S` the hull's Schur
+/// complement). The station sees the hull through `w = z_w - z_b - x theta` alone, so in pitch
+/// `C`'s pitch columns are `x` times its heave columns: two solves, not four; and `B`'s rows
+/// are zero but for the hull's rate rows. False when `A` is singular.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn condense_station<const K: usize, const M: usize, const NQ: usize>(c: &mut Condensed<K>, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, inv_d: f64, x: f64, schur: &mut [[f64; NQ]; NQ]) -> bool {
-    let nh = 2 * NQ;
-    let ss: &[[f64; M]; M] = ss.as_chunks::<M>().0.try_into().expect("the station's block");
-    let mut a = [[0.0; K]; K];
-    for (k, (arow, jrow)) in a.iter_mut().zip(&ss[1..]).enumerate() {
-        let a_zw = -jrow[0];
-        c.a_zw[k] = a_zw;
-        for (j, (av, jv)) in arow.iter_mut().zip(&jrow[1..]).enumerate() {
-            *av = (if j == k { diag } else { 0.0 }) - jv;
-        }
-        arow[0] += a_zw * inv_d;
-    }
-    if !c.lu.refactor_matrix(a) {
+fn factor_station<const M: usize, const NH: usize>(f: &mut Fixed<M>, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, schur: &mut [[f64; NH]; NH]) -> bool {
+    if !f.lu.refactor_shifted(ss, diag) {
         return false;
     }
-    let sh = &sh[nh..];
-    let mut col = [0.0; K];
-    for (k, (v, jrow)) in col.iter_mut().zip(sh.chunks_exact(nh)).enumerate() {
-        for q in 0..NQ {
-            c.c_q[q][k] = -jrow[q];
+    let sh = sh.as_chunks::<NH>().0;
+    assert_eq!(sh.len(), M);
+    let solved = if NH == 4 { [0, 2] } else { [0, 1] };
+    for c in solved {
+        let col = &mut f.w[c];
+        for (v, row) in col.iter_mut().zip(sh) {
+            *v = -row[c];
         }
-        *v = -jrow[NQ] + c.c_q[0][k] * inv_d;
+        f.lu.solve(col);
     }
-    c.lu.solve(&mut col);
-    c.w[0] = col;
-    if NQ == 2 {
-        c.w[1] = col.map(|u| x * u);
+    if NH == 4 {
+        f.w[1] = f.w[0].map(|u| x * u);
+        f.w[3] = f.w[2].map(|u| x * u);
     }
     let hs = hs.as_chunks::<M>().0;
-    for q in 0..NQ {
-        condense_rate_row(c, &hs[NQ + q], inv_d, q);
+    assert_eq!(hs.len(), NH);
+    for (brow, jrow) in f.b.iter_mut().zip(&hs[NH / 2..]) {
+        *brow = jrow.map(|j| -j);
     }
-    schur_update(c, schur);
-    true
-}
-
-/// `B'`'s row `k` and `B`'s column `z_w` there, from `J_hs`'s row `jrow` (`B = -J_hs`).
-#[inline(always)]
-fn condense_rate_row<const K: usize, const M: usize>(c: &mut Condensed<K>, jrow: &[f64; M], inv_d: f64, k: usize) {
-    let b_zw = -jrow[0];
-    c.b_zw[k] = b_zw;
-    for (bv, jv) in c.b[k].iter_mut().zip(&jrow[1..]) {
-        *bv = -jv;
-    }
-    c.b[k][0] += b_zw * inv_d;
-}
-
-/// `S -= B' W'`.
-#[inline(always)]
-fn schur_update<const K: usize, const NQ: usize>(c: &Condensed<K>, schur: &mut [[f64; NQ]; NQ]) {
-    for (srow, brow) in schur.iter_mut().zip(&c.b) {
-        for (sv, wcol) in srow.iter_mut().zip(&c.w) {
+    for (srow, brow) in schur[NH / 2..].iter_mut().zip(&f.b) {
+        for (sv, wcol) in srow.iter_mut().zip(&f.w) {
             *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
         }
     }
+    true
 }
 
 impl Rosenbrock for VehicleSystem<'_> {
@@ -868,45 +787,26 @@ impl Rosenbrock for VehicleSystem<'_> {
         let n = self.sizes.len();
         let arrow = match self.sizes.first() {
             Some(&m) if self.sizes.iter().all(|&k| k == m) && matches!(m, 2 | 6 | 7) => match m {
-                2 => Arrow::Two(vec![Condensed::new(); n]),
-                6 => Arrow::Six(vec![Condensed::new(); n]),
-                _ => Arrow::Seven(vec![Condensed::new(); n]),
+                2 => Arrow::Two(vec![Fixed::new(); n]),
+                6 => Arrow::Six(vec![Fixed::new(); n]),
+                _ => Arrow::Seven(vec![Fixed::new(); n]),
             },
             _ => return self.new_factor_mixed(),
         };
-        Factor { arrow, hull1: Lu::identity(), hull2: Lu::identity(), hull4: Lu::identity(), inv_d: 0.0, hull_vq: [[0.0; 2]; 2] }
+        Factor { arrow, hull2: Lu::identity(), hull4: Lu::identity() }
     }
 
     fn factor(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
-        match (&mut f.arrow, self.nh) {
-            (Arrow::Mixed(mx), 4) => self.factor_with::<4>(jac, diag, mx, &mut f.hull4),
-            (Arrow::Mixed(mx), _) => self.factor_with::<2>(jac, diag, mx, &mut f.hull2),
-            (_, 4) => {
-                let mut hull = f.hull2;
-                let ok = self.factor_condensed::<2>(jac, diag, f, &mut hull);
-                f.hull2 = hull;
-                ok
-            }
-            _ => {
-                let mut hull = f.hull1;
-                let ok = self.factor_condensed::<1>(jac, diag, f, &mut hull);
-                f.hull1 = hull;
-                ok
-            }
+        match self.nh {
+            4 => self.factor_with::<4>(jac, diag, &mut f.arrow, &mut f.hull4),
+            _ => self.factor_with::<2>(jac, diag, &mut f.arrow, &mut f.hull2),
         }
     }
 
     fn solve_factored(&self, f: &Factor, x: &mut Vec<f64>) {
-        let (xh, xs) = x.split_at_mut(self.nh);
-        match (&f.arrow, self.nh) {
-            (Arrow::Mixed(mx), 4) => self.solve_with::<4>(mx, &f.hull4, x),
-            (Arrow::Mixed(mx), _) => self.solve_with::<2>(mx, &f.hull2, x),
-            (Arrow::Two(fs), 4) => solve_condensed::<1, 2, 2>(fs, f, &f.hull2, xh, xs),
-            (Arrow::Six(fs), 4) => solve_condensed::<5, 6, 2>(fs, f, &f.hull2, xh, xs),
-            (Arrow::Seven(fs), 4) => solve_condensed::<6, 7, 2>(fs, f, &f.hull2, xh, xs),
-            (Arrow::Two(fs), _) => solve_condensed::<1, 2, 1>(fs, f, &f.hull1, xh, xs),
-            (Arrow::Six(fs), _) => solve_condensed::<5, 6, 1>(fs, f, &f.hull1, xh, xs),
-            (Arrow::Seven(fs), _) => solve_condensed::<6, 7, 1>(fs, f, &f.hull1, xh, xs),
+        match self.nh {
+            4 => self.solve_with::<4>(&f.arrow, &f.hull4, x),
+            _ => self.solve_with::<2>(&f.arrow, &f.hull2, x),
         }
     }
 

@@ -775,7 +775,7 @@ fn the_fixed_size_jacobian_and_stage_solve_are_the_run_time_sized_ones() {
                 sys.solve_factored(&fixed, &mut x);
                 sys.solve_factored(&mixed, &mut z);
                 for k in 0..n {
-                    assert!((x[k] - z[k]).abs() <= 1e-9 * z[k].abs().max(1e-300), "{} [{k}]: {} vs {}", v.name, x[k], z[k]);
+                    assert!((x[k] - z[k]).abs() <= 1e-12 * z[k].abs().max(1e-300), "{} [{k}]: {} vs {}", v.name, x[k], z[k]);
                 }
                 // And it solves the stage matrix `diag I - J` (the dense Jacobian).
                 let j = dense(&sys, &jac);
