@@ -384,10 +384,10 @@ impl<'a> VehicleSystem<'a> {
         }
     }
 
-    /// `dw/d(hull states)` and `dw'/d(hull states)` of station `i`.
-    fn hull_gradients(&self, i: usize) -> ([f64; 4], [f64; 4]) {
-        let x = self.vehicle.stations[i].x;
-        if self.nh == 4 { ([-1.0, -x, 0.0, 0.0], [0.0, 0.0, -1.0, -x]) } else { ([-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]) }
+    /// `dw/d(hull states)` and `dw'/d(hull states)` of a station at `x`, for a hull of `NH` states.
+    #[inline(always)]
+    fn hull_gradients<const NH: usize>(x: f64) -> ([f64; 4], [f64; 4]) {
+        if NH == 4 { ([-1.0, -x, 0.0, 0.0], [0.0, 0.0, -1.0, -x]) } else { ([-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]) }
     }
 
     /// [`Rosenbrock::jacobian`] for a hull of `NH` states: each station's blocks
@@ -405,13 +405,15 @@ impl<'a> VehicleSystem<'a> {
         }
         let inv_m = 1.0 / v.hull.mass;
         let inv_i = if NH == 4 { 1.0 / v.hull.pitch_inertia } else { 0.0 };
+        let hull = self.hull(y);
         let blocks = jac.ss.iter_mut().zip(jac.sh.iter_mut().zip(jac.hs.iter_mut()));
-        for (i, (ss, (sh, hs))) in blocks.enumerate() {
-            match if fixed { self.sizes[i] } else { 0 } {
-                2 => self.jacobian_station::<0, 2, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
-                6 => self.jacobian_station::<4, 6, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
-                7 => self.jacobian_station::<5, 7, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
-                _ => self.jacobian_any::<NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+        for ((st, p), (ss, (sh, hs))) in v.stations.iter().zip(&self.plans).zip(blocks) {
+            let e = self.motion_of(p, t, y, hull);
+            match if fixed { p.m } else { 0 } {
+                2 => self.jacobian_station::<0, 2, NH>(st, p, e, y, ss, sh, hs, hh, inv_m, inv_i),
+                6 => self.jacobian_station::<4, 6, NH>(st, p, e, y, ss, sh, hs, hh, inv_m, inv_i),
+                7 => self.jacobian_station::<5, 7, NH>(st, p, e, y, ss, sh, hs, hh, inv_m, inv_i),
+                _ => self.jacobian_any::<NH>(st, p, e, y, ss, sh, hs, hh, inv_m, inv_i),
             }
         }
     }
@@ -431,8 +433,7 @@ impl<'a> VehicleSystem<'a> {
     /// `Z`, `dZ/dt`) and `lby` (`dF/dy_unit`, tension). The tension comes with its partials
     /// (a unit's `Driven::jacobian` returns the load its `rhs` would), not from a second rhs.
     #[inline(always)]
-    fn element_partials(&self, i: usize, e: &mut StationEval, yu: &[f64], ju: &mut [f64], bz: &mut [f64], bzd: &mut [f64], lby: &mut [f64]) -> (f64, f64) {
-        let st = &self.vehicle.stations[i];
+    fn element_partials(st: &super::Station, e: &mut StationEval, yu: &[f64], ju: &mut [f64], bz: &mut [f64], bzd: &mut [f64], lby: &mut [f64]) -> (f64, f64) {
         match &st.suspension {
             Suspension::Unit(u) => {
                 let load = u.driven().jacobian(yu, Self::travel(e), Partials { jac: ju, by_z: bz, by_zd: bzd, load_by_y: lby });
@@ -457,8 +458,9 @@ impl<'a> VehicleSystem<'a> {
     #[allow(clippy::too_many_arguments)]
     fn jacobian_station<const NU: usize, const M: usize, const NH: usize>(
         &self,
-        i: usize,
-        t: f64,
+        st: &super::Station,
+        p: &Plan,
+        mut e: StationEval,
         y: &[f64],
         ss: &mut [f64],
         sh: &mut [f64],
@@ -467,13 +469,10 @@ impl<'a> VehicleSystem<'a> {
         inv_m: f64,
         inv_i: f64,
     ) {
-        let v = self.vehicle;
-        let st = &v.stations[i];
-        let o = self.offsets[i];
-        let mut e = self.motion(i, t, y);
-        let mu = v.statics.stations[i].unsprung_mass;
+        let o = p.o;
+        let mu = p.unsprung_mass;
         let (mut ju, mut bz, mut bzd, mut lby) = ([[0.0; NU]; NU], [0.0; NU], [0.0; NU], [0.0; NU]);
-        let (df_dw, df_dwd) = self.element_partials(i, &mut e, &y[o + 2..o + M], ju.as_flattened_mut(), &mut bz, &mut bzd, &mut lby);
+        let (df_dw, df_dwd) = Self::element_partials(st, &mut e, &y[o + 2..o + M], ju.as_flattened_mut(), &mut bz, &mut bzd, &mut lby);
         let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
         let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
         let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
@@ -494,7 +493,7 @@ impl<'a> VehicleSystem<'a> {
             row[1] = dfu_dwd[j];
             row[2..].copy_from_slice(jrow);
         }
-        let (gw, gwd) = self.hull_gradients(i);
+        let (gw, gwd) = Self::hull_gradients::<NH>(st.x);
         let sh: &mut [[f64; NH]; M] = sh.as_chunks_mut::<NH>().0.try_into().expect("the station's hull columns");
         sh[0] = [0.0; NH];
         for c in 0..NH {
@@ -523,17 +522,14 @@ impl<'a> VehicleSystem<'a> {
 
     /// [`Self::jacobian_station`] for a block of any size.
     #[allow(clippy::too_many_arguments)]
-    fn jacobian_any<const NH: usize>(&self, i: usize, t: f64, y: &[f64], ss: &mut [f64], sh: &mut [f64], hs: &mut [f64], hh: &mut [[f64; NH]; NH], inv_m: f64, inv_i: f64) {
-        let v = self.vehicle;
-        let st = &v.stations[i];
-        let m = self.block(i);
+    fn jacobian_any<const NH: usize>(&self, st: &super::Station, p: &Plan, mut e: StationEval, y: &[f64], ss: &mut [f64], sh: &mut [f64], hs: &mut [f64], hh: &mut [[f64; NH]; NH], inv_m: f64, inv_i: f64) {
+        let m = p.m;
         let nu = m - 2;
         let nh = NH;
-        let o = self.offsets[i];
-        let mut e = self.motion(i, t, y);
-        let mu = v.statics.stations[i].unsprung_mass;
+        let o = p.o;
+        let mu = p.unsprung_mass;
         let (mut ju, mut bz, mut bzd, mut lby) = (vec![0.0; nu * nu], vec![0.0; nu], vec![0.0; nu], vec![0.0; nu]);
-        let (df_dw, df_dwd) = self.element_partials(i, &mut e, &y[o + 2..o + m], &mut ju, &mut bz, &mut bzd, &mut lby);
+        let (df_dw, df_dwd) = Self::element_partials(st, &mut e, &y[o + 2..o + m], &mut ju, &mut bz, &mut bzd, &mut lby);
         let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
         let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
         let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
@@ -556,7 +552,7 @@ impl<'a> VehicleSystem<'a> {
             ss[row + 1] = dfu_dwd[j];
             ss[row + 2..row + 2 + nu].copy_from_slice(&ju[j * nu..(j + 1) * nu]);
         }
-        let (gw, gwd) = self.hull_gradients(i);
+        let (gw, gwd) = Self::hull_gradients::<NH>(st.x);
         sh.fill(0.0);
         for c in 0..nh {
             sh[nh + c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
@@ -773,12 +769,12 @@ impl Rosenbrock for VehicleSystem<'_> {
 
     fn time_derivative(&self, t: f64, y: &Vec<f64>, _f: &Vec<f64>, dfdt: &mut Vec<f64>) {
         dfdt.fill(0.0);
-        let v = self.vehicle;
-        for (i, st) in v.stations.iter().enumerate() {
-            let e = self.motion(i, t, y);
+        let hull = self.hull(y);
+        for p in &self.plans {
+            let e = self.motion_of(p, t, y, hull);
             if e.contact {
-                let dft_dt = st.tyre_stiffness * e.road_rate + st.tyre_damping * self.speed * self.speed * e.road.curvature;
-                dfdt[self.offsets[i] + 1] = dft_dt / v.statics.stations[i].unsprung_mass;
+                let dft_dt = p.tyre_stiffness * e.road_rate + p.tyre_damping * self.speed * self.speed * e.road.curvature;
+                dfdt[p.o + 1] = dft_dt / p.unsprung_mass;
             }
         }
     }
@@ -823,12 +819,11 @@ impl Rosenbrock for VehicleSystem<'_> {
     }
 
     fn project(&self, _t: f64, y: &mut Vec<f64>) {
-        for (i, st) in self.vehicle.stations.iter().enumerate() {
+        let hull = self.hull(y);
+        for (st, p) in self.vehicle.stations.iter().zip(&self.plans) {
             if let Suspension::Unit(u) = &st.suspension {
-                let e = self.linkage(i, y);
-                let o = self.offsets[i] + 2;
-                let n = u.driven().states();
-                u.driven().project(&mut y[o..o + n], Self::travel(&e));
+                let e = self.linkage_of(p, y, hull);
+                u.driven().project(&mut y[p.o + 2..p.o + p.m], Self::travel(&e));
             }
         }
     }
@@ -836,11 +831,11 @@ impl Rosenbrock for VehicleSystem<'_> {
     /// A unit whose chamber (or gas) has emptied (docs/vehicle.md section 8.2): the ride's
     /// recorder ends the ride there at once; the same reason names a collapse that gets there first.
     fn collapse_reason(&self, _t: f64, y: &Vec<f64>) -> Option<String> {
-        for (i, st) in self.vehicle.stations.iter().enumerate() {
+        let hull = self.hull(y);
+        for (i, (st, p)) in self.vehicle.stations.iter().zip(&self.plans).enumerate() {
             if let Suspension::Unit(u) = &st.suspension {
-                let e = self.linkage(i, y);
-                let o = self.offsets[i] + 2;
-                if let Some(why) = u.driven().emptied(&y[o..o + u.driven().states()], -e.s) {
+                let e = self.linkage_of(p, y, hull);
+                if let Some(why) = u.driven().emptied(&y[p.o + 2..p.o + p.m], -e.s) {
                     return Some(format!("station {i}: {why}"));
                 }
             }
@@ -849,15 +844,14 @@ impl Rosenbrock for VehicleSystem<'_> {
     }
 
     fn domain_error(&self, _t: f64, y: &Vec<f64>) -> Option<String> {
-        for (i, st) in self.vehicle.stations.iter().enumerate() {
-            let e = self.linkage(i, y);
+        let hull = self.hull(y);
+        for (i, (st, p)) in self.vehicle.stations.iter().zip(&self.plans).enumerate() {
+            let e = self.linkage_of(p, y, hull);
             if !e.s.is_finite() {
                 return Some(format!("station {i}: the arm cannot reach a wheel travel of {:.4} m", e.w));
             }
             if let Suspension::Unit(u) = &st.suspension {
-                let o = self.offsets[i] + 2;
-                let n = u.driven().states();
-                if let Some(why) = u.driven().domain_error(&y[o..o + n], -e.s) {
+                if let Some(why) = u.driven().domain_error(&y[p.o + 2..p.o + p.m], -e.s) {
                     return Some(format!("station {i}: {why}"));
                 }
             }
