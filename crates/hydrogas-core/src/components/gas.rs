@@ -40,11 +40,17 @@ impl PolytropicGas {
 
     /// Energy stored (J) compressing from `V_o` to `v`: `-int P dV`.
     pub fn stored_energy(&self, v: f64) -> f64 {
+        self.stored_energy_with(v, self.pressure_at(v))
+    }
+
+    /// [`Self::stored_energy`] with the pressure `p = P_N(v)` known:
+    /// `(P_N V_N - P_o V_o) / (kappa - 1)`, or `P_o V_o ln(V_o / V_N)` at `kappa = 1`.
+    pub fn stored_energy_with(&self, v: f64, p: f64) -> f64 {
         let k = self.index;
         if (k - 1.0).abs() < 1e-12 {
             self.pressure * self.volume * (self.volume / v).ln()
         } else {
-            (self.pressure_at(v) * v - self.pressure * self.volume) / (k - 1.0)
+            (p * v - self.pressure * self.volume) / (k - 1.0)
         }
     }
 }
@@ -121,6 +127,14 @@ impl Charge {
             (Charge::Polytropic(g), _) => g.stored_energy(v),
             (Charge::Thermal { gas, volume, temperature, .. }, Some(t)) => gas.internal_energy(t, v) - gas.internal_energy(*temperature, *volume),
             (Charge::Thermal { .. }, None) => panic!("a thermal charge needs its temperature"),
+        }
+    }
+
+    /// [`Self::stored_energy`] with the pressure `p` at `(v, t)` known (the polytropic gas's power spared).
+    pub fn stored_energy_at(&self, v: f64, t: Option<f64>, p: f64) -> f64 {
+        match self {
+            Charge::Polytropic(g) => g.stored_energy_with(v, p),
+            Charge::Thermal { .. } => self.stored_energy(v, t),
         }
     }
 

@@ -62,6 +62,21 @@ pub struct Partials<'a> {
     pub load_by_y: &'a mut [f64],
 }
 
+/// What a vehicle's sample reports of a unit at one state and travel ([`Driven::sample`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UnitSample {
+    /// The chambers' and the gas's pressures (Pa), as `Outputs` gives them.
+    pub p1: f64,
+    pub p2: f64,
+    pub p_gas: f64,
+    /// `Outputs::power_loss` (W).
+    pub power_loss: f64,
+    /// [`Driven::stored_energy`] (J).
+    pub stored_energy: f64,
+    /// [`Driven::mass_error_power`] (W).
+    pub mass_error_power: f64,
+}
+
 /// A unit as a part of a larger stiff system.
 pub trait Driven: Sync {
     /// The unit as the rig sees it (outputs, validity, stroke).
@@ -109,6 +124,26 @@ pub trait Driven: Sync {
     /// chamber can drain under a vehicle, and nothing past that instant is physics.
     fn emptied(&self, _y: &[f64], _z: f64) -> Option<String> {
         None
+    }
+    /// True when neither `Model::invalid_quantity` nor [`Self::emptied`] has anything to say
+    /// at `y` and travel `z` (a vehicle asks both after every step and at every sample, and
+    /// this is the common answer); false when either may, or when the model cannot tell cheaply.
+    fn sound(&self, _y: &[f64], _z: f64) -> bool {
+        false
+    }
+    /// The sample's pressures, power loss, stored energy and mass-error power at `y` and `tr`:
+    /// the numbers `Model::outputs`, [`Self::stored_energy`] and [`Self::mass_error_power`]
+    /// give, which a model may work out together (their gas pressure and oil energies shared).
+    fn sample(&self, y: &[f64], tr: Travel) -> UnitSample {
+        let out = self.model().outputs(y, tr.kinematics());
+        UnitSample {
+            p1: out.p1,
+            p2: out.p2,
+            p_gas: out.p_gas,
+            power_loss: out.power_loss,
+            stored_energy: self.stored_energy(y, tr.z),
+            mass_error_power: self.mass_error_power(y),
+        }
     }
 }
 
@@ -212,6 +247,12 @@ impl Driven for PaperUnit {
         let p = &self.params;
         crate::solver::vanishing_volume(&self.volumes(z, y[paper::X]), &VOLUME_NAMES, &[p.rebound_volume, p.compression_volume, p.gas_volume])
             .map(|why| format!("{why} (the paper model keeps no oil mass: docs/physics.md section 6)"))
+    }
+    fn sound(&self, y: &[f64], z: f64) -> bool {
+        self.sound_at(z, y)
+    }
+    fn sample(&self, y: &[f64], tr: Travel) -> UnitSample {
+        self.sample_at(y, tr.z, tr.zd)
     }
 }
 
@@ -440,6 +481,56 @@ mod tests {
                     check(what, &fd, &an, h);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_sample_is_the_outputs_the_stored_energy_and_the_mass_error_each_alone() {
+        for unit in units() {
+            let u = unit.driven();
+            for (s, zd) in [(0.0, 0.3), (-0.02, -0.5), (0.015, 0.1)] {
+                let mut y = near(u, s);
+                let tr = Travel { z: -s, zd, zdd: 0.0 };
+                u.project(&mut y, tr);
+                let out = u.model().outputs(&y, tr.kinematics());
+                let got = u.sample(&y, tr);
+                let each = UnitSample {
+                    p1: out.p1,
+                    p2: out.p2,
+                    p_gas: out.p_gas,
+                    power_loss: out.power_loss,
+                    stored_energy: u.stored_energy(&y, tr.z),
+                    mass_error_power: u.mass_error_power(&y),
+                };
+                assert_eq!(got, each);
+            }
+        }
+    }
+
+    #[test]
+    fn a_sound_state_is_one_with_nothing_to_report() {
+        for unit in units() {
+            let u = unit.driven();
+            let y0 = near(u, 0.0);
+            // Pressures below zero, a chamber or the gas nearly empty (in travel and in the float's place).
+            let (lo, hi) = u.model().stroke();
+            let mut cases = vec![(y0.clone(), 0.0), (y0.clone(), -lo * 0.999_999_9), (y0.clone(), -hi * 0.999_999_9), (y0.clone(), -lo * 1.1)];
+            for k in 0..2 {
+                let mut y = y0.clone();
+                y[k] = -1.0;
+                cases.push((y, 0.0));
+            }
+            let mut loud = 0;
+            for (y, z) in cases {
+                let quiet = u.model().invalid_quantity(z, &y).is_none() && u.emptied(&y, z).is_none();
+                loud += usize::from(!quiet);
+                assert!(!u.sound(&y, z) || quiet, "{y:?} at {z}");
+                if let AnyUnit::Paper(_) = unit {
+                    assert_eq!(u.sound(&y, z), quiet, "{y:?} at {z}");
+                }
+            }
+            // (The extended model keeps the default, never sound; its volumes follow its own travel state.)
+            assert!(loud >= if let AnyUnit::Paper(_) = unit { 5 } else { 0 }, "{loud}");
         }
     }
 

@@ -182,6 +182,36 @@ impl PaperUnit {
         checks.into_iter().find(|(_, v)| !(*v > 0.0))
     }
 
+    /// True when [`Self::invalid_quantity`] and the driven unit's `emptied` both have nothing
+    /// to say at travel `z`: both pressures above zero and each volume above a millionth of its
+    /// size at mid-stroke (`solver::vanishing_volume`'s test, which implies theirs above zero).
+    pub fn sound_at(&self, z: f64, y: &[f64]) -> bool {
+        let p = &self.params;
+        let [v1, v2, vn] = self.volumes(z, y[X]);
+        y[P1] > 0.0 && y[P2] > 0.0 && v1 > 1e-6 * p.rebound_volume && v2 > 1e-6 * p.compression_volume && vn > 1e-6 * p.gas_volume
+    }
+
+    /// What a vehicle's sample reports of the unit at travel `z`, `dZ/dt = zd`: the numbers of
+    /// [`Model::outputs`], [`Self::stored_energy`] and [`Self::mass_error_power`] to the bit,
+    /// the gas pressure and the chambers' oil energies `w(P_i)` worked out once for all three.
+    pub fn sample_at(&self, y: &[f64], z: f64, zd: f64) -> super::driven::UnitSample {
+        let p = &self.params;
+        let [v1, v2, vn] = self.volumes(z, y[X]);
+        let temperature = y.get(TG).copied();
+        let (p_gas, heat) = self.gas.pressure_and_heat_flow(vn, temperature);
+        let q = self.flow(y);
+        let p0 = self.static_pressure();
+        let (w1, w2) = (self.oil.energy_density(y[P1], p0), self.oil.energy_density(y[P2], p0));
+        super::driven::UnitSample {
+            p1: y[P1],
+            p2: y[P2],
+            p_gas,
+            power_loss: q * (y[P2] - y[P1]) + p.piston_friction * zd * zd + p.float_friction * y[XDOT] * y[XDOT] + heat,
+            stored_energy: v1 * w1 + v2 * w2 + self.gas.stored_energy_at(vn, temperature, p_gas) + self.float.energy(y[X], y[XDOT], p.gravity),
+            mass_error_power: q * (w2 - w1),
+        }
+    }
+
     /// Which volume, if any, has emptied at travel `z`.
     pub fn domain_error_at(&self, z: f64, y: &[f64]) -> Option<String> {
         let names = ["rebound chamber", "compression chamber", "gas"];

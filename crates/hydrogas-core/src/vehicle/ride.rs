@@ -17,7 +17,7 @@
 use super::system::{StationEval, VehicleSystem};
 use super::{Suspension, Vehicle};
 use crate::error::Error;
-use crate::excitation::Kinematics;
+use crate::unit::Travel;
 use crate::road::Road;
 use crate::solver::{integrate, integrate_esdirk, Esdirk, Newton, SolverOptions, SolverStats, Tableau, Watch, RODAS4};
 use rayon::prelude::*;
@@ -110,6 +110,9 @@ impl Recorder<'_> {
                 let e = self.sys.linkage(i, y);
                 let o = self.sys.offsets[i] + 2;
                 let yu = &y[o..o + u.driven().states()];
+                if u.driven().sound(yu, -e.s) {
+                    continue;
+                }
                 if self.invalid.is_none() {
                     if let Some((q, v)) = u.driven().model().invalid_quantity(-e.s, yu) {
                         self.invalid = Some((t, format!("stations[{i}].{q}"), v));
@@ -168,9 +171,9 @@ impl Watch<Vec<f64>> for Recorder<'_> {
                 Suspension::Unit(u) => {
                     let n = u.driven().states();
                     let yu = &y[o + 2..o + 2 + n];
-                    energy += u.driven().stored_energy(yu, -e.s) - self.unit_energy0[i];
-                    let out = u.driven().model().outputs(yu, Kinematics { s: e.s, v: e.sd, a: 0.0 });
-                    (out.p1, out.p2, out.p_gas, out.power_loss, u.driven().mass_error_power(yu))
+                    let us = u.driven().sample(yu, Travel { z: -e.s, zd: -e.sd, zdd: 0.0 });
+                    energy += us.stored_energy - self.unit_energy0[i];
+                    (us.p1, us.p2, us.p_gas, us.power_loss, us.mass_error_power)
                 }
                 Suspension::Linear { stiffness, damping, static_force } => {
                     energy += static_force * (e.s - stat.s) + 0.5 * stiffness * (e.s * e.s - stat.s * stat.s);
