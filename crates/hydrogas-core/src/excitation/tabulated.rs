@@ -11,9 +11,9 @@ use std::sync::OnceLock;
 /// second derivatives `m_i` of the natural spline (`m_0 = m_n = 0`).
 #[derive(Clone, Debug)]
 pub struct Tabulated {
-    t: Vec<f64>,
-    s: Vec<f64>,
-    m: Vec<f64>,
+    /// `(t_i, s_i, m_i)` side by side: a piece reads two neighbours, one or two cache lines
+    /// rather than six lines of three arrays (a road's spline has 65,000 knots).
+    knots: Vec<Knot>,
     /// The travel's extremes and the rate scale, worked out on first ask: a road (a spline of
     /// 65,000 knots for a 1 km ride) asks only [`Excitation::kinematics`], and working them out
     /// took two thirds of building it.
@@ -23,10 +23,18 @@ pub struct Tabulated {
     uniform: Option<f64>,
 }
 
+/// One sample of the spline: its time, value and second derivative.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Knot {
+    t: f64,
+    s: f64,
+    m: f64,
+}
+
 /// Two tables are equal when their knots are: the scales follow from them.
 impl PartialEq for Tabulated {
     fn eq(&self, other: &Self) -> bool {
-        (&self.t, &self.s, &self.m, self.uniform) == (&other.t, &other.s, &other.m, other.uniform)
+        (&self.knots, self.uniform) == (&other.knots, other.uniform)
     }
 }
 
@@ -57,37 +65,39 @@ impl Tabulated {
         let m = natural_second_derivatives(&time, &displacement, scratch);
         let h = (time[n - 1] - time[0]) / (n - 1) as f64;
         let uniform = (0..n).all(|i| (time[i] - (time[0] + i as f64 * h)).abs() <= 1e-9 * h).then_some(1.0 / h);
-        Ok(Tabulated { t: time, s: displacement, m, scales: OnceLock::new(), uniform })
+        let knots = time.iter().zip(&displacement).zip(&m).map(|((&t, &s), &m)| Knot { t, s, m }).collect();
+        Ok(Tabulated { knots, scales: OnceLock::new(), uniform })
     }
 
     /// The travel's extremes ([`Self::extremes`]) and the rate scale: twice the largest speed
     /// at a sample over the travel's span (at least 2 mm), at least one cycle over the record.
     fn scales(&self) -> ((f64, f64), f64) {
         *self.scales.get_or_init(|| {
-            let n = self.t.len();
+            let k = &self.knots;
             let travel = self.extremes();
-            let vmax = (0..n - 1).map(|i| self.kinematics(self.t[i]).v.abs()).fold(0.0, f64::max);
+            let vmax = k[..k.len() - 1].iter().map(|p| self.kinematics(p.t).v.abs()).fold(0.0, f64::max);
             let span = (travel.1 - travel.0).max(2e-3);
-            let duration = self.t[n - 1] - self.t[0];
+            let duration = k[k.len() - 1].t - k[0].t;
             (travel, (2.0 * vmax / span).max(2.0 * std::f64::consts::PI / duration))
         })
     }
 
     /// First and last sample times.
     pub fn span(&self) -> (f64, f64) {
-        (self.t[0], self.t[self.t.len() - 1])
+        (self.knots[0].t, self.knots[self.knots.len() - 1].t)
     }
 
     /// Lowest and highest `s` of the spline: its samples and any turning point inside a piece.
     fn extremes(&self) -> (f64, f64) {
-        let (mut lo, mut hi) = self.s.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
-        for i in 0..self.t.len() - 1 {
-            let h = self.t[i + 1] - self.t[i];
+        let (mut lo, mut hi) = self.knots.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), k| (l.min(k.s), h.max(k.s)));
+        for pair in self.knots.windows(2) {
+            let [k0, k1] = [pair[0], pair[1]];
+            let h = k1.t - k0.t;
             // s'(t) on the piece is a quadratic in u = (t - t_i): find its roots inside.
-            let (m0, m1) = (self.m[i], self.m[i + 1]);
+            let (m0, m1) = (k0.m, k1.m);
             let a = (m1 - m0) / (2.0 * h);
             let b = m0;
-            let c = (self.s[i + 1] - self.s[i]) / h - h * (2.0 * m0 + m1) / 6.0;
+            let c = (k1.s - k0.s) / h - h * (2.0 * m0 + m1) / 6.0;
             let roots: Vec<f64> = if a.abs() < 1e-300 {
                 if b.abs() > 0.0 { vec![-c / b] } else { vec![] }
             } else {
@@ -95,7 +105,7 @@ impl Tabulated {
                 if d < 0.0 { vec![] } else { vec![(-b + d.sqrt()) / (2.0 * a), (-b - d.sqrt()) / (2.0 * a)] }
             };
             for u in roots.into_iter().filter(|u| *u > 0.0 && *u < h) {
-                let v = self.kinematics(self.t[i] + u).s;
+                let v = self.kinematics(k0.t + u).s;
                 lo = lo.min(v);
                 hi = hi.max(v);
             }
@@ -103,24 +113,27 @@ impl Tabulated {
         (lo, hi)
     }
 
+    #[inline]
     fn piece(&self, t: f64) -> usize {
-        let last = self.t.len() - 2;
+        let k = &self.knots;
+        let last = k.len() - 2;
         if let Some(inv_h) = self.uniform {
-            let guess = (t - self.t[0]) * inv_h;
+            let guess = (t - k[0].t) * inv_h;
             if !(guess >= 0.0) {
                 return 0;
             }
             // The knots are i h only to rounding: step to the piece that holds t. (`as` truncates:
-            // the floor of a guess from 0, without the call to `floor` a baseline x86-64 build makes.)
-            let mut i = (guess as usize).min(last);
-            if t < self.t[i] && i > 0 {
+            // the floor of a guess from 0, without the call to `floor` a baseline x86-64 build makes;
+            // to a signed integer, whose saturation costs fewer instructions than an unsigned one's.)
+            let mut i = (guess as i64 as usize).min(last);
+            if t < k[i].t && i > 0 {
                 i -= 1;
-            } else if i < last && t >= self.t[i + 1] {
+            } else if i < last && t >= k[i + 1].t {
                 i += 1;
             }
             return i;
         }
-        match self.t.binary_search_by(|x| x.partial_cmp(&t).expect("finite times")) {
+        match k.binary_search_by(|x| x.t.partial_cmp(&t).expect("finite times")) {
             Ok(i) => i.min(last),
             Err(0) => 0,
             Err(i) => (i - 1).min(last),
@@ -159,13 +172,14 @@ fn natural_second_derivatives(t: &[f64], s: &[f64], mut diag: Vec<f64>) -> Vec<f
 impl Excitation for Tabulated {
     fn kinematics(&self, t: f64) -> Kinematics {
         let i = self.piece(t);
-        let (t0, t1) = (self.t[i], self.t[i + 1]);
+        let [k0, k1]: [Knot; 2] = self.knots[i..i + 2].try_into().expect("a piece has two knots");
+        let (t0, t1) = (k0.t, k1.t);
         let h = t1 - t0;
         // One division a call (none on equal spacing): a road asks this of every wheel at every stage.
         let inv_h = self.uniform.unwrap_or_else(|| 1.0 / h);
         let (a, b) = ((t1 - t) * inv_h, (t - t0) * inv_h);
-        let (m0, m1) = (self.m[i], self.m[i + 1]);
-        let (s0, s1) = (self.s[i], self.s[i + 1]);
+        let (m0, m1) = (k0.m, k1.m);
+        let (s0, s1) = (k0.s, k1.s);
         let h_6 = h * (1.0 / 6.0);
         let s = a * s0 + b * s1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * h * h_6;
         let v = (s1 - s0) * inv_h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * h_6;
@@ -183,7 +197,7 @@ impl Excitation for Tabulated {
 
     fn describe(&self) -> String {
         let (t0, t1) = self.span();
-        format!("tabulated motion of {} samples over {:.4} s", self.t.len(), t1 - t0)
+        format!("tabulated motion of {} samples over {:.4} s", self.knots.len(), t1 - t0)
     }
 
     fn validate(&self) -> Result<(), Error> {

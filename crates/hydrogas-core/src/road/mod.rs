@@ -51,10 +51,17 @@ pub trait Road: Sync + Send {
 /// attenuated by `sin(pi L / a) / (pi L / a)`, the filter's closed form, and waves of
 /// `a = L / k` not at all. The integral by 5-point Gauss-Legendre over panels of at most
 /// 1/16 of the road's shortest feature (exact for polynomials of degree 9 on each panel).
+/// Inlined: a vehicle asks it of every wheel at every stage, most often of a tyre without a length.
+#[inline]
 pub fn averaged(road: &dyn Road, d: f64, length: f64) -> Profile {
     if !(length > 0.0) {
         return road.at(d);
     }
+    contact_average(road, d, length)
+}
+
+/// [`averaged`] over a contact length `length > 0`.
+fn contact_average(road: &dyn Road, d: f64, length: f64) -> Profile {
     const NODES: [(f64, f64); 5] = [
         (0.0, 0.568_888_888_888_888_9),
         (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
