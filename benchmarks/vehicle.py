@@ -4,7 +4,8 @@
   in tests/reference/scipy_vehicle.py's form), ISO 8608 class D, 1 km at 30 km/h (120 s),
   sampled at 200 Hz. Equal accuracy as a work-precision comparison: the core at ten
   `rtol` (1e-3 .. 3e-8) and SciPy's solve_ivp LSODA with the analytic Jacobian
-  (tests/reference/scipy_vehicle.py) at five (1e-4 .. 1e-8), each run's error the largest
+  (tests/reference/scipy_vehicle.py) at five (1e-4 .. 1e-8), the core recording the hull
+  acceleration alone (`columns=`, as SciPy's runs work out that alone), each run's error the largest
   (and the r.m.s.) difference of its hull acceleration from a tight run of the core
   (`rtol` 1e-10), over the hull acceleration's r.m.s.; each solver's CPU time interpolated
   (log-log, between its two runs that bracket it) at the same error, and the ratio of the
@@ -64,6 +65,9 @@ PREVIOUS_CORE_RTOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5]
 PREVIOUS_LSODA_RTOLS = [1e-4, 1e-5, 1e-6, 1e-7]
 # The rides' default atol (RIDE_ATOL); below it the core's atol follows its rtol.
 RIDE_ATOL = 1e-6
+# The comparison reads the hull acceleration alone: the core's runs record that column alone
+# (`columns=`; the other 27 of a quarter vehicle's are never worked out), as SciPy's derive it alone.
+KEEP = ["hull_heave_acc"]
 # Best of 5 for the core's runs (a fraction of a second each): on a shared machine a best of 3 still wandered by 50 %.
 CORE_REPEAT = 5
 
@@ -138,11 +142,11 @@ def main() -> None:
     results = {"cpu": cpu(), "duration_s": duration, "speed_m_s": SPEED, "road": road, "load_average_at_start": os.getloadavg()[0]}
 
     quarter = _core.CoreVehicle(vehicle(1))
-    ref = _core.ride(quarter, road, SPEED, times, rtol=1e-10, atol=1e-12)
+    ref = _core.ride(quarter, road, SPEED, times, rtol=1e-10, atol=1e-12, columns=KEEP)
     core_runs = []
     for rtol in CORE_RTOLS:
         atol = min(RIDE_ATOL, rtol)
-        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol), CORE_REPEAT)
+        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol, columns=KEEP), CORE_REPEAT)
         e_max, e_rms = errors(run["hull_heave_acc"], ref["hull_heave_acc"], skip)
         st = run["meta"]["stats"]
         core_runs.append({"rtol": rtol, "atol": atol, "cpu_s": seconds, "steps": st["accepted_steps"] + st["rejected_steps"],
@@ -172,7 +176,7 @@ def main() -> None:
     span = min(10.0, duration)
     t_check = times[times <= span + 1e-9]
     radau = scipy_vehicle.ride(veh, d, h, SPEED, t_check, rtol=1e-8, method="Radau")
-    tighter = _core.ride(quarter, road, SPEED, t_check, rtol=1e-12, atol=1e-14)
+    tighter = _core.ride(quarter, road, SPEED, t_check, rtol=1e-12, atol=1e-14, columns=KEEP)
     a_ref = ref["hull_heave_acc"][: len(t_check)]
     check = {"span_s": span, "radau_rtol": 1e-8, "radau_cpu_s": radau["seconds"]}
     for name, other in (("radau", radau["hull_heave_acc"]), ("core_rtol_1e-12", tighter["hull_heave_acc"])):
