@@ -83,6 +83,8 @@ pub const STATION_COLUMNS: [&str; 19] = [
 /// Vehicle columns.
 pub const VEHICLE_COLUMNS: [&str; 9] =
     ["time", "distance", "hull_heave", "hull_pitch", "hull_heave_acc", "hull_pitch_acc", "seat_acc", "energy_stored", "hull_heave_rate"];
+/// The places in [`STATION_COLUMNS`] of what a unit itself reports: `p1`, `p2`, `p_gas`, `unit_power`, `unit_mass_error_power`.
+const UNIT_COLUMNS: [usize; 5] = [5, 6, 7, 11, 18];
 /// `energy_stored`'s place in [`VEHICLE_COLUMNS`].
 const ENERGY_COLUMN: usize = 7;
 
@@ -167,7 +169,12 @@ impl Watch<Vec<f64>> for Recorder<'_> {
             let d0 = stat.tyre_deflection;
             energy += 0.5 * st.tyre_stiffness * (e.deflection.max(0.0).powi(2) - d0 * d0);
             energy += stop_energy(st, e.w);
+            // A unit's own numbers only for the energy or a column of them (the pressures, its
+            // power loss and mass error): a run asking travels and forces alone skips them.
+            let kept = &self.keep[nv + i * nsc..nv + (i + 1) * nsc];
+            let unit_wanted = with_energy || UNIT_COLUMNS.iter().any(|k| kept[*k]);
             let (p1, p2, p_gas, unit_power, mass_error) = match &st.suspension {
+                Suspension::Unit(_) if !unit_wanted => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
                 Suspension::Unit(u) => {
                     let n = u.driven().states();
                     let yu = &y[o + 2..o + 2 + n];
@@ -266,6 +273,7 @@ pub fn ride(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts:
 /// others are never stored, so a long run holds only what it keeps.
 pub fn ride_keeping(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts: &RideOptions, keep: Option<&[String]>) -> Result<RideResult, Error> {
     debug_assert_eq!(VEHICLE_COLUMNS[ENERGY_COLUMN], "energy_stored");
+    debug_assert_eq!(UNIT_COLUMNS.map(|k| STATION_COLUMNS[k]), ["p1", "p2", "p_gas", "unit_power", "unit_mass_error_power"]);
     let keep = kept_columns(vehicle.stations.len(), keep)?;
     if !(speed.is_finite() && speed > 0.0) {
         return Err(Error::parameter("speed", format!("must be positive, got {speed} m/s")));

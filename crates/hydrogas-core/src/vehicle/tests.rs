@@ -721,3 +721,22 @@ fn the_implicit_integrator_rides_as_the_rosenbrock_one_does() {
     eprintln!("ESDIRK4 at rtol 1e-7 against RODAS4 at 1e-8: largest hull-acceleration difference {:.2e} of its r.m.s., {:?}", worst / rms, r.stats);
     assert!(worst < 2e-3 * rms, "{worst} of {rms}");
 }
+
+#[test]
+fn a_ride_keeping_some_columns_records_them_as_the_whole_ride_does() {
+    // Travels and forces alone (no unit column, no energy: the units' own numbers are skipped),
+    // then with a unit's pressure, then the energy: each the full ride's columns to the bit.
+    let v = pitch_plane(2, bmr);
+    let road = Iso8608::new(1024e-6, 0.011, 2.83, 5, 60.0).unwrap();
+    let t = times(2.0, 100.0);
+    let all = ride(&v, &road, 8.0, &t, &RideOptions::default()).unwrap();
+    for keep in [vec!["hull_heave_acc", "wheel_travel_0", "unit_force_1", "tyre_force_0"], vec!["p2_1", "seat_acc"], vec!["energy_stored"]] {
+        let keep: Vec<String> = keep.into_iter().map(String::from).collect();
+        let some = ride_keeping(&v, &road, 8.0, &t, &RideOptions::default(), Some(&keep)).unwrap();
+        assert_eq!(some.columns.len(), keep.len() + 1);
+        for (name, col) in &some.columns {
+            assert_eq!(col.as_slice(), all.column(name).unwrap(), "{name}");
+        }
+        assert_eq!(some.stats, all.stats);
+    }
+}
