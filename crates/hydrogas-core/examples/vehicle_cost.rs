@@ -5,12 +5,15 @@
 //! A count `q` or `p` is the built-in `bmr-quarter` or `bmr-pitch` (python/hydrogas/data/vehicles/,
 //! their numbers restated here: six trailing-arm stations for the pitch plane).
 //!
-//! cargo run --release --example vehicle_cost -- [stations|q|p,...] [rtol] [atol] [seconds] [class] [linear]
+//! cargo run --release --example vehicle_cost -- [stations|q|p,...] [rtol] [atol] [seconds] [class] [linear|all] [columns]
+//!
+//! `columns`: the ride's columns to record, comma-separated (all by default; benchmarks/vehicle.py
+//! asks `hull_heave_acc,wheel_travel_0,unit_force_0,tyre_force_0` of the quarter vehicle).
 
 use hydrogas_core::params::PaperParameters;
 use hydrogas_core::road::{class_gd0, Iso8608};
 use hydrogas_core::unit::{AnyUnit, PaperUnit};
-use hydrogas_core::vehicle::{ride, Hull, Mounting, RideOptions, Station, Stop, Suspension, Vehicle};
+use hydrogas_core::vehicle::{ride_keeping, Hull, Mounting, RideOptions, Station, Stop, Suspension, Vehicle};
 use std::time::Instant;
 
 const G: f64 = 9.81;
@@ -76,6 +79,7 @@ fn main() {
     let seconds = num(3, 120.0);
     let class = args.get(4).cloned().unwrap_or_else(|| "D".into());
     let linear = args.get(5).is_some_and(|a| a == "linear");
+    let keep: Option<Vec<String>> = args.get(6).map(|a| a.split(',').map(String::from).collect());
     let speed = 30.0 / 3.6;
     let road = Iso8608::new(class_gd0(&class).unwrap(), 0.011, 2.83, 1, speed * seconds + 10.0).unwrap();
     let times: Vec<f64> = (0..=(seconds * 200.0) as usize).map(|k| k as f64 / 200.0).collect();
@@ -90,7 +94,7 @@ fn main() {
         let mut stats = None;
         for _ in 0..3 {
             let (t, c) = (Instant::now(), cpu_seconds());
-            let r = ride(&v, &road, speed, &times, &opts).unwrap();
+            let r = ride_keeping(&v, &road, speed, &times, &opts, keep.as_deref()).unwrap();
             best = best.min(cpu_seconds() - c);
             wall = wall.min(t.elapsed().as_secs_f64());
             stats = Some(r.stats);
