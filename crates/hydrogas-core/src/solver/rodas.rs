@@ -295,13 +295,13 @@ pub fn integrate<S: Rosenbrock>(
             stats.jacobian_evals += 1;
         }
 
-        let err = match rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w) {
-            Ok(()) => {
+        let err = match rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w, atol, &rtol) {
+            Ok(norm) => {
                 if let Some(reason) = sys.domain_error(t + h, &w.y_new) {
                     last_domain_error = Some(reason);
                     f64::INFINITY
                 } else {
-                    error_norm(y.as_ref(), w.y_new.as_ref(), w.k[5].as_ref(), atol, rtol.as_ref())
+                    norm
                 }
             }
             Err(reason) => {
@@ -532,7 +532,8 @@ struct Work<S: Rosenbrock> {
     lu: S::Factor,
 }
 
-/// One step of size `h` of the method `tab`: the new state into `w.y_new`, the six stage vectors into `w.k`.
+/// One step of size `h` of the method `tab`: the new state into `w.y_new`, the six stage vectors
+/// into `w.k`; returns the error norm ([`error_norm`] of `k_6`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rodas_step<S: Rosenbrock>(
@@ -546,74 +547,100 @@ fn rodas_step<S: Rosenbrock>(
     tab: &Tableau,
     stats: &mut SolverStats,
     w: &mut Work<S>,
-) -> Result<(), String> {
+    atol: &[f64],
+    rtol: &S::State,
+) -> Result<f64, String> {
     if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
         return Err("singular stage matrix".to_string());
     }
     stats.decompositions += 1;
     let inv_h = 1.0 / h;
-    {
-        let first = &mut w.k[0];
-        for ((v, f), d) in first.as_mut().iter_mut().zip(f0.as_ref()).zip(dfdt.as_ref()) {
-            *v = f + h * tab.d[0] * d;
-        }
-        sys.solve_factored(&w.lu, first);
-    }
+    lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
+    sys.solve_factored(&w.lu, &mut w.k[0]);
     let (a, c) = (&tab.a, &tab.cc);
     let Work { k, yi, fi, y_new, lu, .. } = w;
     let mut st = Stage { sys, lu, t, h, inv_h, y, dfdt, stats, yi, fi };
-    st.run(k, 1, [a[0]], [c[0]], tab.c[0], tab.d[1]);
-    st.run(k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], tab.d[2]);
-    st.run(k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], tab.d[3]);
-    st.run(k, 4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, 0.0);
+    st.run(k, 1, [a[0]], [c[0]], tab.c[0], Some(tab.d[1]));
+    st.run(k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], Some(tab.d[2]));
+    st.run(k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], tab.c[2], Some(tab.d[3]));
+    // Stages 5 and 6 carry no `f_t` (`d_5 = d_6 = 0`).
+    st.run(k, 4, [a[6], a[7], a[8], a[9]], [c[6], c[7], c[8], c[9]], 1.0, None);
     // Stiffly accurate: stage 6's point is the embedded solution y + sum a_5j k_j + k_5.
-    let a6 = [a[6], a[7], a[8], a[9], 1.0];
-    st.run(k, 5, a6, [c[10], c[11], c[12], c[13], c[14]], 1.0, 0.0);
+    st.run(k, 5, [a[6], a[7], a[8], a[9], 1.0], [c[10], c[11], c[12], c[13], c[14]], 1.0, None);
     st.stats.linear_solves += 6;
-    // The new state: stage 6's point and k_6 (a weight of 1 adds it exactly).
-    combine_into(y_new, y, [a6[0], a6[1], a6[2], a6[3], a6[4], 1.0], k);
-    if y_new.as_ref().iter().any(|v| !v.is_finite()) {
+    // The new state `y + sum a_5j k_j + k_5 + k_6`: stage 6's point (still in `yi`, its sum
+    // in the same order) and k_6, in one pass with the error norm of `k_6`.
+    let [.., k6] = &*k;
+    let (finite, norm) = new_state(y_new, yi, k6, y, atol, rtol);
+    if !finite {
         return Err("non-finite state in a stage".into());
     }
-    Ok(())
+    Ok(norm)
 }
 
-/// `out = base + sum_j coefs[j] k_j`, with the width `M` known to the compiler.
+/// `out = base + sum_j coefs[j] ks[j] (+ e x)`, each state's sum in the order of the terms
+/// (`base` `None`: from 0), the states two at a time (no loop set-up to amortise over a
+/// vehicle's few tens of states), the width `M` known to the compiler.
 #[inline(always)]
-fn combine_into<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, base: &V, coefs: [f64; M], k: &[V]) {
-    combine_plus(out, base, coefs, k, 0.0, None)
-}
-
-/// `out = base + sum_j coefs[j] k_j (+ e x)` in one pass over the states (each state's sum in
-/// the order of the terms, the numbers of one pass a term), the width `M` known to the compiler.
-#[inline(always)]
-fn combine_plus<V: AsRef<[f64]> + AsMut<[f64]>, const M: usize>(out: &mut V, base: &V, coefs: [f64; M], k: &[V], e: f64, x: Option<&V>) {
-    let o = out.as_mut();
-    let n = o.len();
+fn lincomb<const M: usize>(out: &mut [f64], base: Option<&[f64]>, coefs: [f64; M], ks: [&[f64]; M], tail: Option<(f64, &[f64])>) {
+    let n = out.len();
     // Every slice cut to the state's length: no bounds checks in the loop.
-    let base = &base.as_ref()[..n];
-    let ks: [&[f64]; M] = std::array::from_fn(|j| &k[j].as_ref()[..n]);
-    match x {
-        Some(x) => {
-            let x = &x.as_ref()[..n];
-            for (i, v) in o.iter_mut().enumerate() {
-                let mut sum = base[i];
-                for j in 0..M {
-                    sum += coefs[j] * ks[j][i];
-                }
-                *v = sum + e * x[i];
-            }
-        }
-        None => {
-            for (i, v) in o.iter_mut().enumerate() {
-                let mut sum = base[i];
-                for j in 0..M {
-                    sum += coefs[j] * ks[j][i];
-                }
-                *v = sum;
-            }
-        }
+    let base = base.map(|b| &b[..n]);
+    let ks = ks.map(|k| &k[..n]);
+    let tail = tail.map(|(e, x)| (e, &x[..n]));
+    let mut i = 0;
+    while i + 1 < n {
+        let (u, v) = (term(i, base, coefs, ks, tail), term(i + 1, base, coefs, ks, tail));
+        out[i] = u;
+        out[i + 1] = v;
+        i += 2;
     }
+    if i < n {
+        out[i] = term(i, base, coefs, ks, tail);
+    }
+}
+
+/// State `i` of [`lincomb`].
+#[inline(always)]
+fn term<const M: usize>(i: usize, base: Option<&[f64]>, coefs: [f64; M], ks: [&[f64]; M], tail: Option<(f64, &[f64])>) -> f64 {
+    let mut sum = match base {
+        Some(b) => b[i],
+        None => 0.0,
+    };
+    for j in 0..M {
+        sum += coefs[j] * ks[j][i];
+    }
+    match tail {
+        Some((e, x)) => sum + e * x[i],
+        None => sum,
+    }
+}
+
+/// The first `M` of the stage vectors as slices.
+#[inline(always)]
+fn first<V: AsRef<[f64]>, const M: usize>(k: &[V]) -> [&[f64]; M] {
+    std::array::from_fn(|j| k[j].as_ref())
+}
+
+/// `y_new = yi + k_last` and, in the same pass, whether it is finite and [`error_norm`] of
+/// `k_last` (the same sums in the same order).
+#[inline(always)]
+fn new_state<V: AsRef<[f64]> + AsMut<[f64]>>(y_new: &mut V, yi: &V, k_last: &V, y: &V, atol: &[f64], rtol: &V) -> (bool, f64) {
+    let o = y_new.as_mut();
+    let n = o.len();
+    let (yi, e, y, atol, rtol) = (&yi.as_ref()[..n], &k_last.as_ref()[..n], &y.as_ref()[..n], &atol[..n], &rtol.as_ref()[..n]);
+    // `v * 0` is NaN exactly where `v` is not finite.
+    let (mut nan, mut sum) = (0.0, 0.0);
+    for i in 0..n {
+        let v = yi[i] + e[i];
+        o[i] = v;
+        nan += v * 0.0;
+        // The larger magnitude (`f64::max` but for NaN, which `nan` reports).
+        let (a, b) = (y[i].abs(), v.abs());
+        let scale = atol[i] + rtol[i] * if a >= b { a } else { b };
+        sum += (e[i] / scale).powi(2);
+    }
+    (nan == 0.0, (sum / n as f64).sqrt())
 }
 
 /// What every stage after the first shares.
@@ -633,13 +660,14 @@ struct Stage<'a, S: Rosenbrock> {
 impl<S: Rosenbrock> Stage<'_, S> {
     /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
     #[inline(always)]
-    fn run<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: f64) {
-        combine_into(self.yi, self.y, a, k);
+    fn run<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: Option<f64>) {
+        lincomb(self.yi.as_mut(), Some(self.y.as_ref()), a, first(k), None);
         self.sys.rhs(self.t + ci * self.h, self.yi, self.fi);
         self.stats.rhs_evals += 1;
         let (done, rest) = k.split_at_mut(i);
         let r = &mut rest[0];
-        combine_plus(r, self.fi, c.map(|c| c * self.inv_h), done, self.h * d, Some(self.dfdt));
+        let tail = d.map(|d| (self.h * d, self.dfdt.as_ref()));
+        lincomb(r.as_mut(), Some(self.fi.as_ref()), c.map(|c| c * self.inv_h), first(done), tail);
         self.sys.solve_factored(self.lu, r);
     }
 }
@@ -647,15 +675,8 @@ impl<S: Rosenbrock> Stage<'_, S> {
 /// The order-3 dense output's two stage sums on a step, formed once a step
 /// however many samples fall inside it: `c2 = sum h2_j k_j`, `c3 = sum h3_j k_j`.
 fn dense_sums<V: AsRef<[f64]> + AsMut<[f64]>>(tab: &Tableau, k: &[V; 6], c2: &mut V, c3: &mut V) {
-    for (out, h) in [(c2, &tab.h2), (c3, &tab.h3)] {
-        let o = out.as_mut();
-        o.fill(0.0);
-        for (j, hj) in h.iter().enumerate() {
-            for (v, kj) in o.iter_mut().zip(k[j].as_ref()) {
-                *v += hj * kj;
-            }
-        }
-    }
+    lincomb(c2.as_mut(), None, tab.h2, first(k), None);
+    lincomb(c3.as_mut(), None, tab.h3, first(k), None);
 }
 
 /// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (c2 + theta c3))`, `theta` in [0, 1].
