@@ -17,7 +17,7 @@
 use super::system::{StationEval, VehicleSystem};
 use super::{Suspension, Vehicle};
 use crate::error::Error;
-use crate::excitation::Kinematics;
+use crate::unit::Travel;
 use crate::road::Road;
 use crate::solver::{integrate, integrate_esdirk, Esdirk, Newton, SolverOptions, SolverStats, Tableau, Watch, RODAS4};
 use rayon::prelude::*;
@@ -83,6 +83,8 @@ pub const STATION_COLUMNS: [&str; 19] = [
 /// Vehicle columns.
 pub const VEHICLE_COLUMNS: [&str; 9] =
     ["time", "distance", "hull_heave", "hull_pitch", "hull_heave_acc", "hull_pitch_acc", "seat_acc", "energy_stored", "hull_heave_rate"];
+/// The places in [`STATION_COLUMNS`] of what a unit itself reports: `p1`, `p2`, `p_gas`, `unit_power`, `unit_mass_error_power`.
+const UNIT_COLUMNS: [usize; 5] = [5, 6, 7, 11, 18];
 /// `energy_stored`'s place in [`VEHICLE_COLUMNS`].
 const ENERGY_COLUMN: usize = 7;
 
@@ -110,6 +112,9 @@ impl Recorder<'_> {
                 let e = self.sys.linkage(i, y);
                 let o = self.sys.offsets[i] + 2;
                 let yu = &y[o..o + u.driven().states()];
+                if u.driven().sound(yu, -e.s) {
+                    continue;
+                }
                 if self.invalid.is_none() {
                     if let Some((q, v)) = u.driven().model().invalid_quantity(-e.s, yu) {
                         self.invalid = Some((t, format!("stations[{i}].{q}"), v));
@@ -164,13 +169,18 @@ impl Watch<Vec<f64>> for Recorder<'_> {
             let d0 = stat.tyre_deflection;
             energy += 0.5 * st.tyre_stiffness * (e.deflection.max(0.0).powi(2) - d0 * d0);
             energy += stop_energy(st, e.w);
+            // A unit's own numbers only for the energy or a column of them (the pressures, its
+            // power loss and mass error): a run asking travels and forces alone skips them.
+            let kept = &self.keep[nv + i * nsc..nv + (i + 1) * nsc];
+            let unit_wanted = with_energy || UNIT_COLUMNS.iter().any(|k| kept[*k]);
             let (p1, p2, p_gas, unit_power, mass_error) = match &st.suspension {
+                Suspension::Unit(_) if !unit_wanted => (f64::NAN, f64::NAN, f64::NAN, f64::NAN, f64::NAN),
                 Suspension::Unit(u) => {
                     let n = u.driven().states();
                     let yu = &y[o + 2..o + 2 + n];
-                    energy += u.driven().stored_energy(yu, -e.s) - self.unit_energy0[i];
-                    let out = u.driven().model().outputs(yu, Kinematics { s: e.s, v: e.sd, a: 0.0 });
-                    (out.p1, out.p2, out.p_gas, out.power_loss, u.driven().mass_error_power(yu))
+                    let us = u.driven().sample(yu, Travel { z: -e.s, zd: -e.sd, zdd: 0.0 });
+                    energy += us.stored_energy - self.unit_energy0[i];
+                    (us.p1, us.p2, us.p_gas, us.power_loss, us.mass_error_power)
                 }
                 Suspension::Linear { stiffness, damping, static_force } => {
                     energy += static_force * (e.s - stat.s) + 0.5 * stiffness * (e.s * e.s - stat.s * stat.s);
@@ -263,6 +273,7 @@ pub fn ride(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts:
 /// others are never stored, so a long run holds only what it keeps.
 pub fn ride_keeping(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64], opts: &RideOptions, keep: Option<&[String]>) -> Result<RideResult, Error> {
     debug_assert_eq!(VEHICLE_COLUMNS[ENERGY_COLUMN], "energy_stored");
+    debug_assert_eq!(UNIT_COLUMNS.map(|k| STATION_COLUMNS[k]), ["p1", "p2", "p_gas", "unit_power", "unit_mass_error_power"]);
     let keep = kept_columns(vehicle.stations.len(), keep)?;
     if !(speed.is_finite() && speed > 0.0) {
         return Err(Error::parameter("speed", format!("must be positive, got {speed} m/s")));
