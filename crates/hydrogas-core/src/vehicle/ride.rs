@@ -94,7 +94,14 @@ struct Recorder<'a> {
     keep: Vec<bool>,
     /// Each unit's own energy at the static state (0 for a linear element).
     unit_energy0: Vec<f64>,
-    cols: Vec<Vec<f64>>,
+    /// The kept columns' places in [`column_names`]' order.
+    kept: Vec<usize>,
+    /// Every column's value at the sample being recorded; the kept ones are copied out of it.
+    row: Vec<f64>,
+    /// The kept columns' values, one row of `kept.len()` a sample, in sample order: a sample
+    /// appends its row at once (one store a value, not a push with its checks a column), and
+    /// [`Recorder::columns`] hands them over a column each.
+    rows: Vec<f64>,
     invalid: Option<(f64, String, f64)>,
     /// Why the ride must end at the step just watched (a chamber emptied).
     halt: Option<String>,
@@ -126,6 +133,15 @@ impl Recorder<'_> {
                 }
             }
         }
+    }
+}
+
+impl Recorder<'_> {
+    /// The kept columns, each its values in sample order.
+    fn columns(&self) -> Vec<Vec<f64>> {
+        let n = self.kept.len();
+        let samples = self.rows.len() / n;
+        (0..n).map(|j| (0..samples).map(|r| self.rows[r * n + j]).collect()).collect()
     }
 }
 
@@ -210,18 +226,12 @@ impl Watch<Vec<f64>> for Recorder<'_> {
                 if e.contact { 1.0 } else { 0.0 },
                 mass_error,
             ];
-            for (k, val) in values.into_iter().enumerate() {
-                if self.keep[nv + i * nsc + k] {
-                    self.cols[nv + i * nsc + k].push(val);
-                }
-            }
+            self.row[nv + i * nsc..nv + (i + 1) * nsc].copy_from_slice(&values);
         }
         let values = [t, sys.speed * t, zb, th, acc, pitch_acc, acc + v.hull.seat_x * pitch_acc, energy, vb];
-        for (k, val) in values.into_iter().enumerate() {
-            if self.keep[k] {
-                self.cols[k].push(val);
-            }
-        }
+        self.row[..nv].copy_from_slice(&values);
+        let (row, kept) = (&self.row, &self.kept);
+        self.rows.extend(kept.iter().map(|k| row[*k]));
         self.watch_validity(t, y);
     }
 
@@ -300,7 +310,8 @@ pub fn ride_keeping(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64
     }
     let n = vehicle.stations.len();
     let ncols = VEHICLE_COLUMNS.len() + n * STATION_COLUMNS.len();
-    let cols = keep.iter().map(|k| Vec::with_capacity(if *k { times.len() } else { 0 })).collect();
+    let kept: Vec<usize> = (0..ncols).filter(|k| keep[*k]).collect();
+    let rows = Vec::with_capacity(times.len() * kept.len());
     let y0 = sys.initial_state();
     let unit_energy0 = vehicle
         .stations
@@ -315,7 +326,18 @@ pub fn ride_keeping(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64
         })
         .collect();
     debug_assert_eq!(keep.len(), ncols);
-    let mut rec = Recorder { sys: &sys, keep: keep.clone(), unit_energy0, cols, invalid: None, halt: None, dy: vec![0.0; sys.dim], evals: Vec::with_capacity(n) };
+    let mut rec = Recorder {
+        sys: &sys,
+        keep: keep.clone(),
+        unit_energy0,
+        kept,
+        row: vec![f64::NAN; ncols],
+        rows,
+        invalid: None,
+        halt: None,
+        dy: vec![0.0; sys.dim],
+        evals: Vec::with_capacity(n),
+    };
     // A step at most an eighth of the time a wheel takes to cross the road's shortest feature.
     let h_max = road.shortest_feature() / (8.0 * speed);
     let solver = SolverOptions { rtol: opts.rtol, step_budget: opts.step_budget, method: opts.method, h_max, ..SolverOptions::default() };
@@ -324,7 +346,8 @@ pub fn ride_keeping(vehicle: &Vehicle, road: &dyn Road, speed: f64, times: &[f64
         Some((method, newton)) => integrate_esdirk(&sys, 0.0, sys.initial_state(), &atol, times, &solver, method, newton, &mut rec)?,
     };
     let invalid = rec.invalid.take();
-    let columns = column_names(n).into_iter().zip(rec.cols).zip(&keep).filter(|(_, k)| **k).map(|(c, _)| c).collect();
+    let names = column_names(n);
+    let columns = rec.kept.iter().map(|k| names[*k].clone()).zip(rec.columns()).collect();
     Ok(RideResult { columns, stats, invalid })
 }
 
