@@ -5,10 +5,14 @@
 //! A count `q` or `p` is the built-in `bmr-quarter` or `bmr-pitch` (python/hydrogas/data/vehicles/,
 //! their numbers restated here: six trailing-arm stations for the pitch plane).
 //!
-//! cargo run --release --example vehicle_cost -- [stations|q|p,...] [rtol] [atol] [seconds] [class] [linear]
+//! A seventh argument names the integrator (RODAS4, RODAS4P or a 4-stage one: RODAS3, ROS34PW2,
+//! ROS3PRL2; the rides' default unless given), an eighth how many runs to take the best of (3).
+//!
+//! cargo run --release --example vehicle_cost -- [stations|q|p,...] [rtol] [atol] [seconds] [class] [linear] [method] [repeat]
 
 use hydrogas_core::params::PaperParameters;
 use hydrogas_core::road::{class_gd0, Iso8608};
+use hydrogas_core::solver::{RODAS3, RODAS4, RODAS4P, ROS34PW2, ROS3PRL2};
 use hydrogas_core::unit::{AnyUnit, PaperUnit};
 use hydrogas_core::vehicle::{ride, Hull, Mounting, RideOptions, Station, Stop, Suspension, Vehicle};
 use std::time::Instant;
@@ -72,7 +76,11 @@ fn main() {
     let counts: Vec<String> = args.first().map_or(vec!["1".into()], |a| a.split(',').map(String::from).collect());
     let num = |i: usize, d: f64| args.get(i).map_or(d, |a| a.parse().unwrap());
     let defaults = RideOptions::default();
-    let opts = RideOptions { rtol: num(1, defaults.rtol), atol: num(2, defaults.atol), ..defaults };
+    let method = args.get(6).map_or(defaults.method, |name| {
+        [&RODAS4, &RODAS4P, &RODAS3, &ROS34PW2, &ROS3PRL2].into_iter().find(|m| m.name.eq_ignore_ascii_case(name)).expect("a method's name")
+    });
+    let repeat = num(7, 3.0) as usize;
+    let opts = RideOptions { rtol: num(1, defaults.rtol), atol: num(2, defaults.atol), method, ..defaults };
     let seconds = num(3, 120.0);
     let class = args.get(4).cloned().unwrap_or_else(|| "D".into());
     let linear = args.get(5).is_some_and(|a| a == "linear");
@@ -88,7 +96,7 @@ fn main() {
         let n = v.stations.len();
         let (mut best, mut wall) = (f64::INFINITY, f64::INFINITY);
         let mut stats = None;
-        for _ in 0..3 {
+        for _ in 0..repeat {
             let (t, c) = (Instant::now(), cpu_seconds());
             let r = ride(&v, &road, speed, &times, &opts).unwrap();
             best = best.min(cpu_seconds() - c);
@@ -98,8 +106,8 @@ fn main() {
         let s = stats.unwrap();
         let steps = s.accepted_steps + s.rejected_steps;
         println!(
-            "{{\"vehicle\": \"{}\", \"stations\": {n}, \"rtol\": {}, \"atol\": {}, \"seconds_ride\": {seconds}, \"cpu_seconds\": {best:.4}, \"wall_seconds\": {wall:.4}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"us_per_step\": {:.3}, \"us_per_step_station\": {:.3}}}",
-            v.name, opts.rtol, opts.atol, s.accepted_steps, s.rejected_steps, best / steps as f64 * 1e6, best / steps as f64 * 1e6 / n as f64
+            "{{\"vehicle\": \"{}\", \"method\": \"{}\", \"stations\": {n}, \"rtol\": {}, \"atol\": {}, \"seconds_ride\": {seconds}, \"cpu_seconds\": {best:.4}, \"wall_seconds\": {wall:.4}, \"accepted_steps\": {}, \"rejected_steps\": {}, \"us_per_step\": {:.3}, \"us_per_step_station\": {:.3}}}",
+            v.name, opts.method.name, opts.rtol, opts.atol, s.accepted_steps, s.rejected_steps, best / steps as f64 * 1e6, best / steps as f64 * 1e6 / n as f64
         );
     }
 }

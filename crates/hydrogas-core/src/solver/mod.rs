@@ -8,7 +8,7 @@ mod rodas;
 
 pub use esdirk::{integrate_esdirk, solve_esdirk, Esdirk, Newton, ESDIRK3, ESDIRK4};
 pub use linalg::{BlockLu, DenseLu, Lu};
-pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS4, RODAS4P};
+pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS3, RODAS4, RODAS4P, ROS34PW2, ROS3PRL2};
 
 /// The integrators a run may name, the default first.
 pub const METHODS: [&Tableau; 2] = [&RODAS4P, &RODAS4];

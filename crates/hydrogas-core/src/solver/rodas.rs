@@ -7,34 +7,50 @@
 //! floating-piston modes: on the paper's test plan it takes 5 to 20 % fewer
 //! steps at the same force error (examples/methods.rs; README, design).
 //!
+//! Besides, three L-stable, stiffly accurate methods of 4 stages and order 3(2), measured
+//! against RODAS4 on the vehicles (docs/vehicle.md section 8.1) and kept as tested
+//! experiments: RODAS3 (Sandu et al. 1997), ROS34PW2 (Rang and Angermann 2005) and
+//! ROS3PRL2 (Rang 2014). None has a published dense output: their samples come from the
+//! order-3 continuous extension of their own stages ([`continuous_extension`]; a cubic Hermite
+//! interpolant of the step's end values and slopes in RODAS4's place made its samples' largest
+//! errors on the vehicles 6 to 11 times its own dense output's, the r.m.s. 2 to 4 times).
+//!
 //! In the W-transformed form each stage solves
 //! `(I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j) + sum_j (c_ij/h) k_j + h d_i f_t`,
-//! the new state is `y + sum a_6j k_j + k_6` and `k_6` alone is the error estimate.
+//! the new state is the last stage's point plus the last `k` (stiffly accurate), and the error
+//! estimate is the last `k` alone (the RODAS family, RODAS3) or `sum_j e_j k_j`.
 
 use super::{Lu, Observer, OdeSystem, SolverFailure, SolverOptions, SolverStats};
 
-/// The coefficients of a 6-stage, stiffly accurate Rosenbrock method of
-/// the RODAS family in Hairer and Wanner's W-transformed form, with its
-/// order-3 dense output `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (sum h2_j k_j + theta sum h3_j k_j))`.
+/// The coefficients of a stiffly accurate Rosenbrock method in Hairer and Wanner's
+/// W-transformed form: 6 stages of the RODAS family, with its order-3 dense output
+/// `y(theta) = (1 - theta) y0 + theta (y1 + (1 - theta) (sum h2_j k_j + theta sum h3_j k_j))`,
+/// or 4 stages of order 3(2) (with the dense output of [`continuous_extension`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tableau {
     pub name: &'static str,
+    /// 6 or 4.
+    pub stages: usize,
     pub gamma: f64,
-    /// Stage abscissae `c_2, c_3, c_4` (`c_5 = c_6 = 1`).
+    /// Stage abscissae `c_2, c_3, c_4` (6 stages: `c_5 = c_6 = 1`; 4 stages: `c_2, c_3`, `c_4 = 1`).
     pub c: [f64; 3],
-    /// `d_1 .. d_4`, the weights of `f_t` (`d_5 = d_6 = 0`).
+    /// `d_1 .. d_4`, the weights of `f_t` (6 stages: `d_5 = d_6 = 0`; 4 stages: `d_4 = 0`).
     pub d: [f64; 4],
-    /// `a_21; a_31 a_32; a_41 .. a_43; a_51 .. a_54`, row by row.
+    /// `a_21; a_31 a_32; a_41 .. a_43; a_51 .. a_54`, row by row (6 stages: row 6 is row 5
+    /// and `a_65 = 1`; 4 stages: the first 6).
     pub a: [f64; 10],
-    /// `C_21; C_31 C_32; ...; C_61 .. C_65`, row by row.
+    /// `C_21; C_31 C_32; ...; C_61 .. C_65`, row by row (4 stages: the first 6).
     pub cc: [f64; 15],
     pub h2: [f64; 5],
     pub h3: [f64; 5],
+    /// 4 stages: the error estimate's weights `e_1 .. e_4` of the `k`s (6 stages: `k_6` alone).
+    pub e: [f64; 4],
 }
 
 /// RODAS4 (Hairer and Wanner, 1996, section IV.7; the `RODAS` code's set 1).
 pub const RODAS4: Tableau = Tableau {
     name: "RODAS4",
+    stages: 6,
     gamma: 0.25,
     c: [0.386, 0.21, 0.63],
     d: [0.25, -0.1043, 0.1035, -0.036_200_000_000_000_23],
@@ -53,6 +69,7 @@ pub const RODAS4: Tableau = Tableau {
     ],
     h2: [10.126_235_083_445_86, -7.487_995_877_610_167, -34.800_918_615_557_47, -7.992_771_707_568_823, 1.025_137_723_295_662],
     h3: [-0.676_280_339_280_125_3, 6.087_714_651_680_015, 16.430_843_208_924_78, 24.767_225_114_183_86, -6.594_389_125_716_872],
+    e: [0.0; 4],
 };
 
 /// RODAS4P (Steinebach, 1995, "Order-reduction of ROW-methods for DAEs and
@@ -61,6 +78,7 @@ pub const RODAS4: Tableau = Tableau {
 /// problem `y' = lambda (y - g(t)) + g'(t)` for any `h lambda`.
 pub const RODAS4P: Tableau = Tableau {
     name: "RODAS4P",
+    stages: 6,
     gamma: 0.25,
     c: [0.75, 0.21, 0.63],
     d: [0.25, -0.5, -0.023_504, -0.0362],
@@ -79,6 +97,79 @@ pub const RODAS4P: Tableau = Tableau {
     ],
     h2: [25.098_767_037_085_89, 11.620_131_043_618_67, 28.491_483_077_146_26, -5.664_021_568_594_133, 0.0],
     h3: [1.638_054_557_396_973, -0.737_361_980_667_874_8, 8.477_918_219_238_99, 15.992_531_487_795_2, -1.882_352_941_176_471],
+    e: [0.0; 4],
+};
+
+/// Pads a 4-stage method's 6 coefficients of a row-by-row table.
+const fn first6<const M: usize>(v: [f64; 6]) -> [f64; M] {
+    let mut out = [0.0; M];
+    let mut i = 0;
+    while i < 6 {
+        out[i] = v[i];
+        i += 1;
+    }
+    out
+}
+
+/// RODAS3 (Sandu, Verwer, Blom, Spee, Carmichael and Potra, 1997, "Benchmarking stiff ODE
+/// solvers for atmospheric chemistry problems II: Rosenbrock solvers", Atmospheric Environment
+/// 31, 3459-3472): 4 stages, order 3(2), L-stable, stiffly accurate, `gamma = 1/2`. Stage 2
+/// sits at the step's start (`a_21 = c_2 = 0`), so a step costs two new right-hand sides; the
+/// embedded solution is stage 4's point, the error estimate `k_4`.
+pub const RODAS3: Tableau = Tableau {
+    name: "RODAS3",
+    stages: 4,
+    gamma: 0.5,
+    c: [0.0, 1.0, 0.0],
+    d: [0.5, 1.5, 0.0, 0.0],
+    a: first6([0.0, 2.0, 0.0, 2.0, 0.0, 1.0]),
+    cc: first6([4.0, 1.0, -1.0, 1.0, -1.0, -8.0 / 3.0]),
+    h2: [0.0; 5],
+    h3: [0.0; 5],
+    e: [0.0, 0.0, 0.0, 1.0],
+};
+
+/// ROS34PW2 (Rang and Angermann, 2005, "New Rosenbrock W-methods of order 3 for partial
+/// differential algebraic equations of index 1", BIT 45, 761-787): 4 stages, order 3(2),
+/// L-stable, stiffly accurate, `gamma` = 0.4358665215 (the one of SDIRK3); its order holds
+/// with any approximation of the Jacobian (a W-method). W-transformed from the paper's table.
+pub const ROS34PW2: Tableau = Tableau {
+    name: "ROS34PW2",
+    stages: 4,
+    gamma: 0.435_866_521_508_459,
+    c: [0.871_733_043_016_918, 0.731_579_957_788_852_4, 0.0],
+    d: [0.435_866_521_508_459, -0.435_866_521_508_459, -0.413_333_376_233_886_5, 0.0],
+    a: first6([2.0, 1.419_217_317_455_764_7, -0.259_232_211_672_969_7, 4.184_760_482_319_16, -0.285_192_017_355_495_93, 2.294_280_360_279_042]),
+    cc: first6([
+        -4.588_560_720_558_084,
+        -4.184_760_482_319_16, 0.285_192_017_355_495_93,
+        -6.368_179_200_128_359, -6.795_620_944_466_837, 2.870_098_604_331_056_3,
+    ]),
+    h2: [0.0; 5],
+    h3: [0.0; 5],
+    e: [0.277_749_947_647_968_1, -1.403_239_895_175_999_2, 1.772_630_127_667_550_7, 0.5],
+};
+
+/// ROS3PRL2 (Rang, 2014, "The Prothero and Robinson example: convergence studies for
+/// Runge-Kutta and Rosenbrock-Wanner methods", TU Braunschweig): 4 stages, order 3(2),
+/// L-stable, stiffly accurate, built to keep its order on the Prothero-Robinson problem (as
+/// RODAS4P). Stage 4 sits where stage 3 does, so a step
+/// costs two new right-hand sides.
+pub const ROS3PRL2: Tableau = Tableau {
+    name: "ROS3PRL2",
+    stages: 4,
+    gamma: 0.435_866_521_508_459,
+    c: [1.307_599_564_525_38, 1.0, 0.0],
+    d: [0.435_866_521_508_459, -0.871_733_043_016_921, -0.833_986_596_704_041_2, 0.0],
+    a: first6([3.000_000_000_000_007, 4.588_560_720_558_092, 1.147_140_180_139_521, 4.588_560_720_558_092, 1.147_140_180_139_521, 0.0]),
+    cc: first6([
+        -6.882_841_080_837_141,
+        -12.579_179_703_104_524, -2.947_512_718_085_718_6,
+        3.556_592_450_580_385, -0.466_312_431_512_833_7, 3.545_260_255_335_102,
+    ]),
+    h2: [0.0; 5],
+    h3: [0.0; 5],
+    e: [0.880_863_626_290_398_2, 0.304_116_749_311_421_3, 0.142_484_718_428_912_64, 0.261_315_063_833_776_34],
 };
 
 /// Step-size controller bounds and safety factor (Hairer's defaults).
@@ -271,7 +362,9 @@ pub fn integrate<S: Rosenbrock>(
     let mut h = guess.min(opts.h_max).min(span);
     let mut last_domain_error: Option<String> = None;
     let mut rejected_last = false;
-    let mut control = Controller::new(3);
+    let four = opts.method.stages == 4;
+    let mut control = Controller::new(if four { 2 } else { 3 });
+    let extension = four.then(|| continuous_extension(opts.method));
 
     let mut jac = sys.new_jacobian();
     let mut dfdt = sys.zeros();
@@ -284,6 +377,7 @@ pub fn integrate<S: Rosenbrock>(
         ys: sys.zeros(),
         c2: sys.zeros(),
         c3: sys.zeros(),
+        err: sys.zeros(),
         lu: sys.new_factor(),
     };
     while t < t_end {
@@ -295,7 +389,12 @@ pub fn integrate<S: Rosenbrock>(
             stats.jacobian_evals += 1;
         }
 
-        let err = match rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w, atol, &rtol) {
+        let tried = if four {
+            step4(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w, atol, &rtol)
+        } else {
+            rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w, atol, &rtol)
+        };
+        let err = match tried {
             Ok(norm) => {
                 if let Some(reason) = sys.domain_error(t + h, &w.y_new) {
                     last_domain_error = Some(reason);
@@ -321,9 +420,14 @@ pub fn integrate<S: Rosenbrock>(
             let t_new = if last { t_end } else { t + h };
             sys.project(t_new, &mut w.y_new);
             if frame.sample_before(sample_times, t_new) {
-                dense_sums(opts.method, &w.k, &mut w.c2, &mut w.c3);
-                let Work { c2, c3, y_new, ys, .. } = &mut w;
-                frame.samples_to(sys, sample_times, t, h, t_new, ys, &mut observer, |theta, out| dense_at(&y, y_new, c2, c3, theta, out));
+                if let Some(ext) = &extension {
+                    let Work { k, y_new: _, ys, .. } = &mut w;
+                    frame.samples_to(sys, sample_times, t, h, t_new, ys, &mut observer, |theta, out| extension_at(ext, &y, k, theta, out));
+                } else {
+                    dense_sums(opts.method, &w.k, &mut w.c2, &mut w.c3);
+                    let Work { c2, c3, y_new, ys, .. } = &mut w;
+                    frame.samples_to(sys, sample_times, t, h, t_new, ys, &mut observer, |theta, out| dense_at(&y, y_new, c2, c3, theta, out));
+                }
             }
             t = t_new;
             std::mem::swap(&mut y, &mut w.y_new);
@@ -529,6 +633,8 @@ struct Work<S: Rosenbrock> {
     ys: S::State,
     c2: S::State,
     c3: S::State,
+    /// A 4-stage method's error estimate.
+    err: S::State,
     lu: S::Factor,
 }
 
@@ -571,7 +677,7 @@ fn rodas_step<S: Rosenbrock>(
     // The new state `y + sum a_5j k_j + k_5 + k_6`: stage 6's point (still in `yi`, its sum
     // in the same order) and k_6, in one pass with the error norm of `k_6`.
     let [.., k6] = &*k;
-    let (finite, norm) = new_state(y_new, yi, k6, y, atol, rtol);
+    let (finite, norm) = new_state(y_new, yi, k6, k6, y, atol, rtol);
     if !finite {
         return Err("non-finite state in a stage".into());
     }
@@ -623,16 +729,16 @@ fn first<V: AsRef<[f64]>, const M: usize>(k: &[V]) -> [&[f64]; M] {
 }
 
 /// `y_new = yi + k_last` and, in the same pass, whether it is finite and [`error_norm`] of
-/// `k_last` (the same sums in the same order).
+/// the estimate `err` (the same sums in the same order).
 #[inline(always)]
-fn new_state<V: AsRef<[f64]> + AsMut<[f64]>>(y_new: &mut V, yi: &V, k_last: &V, y: &V, atol: &[f64], rtol: &V) -> (bool, f64) {
+fn new_state<V: AsRef<[f64]> + AsMut<[f64]>>(y_new: &mut V, yi: &V, k_last: &V, err: &V, y: &V, atol: &[f64], rtol: &V) -> (bool, f64) {
     let o = y_new.as_mut();
     let n = o.len();
-    let (yi, e, y, atol, rtol) = (&yi.as_ref()[..n], &k_last.as_ref()[..n], &y.as_ref()[..n], &atol[..n], &rtol.as_ref()[..n]);
+    let (yi, k, e, y, atol, rtol) = (&yi.as_ref()[..n], &k_last.as_ref()[..n], &err.as_ref()[..n], &y.as_ref()[..n], &atol[..n], &rtol.as_ref()[..n]);
     // `v * 0` is NaN exactly where `v` is not finite.
     let (mut nan, mut sum) = (0.0, 0.0);
     for i in 0..n {
-        let v = yi[i] + e[i];
+        let v = yi[i] + k[i];
         o[i] = v;
         nan += v * 0.0;
         // The larger magnitude (`f64::max` but for NaN, which `nan` reports).
@@ -661,15 +767,190 @@ impl<S: Rosenbrock> Stage<'_, S> {
     /// Stage `i`: `k_i = M^-1 (f(t + c_i h, y + sum a_ij k_j) + sum (c_ij / h) k_j + h d_i f_t)`.
     #[inline(always)]
     fn run<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, a: [f64; M], c: [f64; M], ci: f64, d: Option<f64>) {
+        self.point(k, a, ci);
+        self.finish(k, i, c, d, None);
+    }
+
+    /// A stage's point `yi = y + sum a_ij k_j` and `fi = f(t + c_i h, yi)`.
+    #[inline(always)]
+    fn point<const M: usize>(&mut self, k: &[S::State; 6], a: [f64; M], ci: f64) {
         lincomb(self.yi.as_mut(), Some(self.y.as_ref()), a, first(k), None);
         self.sys.rhs(self.t + ci * self.h, self.yi, self.fi);
         self.stats.rhs_evals += 1;
+    }
+
+    /// `k_i` from its point's `f` (`fi`, or `f` where the stage reuses another's).
+    #[inline(always)]
+    fn finish<const M: usize>(&mut self, k: &mut [S::State; 6], i: usize, c: [f64; M], d: Option<f64>, f: Option<&S::State>) {
         let (done, rest) = k.split_at_mut(i);
         let r = &mut rest[0];
         let tail = d.map(|d| (self.h * d, self.dfdt.as_ref()));
-        lincomb(r.as_mut(), Some(self.fi.as_ref()), c.map(|c| c * self.inv_h), first(done), tail);
+        let f = f.unwrap_or(self.fi);
+        lincomb(r.as_mut(), Some(f.as_ref()), c.map(|c| c * self.inv_h), first(done), tail);
         self.sys.solve_factored(self.lu, r);
     }
+}
+
+/// One step of size `h` of a 4-stage method `tab`, as [`rodas_step`]: a stage whose point is
+/// the step's start (`a_21 = c_2 = 0`) takes `f(t, y)`, one whose point is the stage's before
+/// takes its `f`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn step4<S: Rosenbrock>(
+    sys: &S,
+    t: f64,
+    y: &S::State,
+    f0: &S::State,
+    jac: &S::Jacobian,
+    dfdt: &S::State,
+    h: f64,
+    tab: &Tableau,
+    stats: &mut SolverStats,
+    w: &mut Work<S>,
+    atol: &[f64],
+    rtol: &S::State,
+) -> Result<f64, String> {
+    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
+        return Err("singular stage matrix".to_string());
+    }
+    stats.decompositions += 1;
+    let inv_h = 1.0 / h;
+    lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
+    sys.solve_factored(&w.lu, &mut w.k[0]);
+    let (a, c, e) = (&tab.a, &tab.cc, &tab.e);
+    let Work { k, yi, fi, y_new, err, lu, .. } = w;
+    let mut st = Stage { sys, lu, t, h, inv_h, y, dfdt, stats, yi, fi };
+    if a[0] == 0.0 && tab.c[0] == 0.0 {
+        st.finish(k, 1, [c[0]], Some(tab.d[1]), Some(f0));
+    } else {
+        st.run(k, 1, [a[0]], [c[0]], tab.c[0], Some(tab.d[1]));
+    }
+    st.run(k, 2, [a[1], a[2]], [c[1], c[2]], tab.c[1], Some(tab.d[2]));
+    // Stage 4 at `t + h` (`d_4 = 0`).
+    if [a[3], a[4], a[5]] == [a[1], a[2], 0.0] && tab.c[1] == 1.0 {
+        st.finish(k, 3, [c[3], c[4], c[5]], None, None);
+    } else {
+        st.run(k, 3, [a[3], a[4], a[5]], [c[3], c[4], c[5]], 1.0, None);
+    }
+    st.stats.linear_solves += 4;
+    let [.., k4] = &k[..4] else { unreachable!() };
+    let estimate = if *e == [0.0, 0.0, 0.0, 1.0] {
+        k4
+    } else {
+        lincomb(err.as_mut(), None, *e, first(&k[..]), None);
+        &*err
+    };
+    let (finite, norm) = new_state(y_new, yi, k4, estimate, y, atol, rtol);
+    if !finite {
+        return Err("non-finite state in a stage".into());
+    }
+    Ok(norm)
+}
+
+/// A 4-stage method's dense output `y(theta) = y0 + sum_j (sum_p M_pj theta^p) k_j`, `p` = 1..3:
+/// the weights `b(theta)` (standard form) that meet the order conditions up to order 3 with
+/// `theta` in the step's place (Hairer and Wanner, section IV.7, dense output):
+/// `sum b_i = theta`, `sum b_i beta'_i = theta^2/2 - gamma theta`, `sum b_i alpha_i^2 = theta^3/3`,
+/// `sum b_i beta_ik beta'_k = theta^3/6 - gamma theta^2 + gamma^2 theta`; four conditions on four
+/// weights, so one solution, order 3 at every `theta` and the method's own step at `theta = 1`.
+/// Returned in the W-transformed form, `M_p = b_p Gamma^-1`.
+pub(super) fn continuous_extension(tab: &Tableau) -> [[f64; 4]; 3] {
+    let g = tab.gamma;
+    let (a, c) = (&tab.a, &tab.cc);
+    let (mut aw, mut ginv) = ([[0.0; 4]; 4], [[0.0; 4]; 4]);
+    let mut at = 0;
+    for i in 1..4 {
+        for j in 0..i {
+            aw[i][j] = a[at];
+            ginv[i][j] = -c[at];
+            at += 1;
+        }
+    }
+    for (i, row) in ginv.iter_mut().enumerate() {
+        row[i] = 1.0 / g;
+    }
+    // Gamma = (I / gamma - C)^-1 by forward substitution, column by column.
+    let mut gm = [[0.0; 4]; 4];
+    for col in 0..4 {
+        for i in col..4 {
+            let mut v = if i == col { 1.0 } else { 0.0 };
+            for j in col..i {
+                v -= ginv[i][j] * gm[j][col];
+            }
+            gm[i][col] = v * g;
+        }
+    }
+    // alpha = A Gamma; beta = alpha + Gamma below the diagonal.
+    let mut beta = [[0.0; 4]; 4];
+    let mut alpha_sum = [0.0; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            let alpha: f64 = (0..4).map(|k| aw[i][k] * gm[k][j]).sum();
+            alpha_sum[i] += alpha;
+            if j < i {
+                beta[i][j] = alpha + gm[i][j];
+            }
+        }
+    }
+    let bp: Vec<f64> = beta.iter().map(|r| r.iter().sum()).collect();
+    let mut m = [[1.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]];
+    for i in 0..4 {
+        m[1][i] = bp[i];
+        m[2][i] = alpha_sum[i] * alpha_sum[i];
+        m[3][i] = (0..4).map(|k| beta[i][k] * bp[k]).sum();
+    }
+    // The right-hand sides' coefficients of theta, theta^2, theta^3.
+    let rhs = [[1.0, 0.0, 0.0], [-g, 0.5, 0.0], [0.0, 0.0, 1.0 / 3.0], [g * g, -g, 1.0 / 6.0]];
+    let solved: Option<Vec<[f64; 4]>> = (0..3).map(|p| solve4(m, [rhs[0][p], rhs[1][p], rhs[2][p], rhs[3][p]])).collect();
+    let b = solved.unwrap_or_else(|| {
+        // No order-3 extension (RODAS3: stages 3 and 4 alike in every condition, which then ask
+        // two things of b_3 + b_4): order 2, `b(theta) = theta (b - v) + theta^2 v` with the
+        // smallest `v` of `sum v_i = 0`, `sum v_i beta'_i = 1/2` (the step's own `b` meets the rest).
+        let bw = [aw[3][0], aw[3][1], aw[3][2], 1.0];
+        let b1: Vec<f64> = (0..4).map(|j| (0..4).map(|i| bw[i] * gm[i][j]).sum()).collect();
+        let (s11, s12, s22) = (4.0, bp.iter().sum::<f64>(), bp.iter().map(|v| v * v).sum::<f64>());
+        let det = s11 * s22 - s12 * s12;
+        let (l1, l2) = (-s12 * 0.5 / det, s11 * 0.5 / det);
+        let v: [f64; 4] = std::array::from_fn(|i| l1 + l2 * bp[i]);
+        vec![std::array::from_fn(|i| b1[i] - v[i]), v, [0.0; 4]]
+    });
+    let mut out = [[0.0; 4]; 3];
+    for (p, row) in out.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..4).map(|i| b[p][i] * ginv[i][j]).sum();
+        }
+    }
+    out
+}
+
+/// `x` with `m x = r` (Gaussian elimination, partial pivoting); `None` when `m` is singular.
+fn solve4(mut m: [[f64; 4]; 4], mut r: [f64; 4]) -> Option<[f64; 4]> {
+    for col in 0..4 {
+        let p = (col..4).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs())).unwrap_or(col);
+        if m[p][col].abs() < 1e-12 {
+            return None;
+        }
+        m.swap(col, p);
+        r.swap(col, p);
+        for i in col + 1..4 {
+            let f = m[i][col] / m[col][col];
+            for j in col..4 {
+                m[i][j] -= f * m[col][j];
+            }
+            r[i] -= f * r[col];
+        }
+    }
+    let mut x = [0.0; 4];
+    for i in (0..4).rev() {
+        x[i] = (r[i] - (i + 1..4).map(|j| m[i][j] * x[j]).sum::<f64>()) / m[i][i];
+    }
+    Some(x)
+}
+
+/// [`continuous_extension`]'s interpolant at `theta` in [0, 1] of a step from `y0` with stages `k`.
+fn extension_at<V: AsRef<[f64]> + AsMut<[f64]>>(ext: &[[f64; 4]; 3], y0: &V, k: &[V; 6], theta: f64, out: &mut V) {
+    let w: [f64; 4] = std::array::from_fn(|j| theta * (ext[0][j] + theta * (ext[1][j] + theta * ext[2][j])));
+    lincomb(out.as_mut(), Some(y0.as_ref()), w, first(&k[..]), None);
 }
 
 /// The order-3 dense output's two stage sums on a step, formed once a step
@@ -843,6 +1124,196 @@ pub(super) mod tests {
         assert!(prothero_error(&RODAS4P, 1e2, 0.05) < 2e-9);
         assert!(prothero_error(&RODAS4, 1e4, 0.05) > 1e-8);
         assert!(prothero_error(&RODAS4P, 1e4, 0.05) < 1e-10);
+    }
+
+    /// The 4-stage methods of order 3(2).
+    const FOUR: [&Tableau; 3] = [&RODAS3, &ROS34PW2, &ROS3PRL2];
+
+    /// A W-transformed method back in Hairer and Wanner's standard form (section IV.7):
+    /// `Gamma = (I / gamma - C)^-1`, `alpha = A Gamma`, `b = m Gamma`, `b^ = (m - e) Gamma`,
+    /// with `m` the new state's weights and `e` the error estimate's.
+    struct Standard {
+        s: usize,
+        gamma: f64,
+        alpha: [[f64; 6]; 6],
+        /// `beta = alpha + Gamma` below the diagonal.
+        beta: [[f64; 6]; 6],
+        /// Row sums of `Gamma` (its diagonal included).
+        gamma_sum: [f64; 6],
+        b: [f64; 6],
+        b_hat: [f64; 6],
+    }
+
+    fn standard(t: &Tableau) -> Standard {
+        let s = t.stages;
+        let row = |tab: &[f64], i: usize, j: usize| tab[(i - 1) * i / 2 + j]; // row i >= 1, column j < i (0-based)
+        let (mut a, mut c) = ([[0.0; 6]; 6], [[0.0; 6]; 6]);
+        for i in 1..s {
+            for j in 0..i {
+                c[i][j] = row(&t.cc, i, j);
+                // 6 stages: row 6 is row 5 and a_65 = 1.
+                a[i][j] = if s == 6 && i == 5 { if j == 4 { 1.0 } else { row(&t.a, 4, j) } } else { row(&t.a, i, j) };
+            }
+        }
+        let (mut m, mut e) = ([0.0; 6], [0.0; 6]);
+        m[..s - 1].copy_from_slice(&a[s - 1][..s - 1]);
+        m[s - 1] = 1.0;
+        if s == 6 {
+            e[5] = 1.0;
+        } else {
+            e[..4].copy_from_slice(&t.e);
+        }
+        // Gamma = (I / gamma - C)^-1, lower triangular: forward substitution column by column.
+        let mut g = [[0.0; 6]; 6];
+        for col in 0..s {
+            for i in col..s {
+                let mut v = if i == col { 1.0 } else { 0.0 };
+                for j in col..i {
+                    v += c[i][j] * g[j][col];
+                }
+                g[i][col] = v * t.gamma;
+            }
+        }
+        let mut st = Standard { s, gamma: t.gamma, alpha: [[0.0; 6]; 6], beta: [[0.0; 6]; 6], gamma_sum: [0.0; 6], b: [0.0; 6], b_hat: [0.0; 6] };
+        for i in 0..s {
+            for j in 0..s {
+                st.alpha[i][j] = (0..s).map(|k| a[i][k] * g[k][j]).sum();
+                st.b[j] += m[i] * g[i][j];
+                st.b_hat[j] += (m[i] - e[i]) * g[i][j];
+            }
+            st.gamma_sum[i] = g[i].iter().sum();
+        }
+        for i in 0..s {
+            for j in 0..i {
+                st.beta[i][j] = st.alpha[i][j] + g[i][j];
+            }
+        }
+        st
+    }
+
+    impl Standard {
+        /// The residuals of the order conditions up to `order` of the weights `b`
+        /// (Hairer and Wanner, Table IV.7.1; `beta'_i = sum_j<i beta_ij`, `alpha_i = sum_j alpha_ij`).
+        fn residuals(&self, b: &[f64; 6], order: usize) -> Vec<f64> {
+            let (s, g) = (self.s, self.gamma);
+            let al: Vec<f64> = (0..s).map(|i| self.alpha[i].iter().sum()).collect();
+            let bp: Vec<f64> = (0..s).map(|i| self.beta[i].iter().sum()).collect();
+            let sum = |f: &dyn Fn(usize) -> f64| (0..s).map(f).sum::<f64>();
+            let mut r = vec![sum(&|i| b[i]) - 1.0];
+            if order >= 2 {
+                r.push(sum(&|i| b[i] * bp[i]) - (0.5 - g));
+            }
+            if order >= 3 {
+                r.push(sum(&|i| b[i] * al[i] * al[i]) - 1.0 / 3.0);
+                r.push(sum(&|i| b[i] * sum(&|k| self.beta[i][k] * bp[k])) - (1.0 / 6.0 - g + g * g));
+            }
+            if order >= 4 {
+                r.push(sum(&|i| b[i] * al[i].powi(3)) - 0.25);
+                r.push(sum(&|i| b[i] * al[i] * sum(&|k| self.alpha[i][k] * bp[k])) - (1.0 / 8.0 - g / 3.0));
+                r.push(sum(&|i| b[i] * sum(&|k| self.beta[i][k] * al[k] * al[k])) - (1.0 / 12.0 - g / 3.0));
+                r.push(sum(&|i| b[i] * sum(&|k| self.beta[i][k] * sum(&|l| self.beta[k][l] * bp[l]))) - (1.0 / 24.0 - g / 2.0 + 1.5 * g * g - g.powi(3)));
+            }
+            r
+        }
+    }
+
+    #[test]
+    fn every_tableau_meets_its_order_conditions() {
+        for (t, order) in [(&RODAS4, 4), (&RODAS4P, 4), (&RODAS3, 3), (&ROS34PW2, 3), (&ROS3PRL2, 3)] {
+            let st = standard(t);
+            for (what, b, p) in [("b", &st.b, order), ("b^", &st.b_hat, order - 1)] {
+                let r = st.residuals(b, p);
+                assert!(r.iter().all(|v| v.abs() < 1e-11), "{} {what}: {r:?}", t.name);
+            }
+            // The abscissae and the weights of f_t are the row sums of alpha and Gamma.
+            let c: Vec<f64> = if t.stages == 6 { vec![0.0, t.c[0], t.c[1], t.c[2], 1.0, 1.0] } else { vec![0.0, t.c[0], t.c[1], 1.0] };
+            for i in 0..t.stages {
+                let alpha_i: f64 = st.alpha[i].iter().sum();
+                assert!((alpha_i - c[i]).abs() < 1e-11, "{} c_{}: {alpha_i} against {}", t.name, i + 1, c[i]);
+                let d = if i < 4 { t.d[i] } else { 0.0 };
+                assert!((st.gamma_sum[i] - d).abs() < 1e-11, "{} d_{}: {} against {d}", t.name, i + 1, st.gamma_sum[i]);
+            }
+            // Stiffly accurate: b is the last row of beta (with gamma), so R(infinity) = 0 (L-stable).
+            let s = t.stages;
+            for j in 0..s {
+                let last_row = if j == s - 1 { t.gamma } else { st.beta[s - 1][j] };
+                assert!((st.b[j] - last_row).abs() < 1e-11, "{} b_{}", t.name, j + 1);
+            }
+        }
+    }
+
+    #[test]
+    fn the_continuous_extension_meets_its_conditions_and_ends_on_the_step() {
+        for t in FOUR {
+            let ext = continuous_extension(t);
+            let st = standard(t);
+            // At theta = 1 the weights are the new state's: a_4j and 1.
+            let m = [t.a[3], t.a[4], t.a[5], 1.0];
+            for j in 0..4 {
+                let sum = ext[0][j] + ext[1][j] + ext[2][j];
+                assert!((sum - m[j]).abs() < 1e-10, "{} m_{}: {sum} against {}", t.name, j + 1, m[j]);
+            }
+            // Back in standard form at theta = 0.3 the order conditions with theta hold.
+            let theta: f64 = 0.3;
+            let mw: Vec<f64> = (0..4).map(|j| theta * (ext[0][j] + theta * (ext[1][j] + theta * ext[2][j]))).collect();
+            // b(theta) = m(theta) Gamma: Gamma from the standard form's beta and alpha is not kept, so
+            // check through the identity b = m Gamma with Gamma = (I / gamma - C)^-1 recomputed.
+            let mut g = [[0.0; 4]; 4];
+            let row = |i: usize, j: usize| t.cc[(i - 1) * i / 2 + j];
+            for col in 0..4 {
+                for i in col..4 {
+                    let mut v = if i == col { 1.0 } else { 0.0 };
+                    for j in col..i {
+                        v += row(i, j) * g[j][col];
+                    }
+                    g[i][col] = v * t.gamma;
+                }
+            }
+            let b: Vec<f64> = (0..4).map(|j| (0..4).map(|i| mw[i] * g[i][j]).sum()).collect();
+            let al: Vec<f64> = (0..4).map(|i| st.alpha[i].iter().sum()).collect();
+            let bp: Vec<f64> = (0..4).map(|i| st.beta[i].iter().sum()).collect();
+            let gm = t.gamma;
+            let sum = |f: &dyn Fn(usize) -> f64| (0..4).map(f).sum::<f64>();
+            let r = [
+                sum(&|i| b[i]) - theta,
+                sum(&|i| b[i] * bp[i]) - (theta * theta / 2.0 - gm * theta),
+                sum(&|i| b[i] * al[i] * al[i]) - theta.powi(3) / 3.0,
+                sum(&|i| b[i] * sum(&|k| st.beta[i][k] * bp[k])) - (theta.powi(3) / 6.0 - gm * theta * theta + gm * gm * theta),
+            ];
+            // RODAS3's stages admit no order-3 extension: its is of order 2.
+            let order = if t.name == "RODAS3" { 2 } else { 4 };
+            assert!(r[..order].iter().all(|v| v.abs() < 1e-11), "{}: {r:?}", t.name);
+            if order == 2 {
+                assert!(r[2].abs() > 1e-3 || r[3].abs() > 1e-3, "{}: {r:?}", t.name);
+            }
+        }
+    }
+
+    #[test]
+    fn the_four_stage_methods_converge_as_h_cubed() {
+        // Non-stiff (lambda = 1): halving the step cuts the end error about 2^3 = 8 times.
+        for method in FOUR {
+            let ratio = prothero_error(method, 1.0, 0.1) / prothero_error(method, 1.0, 0.05);
+            assert!(ratio > 6.5 && ratio < 10.0, "{}: ratio {ratio}", method.name);
+        }
+    }
+
+    #[test]
+    fn the_four_stage_methods_solve_van_der_pol_and_interpolate() {
+        for method in FOUR {
+            let opts = SolverOptions { rtol: 1e-8, method, ..Default::default() };
+            let mut end = [0.0; 2];
+            solve(&VanDerPol { eps: 1e-6 }, 0.0, [2.0, -0.66], &[1e-8; 2], &[2.0], &opts, samples(|_, _, y| end = *y)).unwrap();
+            assert!((end[0] - 1.706_167_732_170_469).abs() < 1e-5, "{}: {end:?}", method.name);
+            // Samples between steps on the stiff problem (lambda 1e6) at rtol 1e-9: the
+            // continuous extension holds the exact solution to the steps' own error (RODAS3, not
+            // built for it, loses order on the Prothero-Robinson problem, and its extension is of order 2).
+            let (worst, _) = worst_dense_error(method, 1e6, 0.01, 1e-9);
+            assert!(worst < if method.name == "RODAS3" { 5e-6 } else { 2e-8 }, "{}: worst {worst}", method.name);
+            // On a non-stiff one halving the steps cuts the interpolant's error about 8 times.
+            let ratio = worst_dense_error(method, 1.0, 0.4, 1.0).0 / worst_dense_error(method, 1.0, 0.2, 1.0).0;
+            assert!(ratio > 6.0 && ratio < 17.0, "{} interpolant ratio {ratio}", method.name);
+        }
     }
 
     #[test]
