@@ -5,16 +5,18 @@
 //! A count `q` or `p` is the built-in `bmr-quarter` or `bmr-pitch` (python/hydrogas/data/vehicles/,
 //! their numbers restated here: six trailing-arm stations for the pitch plane).
 //!
-//! A seventh argument names the integrator (RODAS4, RODAS4P or a 4-stage one: RODAS3, ROS34PW2,
-//! ROS3PRL2; the rides' default unless given), an eighth how many runs to take the best of (3).
+//! cargo run --release --example vehicle_cost -- [stations|q|p,...] [rtol] [atol] [seconds] [class] [linear|all] [columns] [method] [repeat]
 //!
-//! cargo run --release --example vehicle_cost -- [stations|q|p,...] [rtol] [atol] [seconds] [class] [linear] [method] [repeat]
+//! `columns`: the ride's columns to record, comma-separated (all by default, or `all`; benchmarks/vehicle.py
+//! asks `hull_heave_acc,wheel_travel_0,unit_force_0,tyre_force_0` of the quarter vehicle).
+//! `method`: the integrator (RODAS4, RODAS4P or a 4-stage one: RODAS3, ROS34PW2, ROS3PRL2; the
+//! rides' default unless given); `repeat`: how many runs to take the best of (3).
 
 use hydrogas_core::params::PaperParameters;
 use hydrogas_core::road::{class_gd0, Iso8608};
 use hydrogas_core::solver::{RODAS3, RODAS4, RODAS4P, ROS34PW2, ROS3PRL2};
 use hydrogas_core::unit::{AnyUnit, PaperUnit};
-use hydrogas_core::vehicle::{ride, Hull, Mounting, RideOptions, Station, Stop, Suspension, Vehicle};
+use hydrogas_core::vehicle::{ride_keeping, Hull, Mounting, RideOptions, Station, Stop, Suspension, Vehicle};
 use std::time::Instant;
 
 const G: f64 = 9.81;
@@ -76,14 +78,15 @@ fn main() {
     let counts: Vec<String> = args.first().map_or(vec!["1".into()], |a| a.split(',').map(String::from).collect());
     let num = |i: usize, d: f64| args.get(i).map_or(d, |a| a.parse().unwrap());
     let defaults = RideOptions::default();
-    let method = args.get(6).map_or(defaults.method, |name| {
+    let method = args.get(7).map_or(defaults.method, |name| {
         [&RODAS4, &RODAS4P, &RODAS3, &ROS34PW2, &ROS3PRL2].into_iter().find(|m| m.name.eq_ignore_ascii_case(name)).expect("a method's name")
     });
-    let repeat = num(7, 3.0) as usize;
+    let repeat = num(8, 3.0) as usize;
     let opts = RideOptions { rtol: num(1, defaults.rtol), atol: num(2, defaults.atol), method, ..defaults };
     let seconds = num(3, 120.0);
     let class = args.get(4).cloned().unwrap_or_else(|| "D".into());
     let linear = args.get(5).is_some_and(|a| a == "linear");
+    let keep: Option<Vec<String>> = args.get(6).filter(|a| *a != "all").map(|a| a.split(',').map(String::from).collect());
     let speed = 30.0 / 3.6;
     let road = Iso8608::new(class_gd0(&class).unwrap(), 0.011, 2.83, 1, speed * seconds + 10.0).unwrap();
     let times: Vec<f64> = (0..=(seconds * 200.0) as usize).map(|k| k as f64 / 200.0).collect();
@@ -98,7 +101,7 @@ fn main() {
         let mut stats = None;
         for _ in 0..repeat {
             let (t, c) = (Instant::now(), cpu_seconds());
-            let r = ride(&v, &road, speed, &times, &opts).unwrap();
+            let r = ride_keeping(&v, &road, speed, &times, &opts, keep.as_deref()).unwrap();
             best = best.min(cpu_seconds() - c);
             wall = wall.min(t.elapsed().as_secs_f64());
             stats = Some(r.stats);

@@ -73,15 +73,38 @@ pub struct VehicleSystem<'a> {
     pub dim: usize,
     /// Size of each station's block: 2 and its element's states (asked at every stage).
     sizes: Vec<usize>,
-    front: f64,
-    /// Each station's mounting with its constants worked out (`geometry::Prepared`).
-    mountings: Vec<super::geometry::Prepared>,
-    /// The road under each wheel at the last instant asked: a step asks it at
+    /// What each station's evaluation needs, in one place.
+    plans: Vec<Plan>,
+}
+
+/// A station's constants as its evaluation reads them, one record a station (not one
+/// look-up in each of the vehicle's, the statics' and the system's arrays), and what it keeps.
+#[derive(Clone, Debug)]
+struct Plan {
+    /// First state and block size.
+    o: usize,
+    m: usize,
+    /// Position ahead of the hull's CG, in the travel `w = z_w - z_b - x theta`: 0 for a hull
+    /// in heave alone.
+    x_travel: f64,
+    /// How far behind the front wheel (`front - x`).
+    lag: f64,
+    /// The static travel, unsprung mass and tyre deflection (`vehicle::statics`).
+    travel: f64,
+    unsprung_mass: f64,
+    tyre_deflection: f64,
+    tyre_stiffness: f64,
+    tyre_damping: f64,
+    contact_length: f64,
+    direct: bool,
+    /// The mounting with its constants worked out (`geometry::Prepared`).
+    mounting: super::geometry::Prepared,
+    /// The road under the wheel at the last instant asked: a step asks it at
     /// five instants but nine times (its last stages, the next step's first
     /// right-hand side, Jacobian and `f_t` share the step's end).
-    road_seen: Vec<Cell<(f64, Profile)>>,
-    /// Each element's linkage at the last travel asked (`link_at`).
-    link_seen: Vec<Cell<(f64, Linkage)>>,
+    road_seen: Cell<(f64, Profile)>,
+    /// The element's linkage at the last travel asked (`link_at`).
+    link_seen: Cell<(f64, Linkage)>,
 }
 
 /// The arrow-shaped Jacobian: hull block, and per station its own block and its two couplings.
@@ -95,14 +118,48 @@ pub struct Blocks {
     pub hs: Vec<Vec<f64>>,
 }
 
-/// The factorised stage matrix.
+/// The factorised stage matrix: each station's share ([`Arrow`]) and the hull's Schur
+/// complement (`Lu<2>` for a hull in heave, `Lu<4>` in heave and pitch).
 pub struct Factor {
+    arrow: Arrow,
+    hull2: Lu<2>,
+    hull4: Lu<4>,
+}
+
+/// The stations' shares of the factorisation. Where every station's block has one of the
+/// common sizes (2: a linear element; 6 and 7: a unit of 4 or 5 states with its wheel),
+/// one array of [`Fixed`] of that size, its loops unrolled and the stations' states one
+/// after another with no offsets to look up; otherwise [`Mixed`].
+enum Arrow {
+    Two(Vec<Fixed<2>>),
+    Six(Vec<Fixed<6>>),
+    Seven(Vec<Fixed<7>>),
+    Mixed(Mixed),
+}
+
+/// A station's share of the factorisation for a block of `M` rows: its block's factors,
+/// `W = A^-1 C` (one column a hull state, up to 4) and `B`'s rows of the hull's rate states
+/// (up to 2: the only hull rows a station's forces enter).
+#[derive(Clone, Copy, Debug)]
+struct Fixed<const M: usize> {
+    lu: Lu<M>,
+    w: [[f64; M]; 4],
+    b: [[f64; M]; 2],
+}
+
+impl<const M: usize> Fixed<M> {
+    fn new() -> Self {
+        Fixed { lu: Lu::identity(), w: [[0.0; M]; 4], b: [[0.0; M]; 2] }
+    }
+}
+
+/// The stations' shares for blocks of sizes known at run time only.
+struct Mixed {
     blocks: Vec<BlockLu>,
     /// `A_i^-1 C_i` (`m x nh`, column-major: one column a hull state).
     w: Vec<Vec<f64>>,
     /// `B_i` (`nh x m`).
     b: Vec<Vec<f64>>,
-    schur: BlockLu,
 }
 
 impl<'a> VehicleSystem<'a> {
@@ -114,17 +171,50 @@ impl<'a> VehicleSystem<'a> {
             offsets.push(dim);
             dim += 2 + st.suspension.states();
         }
-        let road_seen = vec![Cell::new((f64::NAN, Profile::FLAT)); vehicle.stations.len()];
-        let sizes = vehicle.stations.iter().map(|st| 2 + st.suspension.states()).collect();
-        let mountings = vehicle.stations.iter().map(|st| super::geometry::Prepared::new(st.mounting)).collect();
-        let link_seen = vec![Cell::new((f64::NAN, Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN })); vehicle.stations.len()];
-        VehicleSystem { vehicle, road, speed, nh, offsets, dim, sizes, front: vehicle.front(), mountings, road_seen, link_seen }
+        let sizes: Vec<usize> = vehicle.stations.iter().map(|st| 2 + st.suspension.states()).collect();
+        let front = vehicle.front();
+        let plans = vehicle
+            .stations
+            .iter()
+            .zip(&vehicle.statics.stations)
+            .enumerate()
+            .map(|(i, (st, stat))| Plan {
+                o: offsets[i],
+                m: sizes[i],
+                x_travel: if nh == 4 { st.x } else { 0.0 },
+                lag: front - st.x,
+                travel: stat.travel,
+                unsprung_mass: stat.unsprung_mass,
+                tyre_deflection: stat.tyre_deflection,
+                tyre_stiffness: st.tyre_stiffness,
+                tyre_damping: st.tyre_damping,
+                contact_length: st.contact_length,
+                direct: matches!(st.mounting, Mounting::Direct),
+                mounting: super::geometry::Prepared::new(st.mounting),
+                road_seen: Cell::new((f64::NAN, Profile::FLAT)),
+                link_seen: Cell::new((f64::NAN, Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN })),
+            })
+            .collect();
+        VehicleSystem { vehicle, road, speed, nh, offsets, dim, sizes, plans }
     }
 
     /// Size of station `i`'s block.
     #[inline]
     pub fn block(&self, i: usize) -> usize {
         self.sizes[i]
+    }
+
+    /// Storage for a factorised stage matrix whose stations' blocks have sizes known at run
+    /// time only ([`Rosenbrock::new_factor`] takes it for mixed sizes; a test takes it to check
+    /// the fixed sizes' factorisation against).
+    pub(crate) fn new_factor_mixed(&self) -> Factor {
+        let nh = self.nh;
+        let mixed = Mixed {
+            blocks: self.sizes.iter().map(|&m| BlockLu::of_size(m)).collect(),
+            w: self.sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
+            b: self.sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
+        };
+        Factor { arrow: Arrow::Mixed(mixed), hull2: Lu::identity(), hull4: Lu::identity() }
     }
 
     /// The state at static equilibrium.
@@ -145,18 +235,19 @@ impl<'a> VehicleSystem<'a> {
 
     /// Distance along the road of station `i` at `t`.
     pub fn distance(&self, i: usize, t: f64) -> f64 {
-        self.speed * t - (self.front - self.vehicle.stations[i].x)
+        self.speed * t - self.plans[i].lag
     }
 
-    /// The road under station `i`'s wheel at `t` (over its tyre's contact length).
-    fn road_at(&self, i: usize, t: f64) -> Profile {
-        let seen = &self.road_seen[i];
-        let (t_seen, profile) = seen.get();
+    /// The road under a station's wheel at `t` (over its tyre's contact length, `road::averaged`).
+    #[inline(always)]
+    fn road_at(&self, p: &Plan, t: f64) -> Profile {
+        let (t_seen, profile) = p.road_seen.get();
         if t_seen == t {
             return profile;
         }
-        let profile = crate::road::averaged(self.road, self.distance(i, t), self.vehicle.stations[i].contact_length);
-        seen.set((t, profile));
+        let d = self.speed * t - p.lag;
+        let profile = if p.contact_length > 0.0 { crate::road::averaged(self.road, d, p.contact_length) } else { self.road.at(d) };
+        p.road_seen.set((t, profile));
         profile
     }
 
@@ -174,54 +265,59 @@ impl<'a> VehicleSystem<'a> {
         Travel { z: -e.s, zd: -e.sd, zdd: 0.0 }
     }
 
-    /// The element's displacement and motion ratio at station `i`'s travel `omega` from the
+    /// The element's displacement and motion ratio at a station's travel `omega` from the
     /// reference (NaN where a trailing arm cannot reach). A step asks it at one state up to six
     /// times (its domain check, projection and validity watch, the next step's right-hand side,
     /// Jacobian and `f_t`), and an arm's costs two roots and four divisions: the last answer is kept.
     #[inline(always)]
-    fn link_at(&self, i: usize, omega: f64) -> Linkage {
+    fn link_at(p: &Plan, omega: f64) -> Linkage {
         let nan = Linkage { s: f64::NAN, ratio: f64::NAN, ratio_slope: f64::NAN };
-        if let Mounting::Direct = self.vehicle.stations[i].mounting {
+        if p.direct {
             // Direct mounting: `s = -omega`, cheaper than a look at the last answer.
-            return self.mountings[i].at(omega).unwrap_or(nan);
+            return Linkage { s: -omega, ratio: -1.0, ratio_slope: 0.0 };
         }
-        let seen = &self.link_seen[i];
-        let (omega_seen, link) = seen.get();
+        let (omega_seen, link) = p.link_seen.get();
         if omega_seen == omega {
             return link;
         }
-        let link = self.mountings[i].at(omega).unwrap_or(nan);
-        seen.set((omega, link));
+        let link = p.mounting.at(omega).unwrap_or(nan);
+        p.link_seen.set((omega, link));
         link
     }
 
     /// Station `i`'s travel and the element's displacement at `y`, without the road.
     #[inline(always)]
     pub fn linkage(&self, i: usize, y: &[f64]) -> StationEval {
-        let v = self.vehicle;
-        let st = &v.stations[i];
-        let o = self.offsets[i];
-        let (zb, th, vb, om) = self.hull(y);
-        let x = if self.nh == 4 { st.x } else { 0.0 };
-        let w = y[o] - zb - x * th;
-        let wd = y[o + 1] - vb - x * om;
-        let link = self.link_at(i, v.statics.stations[i].travel + w);
+        self.linkage_of(&self.plans[i], y, self.hull(y))
+    }
+
+    /// A station's travel and element displacement at `y`, the hull's `(z_b, theta, v_b, omega)` given.
+    #[inline(always)]
+    fn linkage_of(&self, p: &Plan, y: &[f64], (zb, th, vb, om): (f64, f64, f64, f64)) -> StationEval {
+        let (zw, vw) = (y[p.o], y[p.o + 1]);
+        let x = p.x_travel;
+        let w = zw - zb - x * th;
+        let wd = vw - vb - x * om;
+        let link = Self::link_at(p, p.travel + w);
         StationEval { w, wd, s: link.s, sd: link.ratio * wd, ratio: link.ratio, ratio_slope: link.ratio_slope, ..Default::default() }
     }
 
     /// Station `i`'s motion at `(t, y)`: travel, the element's displacement, the road and the tyre.
     #[inline(always)]
     pub fn motion(&self, i: usize, t: f64, y: &[f64]) -> StationEval {
-        let st = &self.vehicle.stations[i];
-        let stat = &self.vehicle.statics.stations[i];
-        let o = self.offsets[i];
-        let (zw, vw) = (y[o], y[o + 1]);
-        let mut e = self.linkage(i, y);
-        e.road = self.road_at(i, t);
+        self.motion_of(&self.plans[i], t, y, self.hull(y))
+    }
+
+    /// [`Self::motion`] of a station, the hull's states given.
+    #[inline(always)]
+    fn motion_of(&self, p: &Plan, t: f64, y: &[f64], hull: (f64, f64, f64, f64)) -> StationEval {
+        let (zw, vw) = (y[p.o], y[p.o + 1]);
+        let mut e = self.linkage_of(p, y, hull);
+        e.road = self.road_at(p, t);
         e.road_rate = self.speed * e.road.slope;
-        e.deflection = e.road.h - zw + stat.tyre_deflection;
+        e.deflection = e.road.h - zw + p.tyre_deflection;
         e.deflection_rate = e.road_rate - vw;
-        let raw = st.tyre_stiffness * e.deflection + st.tyre_damping * e.deflection_rate;
+        let raw = p.tyre_stiffness * e.deflection + p.tyre_damping * e.deflection_rate;
         e.contact = raw > 0.0;
         e.tyre = raw.max(0.0);
         e
@@ -231,13 +327,16 @@ impl<'a> VehicleSystem<'a> {
     /// (without them, the unit's load alone: `Driven::load`).
     #[inline(always)]
     pub fn station(&self, i: usize, t: f64, y: &[f64], dy_unit: Option<&mut [f64]>) -> StationEval {
-        let st = &self.vehicle.stations[i];
-        let o = self.offsets[i];
-        let mut e = self.motion(i, t, y);
+        self.station_of(&self.vehicle.stations[i], &self.plans[i], t, y, self.hull(y), dy_unit)
+    }
+
+    /// [`Self::station`] of a station and its plan, the hull's states given.
+    #[inline(always)]
+    fn station_of(&self, st: &super::Station, p: &Plan, t: f64, y: &[f64], hull: (f64, f64, f64, f64), dy_unit: Option<&mut [f64]>) -> StationEval {
+        let mut e = self.motion_of(p, t, y, hull);
         e.tension = match &st.suspension {
             Suspension::Unit(u) => {
-                let n = u.driven().states();
-                let yu = &y[o + 2..o + 2 + n];
+                let yu = &y[p.o + 2..p.o + p.m];
                 let load = match dy_unit {
                     Some(dy) => u.driven().rhs(yu, Self::travel(&e), dy),
                     None => u.driven().load(yu, Self::travel(&e)),
@@ -261,12 +360,12 @@ impl<'a> VehicleSystem<'a> {
     pub fn evaluate_with(&self, t: f64, y: &[f64], dy: &mut [f64], unit_rates: bool, mut seen: impl FnMut(usize, &StationEval)) {
         let v = self.vehicle;
         let g = v.gravity;
+        let hull = self.hull(y);
         let (mut force, mut moment) = (0.0, 0.0);
-        for (i, st) in v.stations.iter().enumerate() {
-            let o = self.offsets[i];
-            let m = self.block(i);
-            let e = self.station(i, t, y, if unit_rates { Some(&mut dy[o + 2..o + m]) } else { None });
-            let mu = v.statics.stations[i].unsprung_mass;
+        for (i, (st, p)) in v.stations.iter().zip(&self.plans).enumerate() {
+            let o = p.o;
+            let e = self.station_of(st, p, t, y, hull, if unit_rates { Some(&mut dy[o + 2..o + p.m]) } else { None });
+            let mu = p.unsprung_mass;
             dy[o] = y[o + 1];
             dy[o + 1] = (e.tyre - e.wheel_force) / mu - g;
             force += e.wheel_force;
@@ -285,47 +384,229 @@ impl<'a> VehicleSystem<'a> {
         }
     }
 
-    /// Hull rows of the velocity states: `(heave, pitch)` indices of `(v_b, omega)` rows.
-    fn hull_rate_rows(&self) -> (usize, Option<usize>) {
-        if self.nh == 4 { (2, Some(3)) } else { (1, None) }
-    }
-
     /// `dw/d(hull states)` and `dw'/d(hull states)` of station `i`.
     fn hull_gradients(&self, i: usize) -> ([f64; 4], [f64; 4]) {
         let x = self.vehicle.stations[i].x;
         if self.nh == 4 { ([-1.0, -x, 0.0, 0.0], [0.0, 0.0, -1.0, -x]) } else { ([-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0]) }
     }
 
-    /// [`Rosenbrock::factor`] for a hull of `NH` states: each station's share
-    /// ([`factor_station`], the common block sizes with their size known to the compiler), then
-    /// the hull's Schur complement `S = diag I - J_hh - sum B_i W_i`.
-    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
-        let mut schur = [0.0; 16];
-        let schur = &mut schur[..NH * NH];
-        for (s, j) in schur.iter_mut().zip(&jac.hh) {
-            *s = -j;
+    /// [`Rosenbrock::jacobian`] for a hull of `NH` states: each station's blocks
+    /// ([`Self::jacobian_station`], the unit's common state counts with their size known to the
+    /// compiler) and its share of the hull's.
+    /// `fixed` false: every station by [`Self::jacobian_any`].
+    fn jacobian_with<const NH: usize>(&self, t: f64, y: &[f64], jac: &mut Blocks, fixed: bool) {
+        let v = self.vehicle;
+        let hh: &mut [[f64; NH]; NH] = jac.hh.as_chunks_mut::<NH>().0.try_into().expect("the hull's block");
+        *hh = [[0.0; NH]; NH];
+        let (hv, hw) = (NH / 2, NH - 1); // the hull's rate rows: v_b, and omega in pitch
+        hh[0][hv] = 1.0; // d z_b' / d v_b
+        if NH == 4 {
+            hh[1][hw] = 1.0; // d theta' / d omega
         }
-        for c in 0..NH {
-            schur[c * NH + c] += diag;
-        }
-        for (i, (lu, (w, b))) in f.blocks.iter_mut().zip(f.w.iter_mut().zip(f.b.iter_mut())).enumerate() {
-            let (ss, sh, hs) = (&jac.ss[i], &jac.sh[i], &jac.hs[i]);
-            let x = self.vehicle.stations[i].x;
-            let ok = match lu {
-                BlockLu::Seven(l) => factor_station::<7, NH>(l, ss, sh, hs, diag, x, w, b, schur),
-                BlockLu::Six(l) => factor_station::<6, NH>(l, ss, sh, hs, diag, x, w, b, schur),
-                _ => self.factor_any::<NH>(lu, ss, sh, hs, diag, x, w, b, schur),
-            };
-            if !ok {
-                return false;
+        let inv_m = 1.0 / v.hull.mass;
+        let inv_i = if NH == 4 { 1.0 / v.hull.pitch_inertia } else { 0.0 };
+        let blocks = jac.ss.iter_mut().zip(jac.sh.iter_mut().zip(jac.hs.iter_mut()));
+        for (i, (ss, (sh, hs))) in blocks.enumerate() {
+            match if fixed { self.sizes[i] } else { 0 } {
+                2 => self.jacobian_station::<0, 2, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+                6 => self.jacobian_station::<4, 6, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+                7 => self.jacobian_station::<5, 7, NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
+                _ => self.jacobian_any::<NH>(i, t, y, ss, sh, hs, hh, inv_m, inv_i),
             }
         }
-        f.schur.refactor(schur, NH)
+    }
+
+    /// The Jacobian as [`Rosenbrock::jacobian`] gives it, every station's blocks by the
+    /// run-time sized [`Self::jacobian_any`] (a test checks the fixed sizes' against it).
+    #[cfg(test)]
+    pub(crate) fn jacobian_general(&self, t: f64, y: &[f64], jac: &mut Blocks) {
+        match self.nh {
+            4 => self.jacobian_with::<4>(t, y, jac, false),
+            _ => self.jacobian_with::<2>(t, y, jac, false),
+        }
+    }
+
+    /// Station `i`'s element: its tension and the partials of `F` (tension) in `(w, w')`,
+    /// and a unit's own partials into `ju` (`NU x NU` row-major), `bz`, `bzd` (its rates in
+    /// `Z`, `dZ/dt`) and `lby` (`dF/dy_unit`, tension). The tension comes with its partials
+    /// (a unit's `Driven::jacobian` returns the load its `rhs` would), not from a second rhs.
+    #[inline(always)]
+    fn element_partials(&self, i: usize, e: &mut StationEval, yu: &[f64], ju: &mut [f64], bz: &mut [f64], bzd: &mut [f64], lby: &mut [f64]) -> (f64, f64) {
+        let st = &self.vehicle.stations[i];
+        match &st.suspension {
+            Suspension::Unit(u) => {
+                let load = u.driven().jacobian(yu, Self::travel(e), Partials { jac: ju, by_z: bz, by_zd: bzd, load_by_y: lby });
+                // Z = -s, dZ/dt = -r w': dZ/dw = -r, d(dZ/dt)/dw = -r' w', d(dZ/dt)/dw' = -r.
+                for l in lby.iter_mut() {
+                    *l = -*l;
+                }
+                e.tension = -load.force;
+                (load.by_z * e.ratio + load.by_zd * e.ratio_slope * e.wd, load.by_zd * e.ratio)
+            }
+            Suspension::Linear { stiffness, damping, .. } => {
+                e.tension = Self::linear_tension(&st.suspension, e);
+                (stiffness * e.ratio + damping * e.ratio_slope * e.wd, damping * e.ratio)
+            }
+        }
+    }
+
+    /// Station `i`'s blocks of the Jacobian for a unit of `NU` states (`M = NU + 2` rows with
+    /// the wheel's) and a hull of `NH` states, and its share of the hull's block `hh`: the
+    /// arrays of fixed size, the loops unrolled, the same values as [`Self::jacobian_any`].
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian_station<const NU: usize, const M: usize, const NH: usize>(
+        &self,
+        i: usize,
+        t: f64,
+        y: &[f64],
+        ss: &mut [f64],
+        sh: &mut [f64],
+        hs: &mut [f64],
+        hh: &mut [[f64; NH]; NH],
+        inv_m: f64,
+        inv_i: f64,
+    ) {
+        let v = self.vehicle;
+        let st = &v.stations[i];
+        let o = self.offsets[i];
+        let mut e = self.motion(i, t, y);
+        let mu = v.statics.stations[i].unsprung_mass;
+        let (mut ju, mut bz, mut bzd, mut lby) = ([[0.0; NU]; NU], [0.0; NU], [0.0; NU], [0.0; NU]);
+        let (df_dw, df_dwd) = self.element_partials(i, &mut e, &y[o + 2..o + M], ju.as_flattened_mut(), &mut bz, &mut bzd, &mut lby);
+        let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
+        let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
+        let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
+        let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
+        let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
+        let ss: &mut [[f64; M]; M] = ss.as_chunks_mut::<M>().0.try_into().expect("the station's block");
+        ss[0] = [0.0; M];
+        ss[0][1] = 1.0;
+        ss[1][0] = (dft_dz - dfw_dw) / mu;
+        ss[1][1] = (dft_dv - dfw_dwd) / mu;
+        for (s, l) in ss[1][2..].iter_mut().zip(&lby) {
+            *s = -e.ratio * l / mu;
+        }
+        let dfu_dw: [f64; NU] = std::array::from_fn(|j| -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd);
+        let dfu_dwd: [f64; NU] = std::array::from_fn(|j| -bzd[j] * e.ratio);
+        for (j, (row, jrow)) in ss[2..].iter_mut().zip(&ju).enumerate() {
+            row[0] = dfu_dw[j];
+            row[1] = dfu_dwd[j];
+            row[2..].copy_from_slice(jrow);
+        }
+        let (gw, gwd) = self.hull_gradients(i);
+        let sh: &mut [[f64; NH]; M] = sh.as_chunks_mut::<NH>().0.try_into().expect("the station's hull columns");
+        sh[0] = [0.0; NH];
+        for c in 0..NH {
+            sh[1][c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
+            for j in 0..NU {
+                sh[2 + j][c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
+            }
+        }
+        let hs: &mut [[f64; M]; NH] = hs.as_chunks_mut::<M>().0.try_into().expect("the station's hull rows");
+        for row in hs[..NH / 2].iter_mut() {
+            *row = [0.0; M];
+        }
+        let scales = [inv_m, st.x * inv_i];
+        for (k, (row, hrow)) in hs[NH / 2..].iter_mut().zip(hh[NH / 2..].iter_mut()).enumerate() {
+            let scale = scales[k];
+            row[0] = dfw_dw * scale;
+            row[1] = dfw_dwd * scale;
+            for (h, l) in row[2..].iter_mut().zip(&lby) {
+                *h = e.ratio * l * scale;
+            }
+            for c in 0..NH {
+                hrow[c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
+            }
+        }
+    }
+
+    /// [`Self::jacobian_station`] for a block of any size.
+    #[allow(clippy::too_many_arguments)]
+    fn jacobian_any<const NH: usize>(&self, i: usize, t: f64, y: &[f64], ss: &mut [f64], sh: &mut [f64], hs: &mut [f64], hh: &mut [[f64; NH]; NH], inv_m: f64, inv_i: f64) {
+        let v = self.vehicle;
+        let st = &v.stations[i];
+        let m = self.block(i);
+        let nu = m - 2;
+        let nh = NH;
+        let o = self.offsets[i];
+        let mut e = self.motion(i, t, y);
+        let mu = v.statics.stations[i].unsprung_mass;
+        let (mut ju, mut bz, mut bzd, mut lby) = (vec![0.0; nu * nu], vec![0.0; nu], vec![0.0; nu], vec![0.0; nu]);
+        let (df_dw, df_dwd) = self.element_partials(i, &mut e, &y[o + 2..o + m], &mut ju, &mut bz, &mut bzd, &mut lby);
+        let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
+        let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
+        let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
+        let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
+        let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
+        ss.fill(0.0);
+        ss[1] = 1.0;
+        ss[m] = (dft_dz - dfw_dw) / mu;
+        ss[m + 1] = (dft_dv - dfw_dwd) / mu;
+        for k in 0..nu {
+            ss[m + 2 + k] = -e.ratio * lby[k] / mu;
+        }
+        let mut dfu_dw = vec![0.0; nu];
+        let mut dfu_dwd = vec![0.0; nu];
+        for j in 0..nu {
+            dfu_dw[j] = -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd;
+            dfu_dwd[j] = -bzd[j] * e.ratio;
+            let row = (2 + j) * m;
+            ss[row] = dfu_dw[j];
+            ss[row + 1] = dfu_dwd[j];
+            ss[row + 2..row + 2 + nu].copy_from_slice(&ju[j * nu..(j + 1) * nu]);
+        }
+        let (gw, gwd) = self.hull_gradients(i);
+        sh.fill(0.0);
+        for c in 0..nh {
+            sh[nh + c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
+            for j in 0..nu {
+                sh[(2 + j) * nh + c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
+            }
+        }
+        hs.fill(0.0);
+        let scales = [inv_m, st.x * inv_i];
+        for (k, r) in rate_rows::<NH>().enumerate() {
+            let scale = scales[k];
+            hs[r * m] = dfw_dw * scale;
+            hs[r * m + 1] = dfw_dwd * scale;
+            for k in 0..nu {
+                hs[r * m + 2 + k] = e.ratio * lby[k] * scale;
+            }
+            for c in 0..nh {
+                hh[r][c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
+            }
+        }
+    }
+
+    /// [`Rosenbrock::factor`] for a hull of `NH` states: each station's share
+    /// ([`factor_station`] for the common block sizes, their size known to the compiler;
+    /// [`Self::factor_any`] otherwise), then the hull's Schur complement
+    /// `S = diag I - J_hh - sum B_i W_i` into `hull`.
+    fn factor_with<const NH: usize>(&self, jac: &Blocks, diag: f64, arrow: &mut Arrow, hull: &mut Lu<NH>) -> bool {
+        let mut schur = [[0.0; NH]; NH];
+        for (r, (srow, jrow)) in schur.iter_mut().zip(jac.hh.as_chunks::<NH>().0).enumerate() {
+            for (s, j) in srow.iter_mut().zip(jrow) {
+                *s = -j;
+            }
+            srow[r] += diag;
+        }
+        let blocks = jac.ss.iter().zip(jac.sh.iter().zip(&jac.hs)).zip(&self.vehicle.stations);
+        let ok = match arrow {
+            Arrow::Two(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<2, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Six(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<6, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Seven(fs) => fs.iter_mut().zip(blocks).all(|(f, ((ss, (sh, hs)), st))| factor_station::<7, NH>(f, ss, sh, hs, diag, st.x, &mut schur)),
+            Arrow::Mixed(mx) => {
+                let shares = mx.blocks.iter_mut().zip(mx.w.iter_mut().zip(mx.b.iter_mut()));
+                shares.zip(blocks).all(|((lu, (w, b)), ((ss, (sh, hs)), st))| Self::factor_any::<NH>(lu, ss, sh, hs, diag, st.x, w, b, &mut schur))
+            }
+        };
+        ok && hull.refactor_matrix(schur)
     }
 
     /// A station's share of the factorisation for a block of any size ([`factor_station`]'s steps).
     #[allow(clippy::too_many_arguments)]
-    fn factor_any<const NH: usize>(&self, lu: &mut BlockLu, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, w: &mut [f64], b: &mut [f64], schur: &mut [f64]) -> bool {
+    fn factor_any<const NH: usize>(lu: &mut BlockLu, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, w: &mut [f64], b: &mut [f64], schur: &mut [[f64; NH]; NH]) -> bool {
         let m = b.len() / NH;
         if !lu.refactor_shifted(ss, diag, m) {
             return false;
@@ -351,7 +632,7 @@ impl<'a> VehicleSystem<'a> {
         }
         for r in rate_rows::<NH>() {
             let brow = &b[r * m..(r + 1) * m];
-            for (sv, wcol) in schur[r * NH..(r + 1) * NH].iter_mut().zip(w.chunks_exact(m)) {
+            for (sv, wcol) in schur[r].iter_mut().zip(w.chunks_exact(m)) {
                 *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
             }
         }
@@ -362,36 +643,54 @@ impl<'a> VehicleSystem<'a> {
     /// its push on the hull ([`forward`]), the hull's, then each station's back substitution
     /// ([`backward`]); the common block sizes with their size known to the compiler (loops
     /// unrolled), the same sums in the same order for every size.
-    fn solve_with<const NH: usize>(&self, f: &Factor, x: &mut [f64]) {
-        let mut bh = [0.0; NH];
-        bh.copy_from_slice(&x[..NH]);
-        for ((lu, b), (&o, &m)) in f.blocks.iter().zip(&f.b).zip(self.offsets.iter().zip(&self.sizes)) {
-            let t = &mut x[o..o + m];
-            match lu {
-                BlockLu::Seven(l) => forward::<7, NH>(|t| l.solve(t), b, t, &mut bh),
-                BlockLu::Six(l) => forward::<6, NH>(|t| l.solve(t), b, t, &mut bh),
-                _ => {
+    fn solve_with<const NH: usize>(&self, arrow: &Arrow, hull: &Lu<NH>, x: &mut [f64]) {
+        let (xh, xs) = x.split_at_mut(NH);
+        let xh: &mut [f64; NH] = xh.try_into().expect("the hull's states first");
+        let mut bh = *xh;
+        match arrow {
+            Arrow::Two(fs) => solve_fixed::<2, NH>(fs, hull, &mut bh, xs),
+            Arrow::Six(fs) => solve_fixed::<6, NH>(fs, hull, &mut bh, xs),
+            Arrow::Seven(fs) => solve_fixed::<7, NH>(fs, hull, &mut bh, xs),
+            Arrow::Mixed(mx) => {
+                for ((lu, b), (&o, &m)) in mx.blocks.iter().zip(&mx.b).zip(self.offsets.iter().zip(&self.sizes)) {
+                    let t = &mut xs[o - NH..o - NH + m];
                     lu.solve(t);
                     for r in rate_rows::<NH>() {
                         bh[r] -= b[r * m..(r + 1) * m].iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
                     }
                 }
-            }
-        }
-        f.schur.solve(&mut bh);
-        x[..NH].copy_from_slice(&bh);
-        for (w, (&o, &m)) in f.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
-            let t = &mut x[o..o + m];
-            match m {
-                7 => backward::<7, NH>(w, t, &bh),
-                6 => backward::<6, NH>(w, t, &bh),
-                _ => {
+                hull.solve(&mut bh);
+                for (w, (&o, &m)) in mx.w.iter().zip(self.offsets.iter().zip(&self.sizes)) {
+                    let t = &mut xs[o - NH..o - NH + m];
                     for (col, c) in w.chunks_exact(m).zip(bh) {
                         for (v, wk) in t.iter_mut().zip(col) {
                             *v -= wk * c;
                         }
                     }
                 }
+            }
+        }
+        *xh = bh;
+    }
+}
+
+/// [`VehicleSystem::solve_with`] for stations of blocks of `M` rows each, their states one
+/// after another in `xs`: each station's block solve `t = A^-1 t` and its push on the hull's
+/// rate rows `bh -= B t`, the hull's solve, then each station's back substitution `t -= W x_hull`.
+#[inline(always)]
+fn solve_fixed<const M: usize, const NH: usize>(fs: &[Fixed<M>], hull: &Lu<NH>, bh: &mut [f64; NH], xs: &mut [f64]) {
+    let ts = xs.as_chunks_mut::<M>().0;
+    for (f, t) in fs.iter().zip(ts.iter_mut()) {
+        f.lu.solve(t);
+        for (r, brow) in rate_rows::<NH>().zip(&f.b) {
+            bh[r] -= brow.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
+        }
+    }
+    hull.solve(bh);
+    for (f, t) in fs.iter().zip(ts.iter_mut()) {
+        for (col, c) in f.w.iter().zip(bh.iter()) {
+            for (v, wk) in t.iter_mut().zip(col) {
+                *v -= wk * c;
             }
         }
     }
@@ -403,74 +702,38 @@ const fn rate_rows<const NH: usize>() -> std::ops::Range<usize> {
     NH / 2..NH
 }
 
-/// A station's block solve `t = A^-1 t` and its push on the hull, `bh -= B t`
-/// (the hull's rate rows alone), for a block of `M` rows and a hull of `NH` states.
-#[inline(always)]
-fn forward<const M: usize, const NH: usize>(solve: impl FnOnce(&mut [f64; M]), b: &[f64], t: &mut [f64], bh: &mut [f64; NH]) {
-    let t: &mut [f64; M] = t.try_into().expect("one value a row");
-    solve(t);
-    for r in rate_rows::<NH>() {
-        let brow: &[f64; M] = b[r * M..(r + 1) * M].try_into().expect("one value a row");
-        bh[r] -= brow.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f64>();
-    }
-}
-
-/// A station's back substitution `t -= W x_hull` for a block of `M` rows.
-#[inline(always)]
-fn backward<const M: usize, const NH: usize>(w: &[f64], t: &mut [f64], bh: &[f64; NH]) {
-    let t: &mut [f64; M] = t.try_into().expect("one value a row");
-    for (col, c) in w.chunks_exact(M).zip(bh) {
-        let col: &[f64; M] = col.try_into().expect("one value a row");
-        for (v, wk) in t.iter_mut().zip(col) {
-            *v -= wk * c;
-        }
-    }
-}
-
 /// A station's share of the stage matrix's factorisation, for a block of `M` rows and a hull
-/// of `NH` states: its block `A = diag I - J_ss` factorised into `lu`, `W = A^-1 C` into `w`
-/// (`C = -J_sh`, column-major), `B = -J_hs` into `b`, and `S -= B W` (`S` the hull's Schur
-/// complement, `NH x NH` row-major). The station sees the hull through `w = z_w - z_b - x theta`
-/// alone, so in pitch `C`'s pitch columns are `x` times its heave columns: two solves, not
-/// four; and `B`'s rows are zero but for the hull's rate rows. False when `A` is singular.
+/// of `NH` states: its block `A = diag I - J_ss` factorised, `W = A^-1 C` (`C = -J_sh`, one
+/// column a hull state), `B = -J_hs`'s rate rows, and `S -= B W` (`S` the hull's Schur
+/// complement). The station sees the hull through `w = z_w - z_b - x theta` alone, so in pitch
+/// `C`'s pitch columns are `x` times its heave columns: two solves, not four; and `B`'s rows
+/// are zero but for the hull's rate rows. False when `A` is singular.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn factor_station<const M: usize, const NH: usize>(
-    lu: &mut Lu<M>,
-    ss: &[f64],
-    sh: &[f64],
-    hs: &[f64],
-    diag: f64,
-    x: f64,
-    w: &mut [f64],
-    b: &mut [f64],
-    schur: &mut [f64],
-) -> bool {
-    if !lu.refactor_shifted(ss, diag) {
+fn factor_station<const M: usize, const NH: usize>(f: &mut Fixed<M>, ss: &[f64], sh: &[f64], hs: &[f64], diag: f64, x: f64, schur: &mut [[f64; NH]; NH]) -> bool {
+    if !f.lu.refactor_shifted(ss, diag) {
         return false;
     }
+    let sh = sh.as_chunks::<NH>().0;
+    assert_eq!(sh.len(), M);
     let solved = if NH == 4 { [0, 2] } else { [0, 1] };
     for c in solved {
-        let col: &mut [f64; M] = (&mut w[c * M..(c + 1) * M]).try_into().expect("one value a row");
-        for (r, v) in col.iter_mut().enumerate() {
-            *v = -sh[r * NH + c];
+        let col = &mut f.w[c];
+        for (v, row) in col.iter_mut().zip(sh) {
+            *v = -row[c];
         }
-        lu.solve(col);
+        f.lu.solve(col);
     }
     if NH == 4 {
-        for (from, to) in [(0, 1), (2, 3)] {
-            let (head, tail) = w.split_at_mut(to * M);
-            for (v, u) in tail[..M].iter_mut().zip(&head[from * M..(from + 1) * M]) {
-                *v = x * u;
-            }
-        }
+        f.w[1] = f.w[0].map(|u| x * u);
+        f.w[3] = f.w[2].map(|u| x * u);
     }
-    for (v, j) in b.iter_mut().zip(hs) {
-        *v = -j;
+    let hs = hs.as_chunks::<M>().0;
+    assert_eq!(hs.len(), NH);
+    for (brow, jrow) in f.b.iter_mut().zip(&hs[NH / 2..]) {
+        *brow = jrow.map(|j| -j);
     }
-    for r in rate_rows::<NH>() {
-        let brow: &[f64; M] = b[r * M..(r + 1) * M].try_into().expect("one value a row");
-        for (sv, wcol) in schur[r * NH..(r + 1) * NH].iter_mut().zip(w.chunks_exact(M)) {
+    for (srow, brow) in schur[NH / 2..].iter_mut().zip(&f.b) {
+        for (sv, wcol) in srow.iter_mut().zip(&f.w) {
             *sv -= brow.iter().zip(wcol).map(|(a, b)| a * b).sum::<f64>();
         }
     }
@@ -502,95 +765,9 @@ impl Rosenbrock for VehicleSystem<'_> {
     }
 
     fn jacobian(&self, t: f64, y: &Vec<f64>, jac: &mut Blocks) {
-        let v = self.vehicle;
-        let nh = self.nh;
-        let (hv, hw) = self.hull_rate_rows();
-        jac.hh.fill(0.0);
-        jac.hh[hv] = 1.0; // d z_b' / d v_b
-        if let Some(hw) = hw {
-            jac.hh[nh + hw] = 1.0; // d theta' / d omega
-        }
-        let inv_m = 1.0 / v.hull.mass;
-        let inv_i = if nh == 4 { 1.0 / v.hull.pitch_inertia } else { 0.0 };
-        for (i, st) in v.stations.iter().enumerate() {
-            let m = self.block(i);
-            let nu = m - 2;
-            let o = self.offsets[i];
-            // The motion alone: the element's tension comes with its partials below (a
-            // unit's `Driven::jacobian` returns the load its `rhs` would), not from a second rhs.
-            let mut e = self.motion(i, t, y);
-            let mu = v.statics.stations[i].unsprung_mass;
-            // Element: F and its partials in (w, w', y_unit); the unit's rates' partials in (w, w').
-            let (mut ju, mut bz, mut bzd, mut lby) = ([0.0; 64], [0.0; 8], [0.0; 8], [0.0; 8]);
-            let (df_dw, df_dwd) = match &st.suspension {
-                Suspension::Unit(u) => {
-                    let yu = &y[o + 2..o + m];
-                    let load = u.driven().jacobian(
-                        yu,
-                        Self::travel(&e),
-                        Partials { jac: &mut ju[..nu * nu], by_z: &mut bz[..nu], by_zd: &mut bzd[..nu], load_by_y: &mut lby[..nu] },
-                    );
-                    // Z = -s, dZ/dt = -r w': dZ/dw = -r, d(dZ/dt)/dw = -r' w', d(dZ/dt)/dw' = -r.
-                    for k in 0..nu {
-                        lby[k] = -lby[k];
-                    }
-                    e.tension = -load.force;
-                    (load.by_z * e.ratio + load.by_zd * e.ratio_slope * e.wd, load.by_zd * e.ratio)
-                }
-                Suspension::Linear { stiffness, damping, .. } => {
-                    e.tension = Self::linear_tension(&st.suspension, &e);
-                    (stiffness * e.ratio + damping * e.ratio_slope * e.wd, damping * e.ratio)
-                }
-            };
-            let (b_z, b_zd) = st.bump.force_partials(e.w, e.wd);
-            let (r_z, r_zd) = st.rebound.force_partials(e.w, e.wd);
-            let dfw_dw = e.ratio_slope * e.tension + e.ratio * df_dw + b_z + r_z;
-            let dfw_dwd = e.ratio * df_dwd + b_zd + r_zd;
-            let (dft_dz, dft_dv) = if e.contact { (-st.tyre_stiffness, -st.tyre_damping) } else { (0.0, 0.0) };
-            let ss = &mut jac.ss[i];
-            ss.fill(0.0);
-            ss[1] = 1.0;
-            ss[m] = (dft_dz - dfw_dw) / mu;
-            ss[m + 1] = (dft_dv - dfw_dwd) / mu;
-            for k in 0..nu {
-                ss[m + 2 + k] = -e.ratio * lby[k] / mu;
-            }
-            let mut dfu_dw = [0.0; 8];
-            let mut dfu_dwd = [0.0; 8];
-            for j in 0..nu {
-                dfu_dw[j] = -bz[j] * e.ratio - bzd[j] * e.ratio_slope * e.wd;
-                dfu_dwd[j] = -bzd[j] * e.ratio;
-                let row = (2 + j) * m;
-                ss[row] = dfu_dw[j];
-                ss[row + 1] = dfu_dwd[j];
-                ss[row + 2..row + 2 + nu].copy_from_slice(&ju[j * nu..(j + 1) * nu]);
-            }
-            let (gw, gwd) = self.hull_gradients(i);
-            let sh = &mut jac.sh[i];
-            sh.fill(0.0);
-            for c in 0..nh {
-                sh[nh + c] = -(dfw_dw * gw[c] + dfw_dwd * gwd[c]) / mu;
-                for j in 0..nu {
-                    sh[(2 + j) * nh + c] = dfu_dw[j] * gw[c] + dfu_dwd[j] * gwd[c];
-                }
-            }
-            let hs = &mut jac.hs[i];
-            hs.fill(0.0);
-            let x = st.x;
-            let mut row = |r: usize, scale: f64| {
-                hs[r * m] = dfw_dw * scale;
-                hs[r * m + 1] = dfw_dwd * scale;
-                for k in 0..nu {
-                    hs[r * m + 2 + k] = e.ratio * lby[k] * scale;
-                }
-                for c in 0..nh {
-                    jac.hh[r * nh + c] += (dfw_dw * gw[c] + dfw_dwd * gwd[c]) * scale;
-                }
-            };
-            row(hv, inv_m);
-            if let Some(hw) = hw {
-                row(hw, x * inv_i);
-            }
+        match self.nh {
+            4 => self.jacobian_with::<4>(t, y, jac, true),
+            _ => self.jacobian_with::<2>(t, y, jac, true),
         }
     }
 
@@ -607,28 +784,29 @@ impl Rosenbrock for VehicleSystem<'_> {
     }
 
     fn new_factor(&self) -> Factor {
-        let nh = self.nh;
-        let n = self.vehicle.stations.len();
-        let sizes: Vec<usize> = (0..n).map(|i| self.block(i)).collect();
-        Factor {
-            blocks: sizes.iter().map(|m| BlockLu::of_size(*m)).collect(),
-            w: sizes.iter().map(|m| vec![0.0; m * nh]).collect(),
-            b: sizes.iter().map(|m| vec![0.0; nh * m]).collect(),
-            schur: BlockLu::of_size(nh),
-        }
+        let n = self.sizes.len();
+        let arrow = match self.sizes.first() {
+            Some(&m) if self.sizes.iter().all(|&k| k == m) && matches!(m, 2 | 6 | 7) => match m {
+                2 => Arrow::Two(vec![Fixed::new(); n]),
+                6 => Arrow::Six(vec![Fixed::new(); n]),
+                _ => Arrow::Seven(vec![Fixed::new(); n]),
+            },
+            _ => return self.new_factor_mixed(),
+        };
+        Factor { arrow, hull2: Lu::identity(), hull4: Lu::identity() }
     }
 
     fn factor(&self, jac: &Blocks, diag: f64, f: &mut Factor) -> bool {
         match self.nh {
-            4 => self.factor_with::<4>(jac, diag, f),
-            _ => self.factor_with::<2>(jac, diag, f),
+            4 => self.factor_with::<4>(jac, diag, &mut f.arrow, &mut f.hull4),
+            _ => self.factor_with::<2>(jac, diag, &mut f.arrow, &mut f.hull2),
         }
     }
 
     fn solve_factored(&self, f: &Factor, x: &mut Vec<f64>) {
         match self.nh {
-            4 => self.solve_with::<4>(f, x),
-            _ => self.solve_with::<2>(f, x),
+            4 => self.solve_with::<4>(&f.arrow, &f.hull4, x),
+            _ => self.solve_with::<2>(&f.arrow, &f.hull2, x),
         }
     }
 
