@@ -9,8 +9,10 @@ method's CPU time interpolated (log-log, between its two runs that bracket the e
 error of each RODAS4 run, and the ratio of the two times.
 
 CPU time of the thread, best of 5 (the machine is shared: a best of 3 still wandered by 70 %). Writes benchmarks/ride_methods.json.
+`--methods` names others to run against RODAS4 (the 4-stage Rosenbrock methods RODAS3, ROS34PW2,
+ROS3PRL2 too), `--reference` the reference's `rtol`.
 
-    python benchmarks/ride_methods.py [--quick]
+    python benchmarks/ride_methods.py [--quick] [--methods ESDIRK4,ESDIRK3] [--reference 1e-8]
 """
 from __future__ import annotations
 
@@ -27,9 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 RTOLS = "1e-3,3e-4,1e-4,3e-5,1e-5,3e-6,1e-6"
 
 
-def runs(method: str, seconds: float, repeat: int) -> list[dict]:
+def runs(method: str, seconds: float, repeat: int, reference: float = 1e-8) -> list[dict]:
     cmd = ["cargo", "run", "--release", "-q", "-p", "hydrogas-core", "--example", "ride_methods", "--",
-           "q,p", str(seconds), str(repeat), RTOLS, "0.05", "0.05", "1", "0.5", "6", method]
+           "q,p", str(seconds), str(repeat), RTOLS, "0.05", "0.05", "1", "0.5", "6", method, str(reference)]
     out = subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, text=True).stdout
     return [json.loads(line) for line in out.splitlines() if line.startswith("{")]
 
@@ -47,15 +49,18 @@ def time_at(points: list[dict], error: float, key: str) -> float | None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="20 s rides, one run each (a smoke run)")
+    ap.add_argument("--methods", default="ESDIRK4,ESDIRK3", help="the methods run against RODAS4 (default: ESDIRK4,ESDIRK3)")
+    ap.add_argument("--reference", type=float, default=1e-8, help="the reference run's rtol (default: 1e-8)")
     args = ap.parse_args()
+    methods = args.methods.split(",")
     seconds, repeat = (20.0, 1) if args.quick else (120.0, 5)
     load = os.getloadavg()[0]
-    all_runs = runs("ESDIRK4,ESDIRK3", seconds, repeat)
+    all_runs = runs(args.methods, seconds, repeat, args.reference)
     results = {"cpu": cpu_model(), "load_average_at_start": load, "load_average_at_end": os.getloadavg()[0],
-               "ride_s": seconds, "runs": all_runs, "equal_accuracy": []}
+               "ride_s": seconds, "reference_rtol": args.reference, "runs": all_runs, "equal_accuracy": []}
     for vehicle in sorted({r["vehicle"] for r in all_runs}):
         rodas = [r for r in all_runs if r["vehicle"] == vehicle and r["method"] == "RODAS4"]
-        for method in ("ESDIRK4", "ESDIRK3"):
+        for method in (m.upper() for m in methods):
             other = [r for r in all_runs if r["vehicle"] == vehicle and r["method"] == method]
             for key in ("hull_acc_err_max", "hull_acc_err_rms"):
                 for r in rodas:

@@ -13,7 +13,7 @@
 //! ROS3PRL2 (Rang 2014). None has a published dense output: their samples come from the
 //! order-3 continuous extension of their own stages ([`continuous_extension`]; a cubic Hermite
 //! interpolant of the step's end values and slopes in RODAS4's place made its samples' largest
-//! errors on the vehicles 6 to 11 times its own dense output's, the r.m.s. 2 to 4 times).
+//! errors on the vehicles 5.6 to 11.5 times its own dense output's, the r.m.s. 1.8 to 4.4 times).
 //!
 //! In the W-transformed form each stage solves
 //! `(I/(h gamma) - J) k_i = f(t + c_i h, y + sum_j a_ij k_j) + sum_j (c_ij/h) k_j + h d_i f_t`,
