@@ -128,7 +128,7 @@ def test_bad_run_settings_are_refused(bmr):
         hg.simulate(bmr, hg.Sine(1.0, 0.01), points_per_cycle=2)
     with pytest.raises(hg.ParameterError, match="rtol"):
         hg.SolverSettings(rtol=0)
-    with pytest.raises(hg.ParameterError, match=r"method: unknown integrator 'radau'; known: rodas4p, rodas4"):
+    with pytest.raises(hg.ParameterError, match=r"method: unknown integrator 'radau'; known: rodas4p, rodas4, rodas3"):
         hg.SolverSettings(method="radau")
 
 

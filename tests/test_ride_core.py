@@ -192,3 +192,18 @@ def test_a_bump_taken_too_fast_lifts_the_wheel_and_lands_it():
     assert res.data["tyre_force_0"][-1] > 0  # landed
     for name in ("hull_heave", "wheel_0", "tyre_force_0", "unit_force_0", "seat_acc"):
         assert np.all(np.isfinite(res.data[name]))
+
+
+def test_the_pitch_plane_ridden_with_rodas3_is_the_rodas4_ride():
+    # Two integrators of different order and stages (RODAS3: 4 stages, order 3; RODAS4: 6, order 4)
+    # on the same six-station ride, each at a tight tolerance: the same solution, independently reached.
+    road = hg.road.ISO8608("D", seed=3)
+    runs = {m: hg.ride("bmr-pitch", road, "30 km/h", "40 m", solver={"method": m, "rtol": 1e-7, "atol": 1e-9},
+                       columns=["seat_acc", "wheel_travel"]) for m in ("rodas3", "rodas4")}
+    a, b = (runs[m].data for m in ("rodas3", "rodas4"))
+    scale = np.std(b["seat_acc"])
+    assert np.max(np.abs(a["seat_acc"] - b["seat_acc"])) < 1e-3 * scale
+    assert np.max(np.abs(a["wheel_travel_5"] - b["wheel_travel_5"])) < 1e-6
+    # Each ran its own method: RODAS3 evaluates two new right-hand sides a step (and the Jacobian's), RODAS4 five.
+    per_try = {m: r.meta["stats"]["rhs_evals"] / (r.meta["stats"]["accepted_steps"] + r.meta["stats"]["rejected_steps"]) for m, r in runs.items()}
+    assert per_try["rodas3"] < 3.5 < 5.0 < per_try["rodas4"], per_try

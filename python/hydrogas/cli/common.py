@@ -63,7 +63,7 @@ def solver_options(p):
     g.add_argument("--atol", type=float, default=None,
                    help="absolute tolerance, relative to each state's size (the gas pressure for the pressures); "
                         "default rtol / 100, so a tighter --rtol tightens it too")
-    g.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default) or rodas4")
+    g.add_argument("--method", default="rodas4p", help="the integrator: rodas4p (default), rodas4 or rodas3")
     g.add_argument("--step-budget", type=int, default=None,
                    help=f"most solver steps a run may take (default {DEFAULT_STEP_BUDGET}); a run that would need more "
                         "is refused before it starts")

@@ -24,7 +24,7 @@ def _vehicle_options(p) -> None:
     g.add_argument("--atol", type=float, default=None,
                    help="absolute tolerance, relative to each state's size (default: the core's ride default)")
     g.add_argument("--method", default=None,
-                   help="the integrator: rodas4 or rodas4p (default: rodas4, the core's ride default, docs/vehicle.md section 8)")
+                   help="the integrator: rodas4, rodas4p or rodas3 (rodas3 is the cheaper on vehicles of several stations; default: rodas4, the core's ride default, docs/vehicle.md section 8)")
     g.add_argument("--step-budget", type=int, default=None, help="most solver steps a run may take (default: the core's)")
     p.add_argument("--sample-rate", default="200 Hz", help="samples a second of the series")
     p.add_argument("--settle", default="0 s", help="time at the start that the measures leave out")

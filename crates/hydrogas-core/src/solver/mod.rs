@@ -10,8 +10,9 @@ pub use esdirk::{integrate_esdirk, solve_esdirk, Esdirk, Newton, ESDIRK3, ESDIRK
 pub use linalg::{BlockLu, DenseLu, Lu};
 pub use rodas::{integrate, solve, Rosenbrock, Tableau, Watch, RODAS3, RODAS4, RODAS4P, ROS34PW2, ROS3PRL2};
 
-/// The integrators a run may name, the default first.
-pub const METHODS: [&Tableau; 2] = [&RODAS4P, &RODAS4];
+/// The integrators a run may name, the default first. RODAS3 (order 3, 4 stages) rides several
+/// stations for fewer instructions than RODAS4 at equal error (docs/vehicle.md section 8.1).
+pub const METHODS: [&Tableau; 3] = [&RODAS4P, &RODAS4, &RODAS3];
 
 /// The integrator called `name` (any case: "rodas4p", "RODAS4").
 pub fn method_named(name: &str) -> Option<&'static Tableau> {
@@ -166,6 +167,7 @@ mod tests {
     fn a_method_is_found_by_its_name_in_any_case() {
         assert_eq!(method_named("rodas4p"), Some(&RODAS4P));
         assert_eq!(method_named("RODAS4"), Some(&RODAS4));
+        assert_eq!(method_named("rodas3"), Some(&RODAS3));
         assert_eq!(method_named("radau"), None);
         assert_eq!(SolverOptions::default().method, METHODS[0]);
     }
