@@ -34,7 +34,11 @@
   for linear growth whatever the fixed part of a step; cubic growth would quadruple it).
 
 Times are the process's CPU time (time.process_time), best of 5 for the core:
-on a shared machine the wall clock measures the other jobs too.
+on a shared machine the wall clock measures the other jobs too. The host's own speed
+still moves (1.7x within minutes on this virtual machine), so around every timed run of
+the comparison a probe (the core's default ride, best of 3) measures it, and the
+comparison's times are each run's raw time scaled to the median probe (`cpu_s`; the
+raw one `cpu_s_raw`): a ratio then compares two runs in one state of the host.
 Writes benchmarks/vehicle_results.json.
 
     python benchmarks/vehicle.py [--quick]
@@ -154,12 +158,19 @@ def main() -> None:
     # The core's setup (the ISO road generated, the static state solved: SciPy's timed part has neither;
     # it is handed the road's samples and its static state is closed-form): a ride of one sample.
     setup, _ = timed(lambda: _core.ride(quarter, road, SPEED, times[:1], columns=QUARTER_COLUMNS), CORE_REPEAT)
+    def probe():
+        """The host's speed now (s): the core's default ride of the four columns, best of 3."""
+        return timed(lambda: _core.ride(quarter, road, SPEED, times, columns=QUARTER_COLUMNS), 3)[0]
+
+    probes = []
     for rtol in CORE_RTOLS:
         atol = min(RIDE_ATOL, rtol)
+        before = probe()
         seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol, columns=QUARTER_COLUMNS), CORE_REPEAT)
+        probes.append(0.5 * (before + probe()))
         e_max, e_rms = errors(run["hull_heave_acc"], ref["hull_heave_acc"], skip)
         st = run["meta"]["stats"]
-        core_runs.append({"rtol": rtol, "atol": atol, "cpu_s": max(seconds - setup, 1e-9), "cpu_s_with_setup": seconds,
+        core_runs.append({"rtol": rtol, "atol": atol, "cpu_s": max(seconds - setup, 1e-9), "cpu_s_with_setup": seconds, "probe_s": probes[-1],
                           "steps": st["accepted_steps"] + st["rejected_steps"],
                           "rejected": st["rejected_steps"], "error_max": e_max, "error_rms": e_rms})
         print(f"core quarter vehicle rtol {rtol:g} atol {atol:g}: {seconds - setup:.3f} s CPU net of its setup of {setup * 1e3:.1f} ms "
@@ -180,13 +191,26 @@ def main() -> None:
     plan = [("LSODA", r, duration) for r in LSODA_RTOLS] + [("BDF", 1e-6, min(10.0, duration)), ("Radau", 1e-6, min(10.0, duration))]
     for method, rtol, span in plan:
         t_run = times[times <= span + 1e-9]
+        before = probe()
         out = scipy_vehicle.ride(veh, d, h, SPEED, t_run, rtol=rtol, method=method)
+        probes.append(0.5 * (before + probe()))
         e_max, e_rms = errors(out["hull_heave_acc"], ref["hull_heave_acc"][: len(t_run)], skip)
         seconds = out["seconds"] + out["output_seconds"]
-        scipy_runs.append({"method": method, "rtol": rtol, "span_s": span, "cpu_s": seconds, "solve_cpu_s": out["seconds"],
+        scipy_runs.append({"method": method, "rtol": rtol, "span_s": span, "cpu_s": seconds, "solve_cpu_s": out["seconds"], "probe_s": probes[-1],
                            "nfev": int(out["nfev"]), "error_max": e_max, "error_rms": e_rms})
         print(f"SciPy {method} rtol {rtol:g} over {span:.0f} s: {seconds:.2f} s CPU ({out['seconds']:.2f} s solve_ivp), "
               f"error max {e_max:.2e} rms {e_rms:.2e}", flush=True)
+    # The host's speed moved 1.7x within minutes on this virtual machine (LSODA's run at rtol 1e-8 took 18 s in
+    # one run and 31 s in the next): every time is also given in the host's median state, its raw time
+    # scaled by the median probe over the probe taken around it (the core's default ride, before and
+    # after each run), so that a ratio of two times compares them in one state.
+    median = float(np.median(probes))
+    for r in core_runs + scipy_runs:
+        r["cpu_s_raw"] = r["cpu_s"]
+        r["cpu_s"] = r["cpu_s_raw"] * median / r["probe_s"]
+    results["probe_median_s"], results["probe_spread"] = median, max(probes) / min(probes)
+    print(f"the host's speed over the run: probes {min(probes):.3f} to {max(probes):.3f} s ({max(probes) / min(probes):.2f}x), "
+          f"times below in its median state", flush=True)
     results["quarter_scipy"] = scipy_runs
     # The reference against an independent solver: SciPy's Radau (its own model, tests/reference) tight, on the first 10 s.
     span = min(10.0, duration)
