@@ -33,12 +33,14 @@
   cost of a station, (cost(2n) - cost(n)) / n for 2->4, 4->8 and 8->16, and its spread (flat
   for linear growth whatever the fixed part of a step; cubic growth would quadruple it).
 
-Times are the process's CPU time (time.process_time), best of 5 for the core:
-on a shared machine the wall clock measures the other jobs too. The host's own speed
-still moves (1.7x within minutes on this virtual machine), so around every timed run of
-the comparison a probe (the core's default ride, best of 3) measures it, and the
-comparison's times are each run's raw time scaled to the median probe (`cpu_s`; the
-raw one `cpu_s_raw`): a ratio then compares two runs in one state of the host.
+Times are the process's CPU time (time.process_time): on a shared machine the wall
+clock measures the other jobs too. The host's own speed still moves (1.7x within
+minutes on this virtual machine), so in the LSODA comparison each core run is the mean of
+its repeats over 2 s (not a best of few, which catches the host's fast moments where a
+long LSODA run averages over them), and around every timed run a probe (the core's
+default ride, its mean over 1.5 s) measures the host's speed: the comparison's times are
+each run's raw time scaled to the median probe (`cpu_s`; the raw one `cpu_s_raw`), so
+that a ratio compares two runs in one state of the host. The other rows: best of 5.
 Writes benchmarks/vehicle_results.json.
 
     python benchmarks/vehicle.py [--quick]
@@ -115,6 +117,18 @@ def timed(f, repeat=3):
     return best, out
 
 
+def mean_time(f, span):
+    """(mean CPU time of f, its last result) over repeats filling at least `span` seconds: an average
+    over the host's moments, as a long run's single time is (a best of few catches its fast ones)."""
+    n, t0 = 0, time.process_time()
+    while True:
+        out = f()
+        n += 1
+        elapsed = time.process_time() - t0
+        if elapsed >= span:
+            return elapsed / n, out
+
+
 def errors(a, b, skip):
     """Largest and r.m.s. difference after `skip` samples, each over b's r.m.s."""
     d = a[skip:] - b[skip:]
@@ -157,16 +171,16 @@ def main() -> None:
     core_runs = []
     # The core's setup (the ISO road generated, the static state solved: SciPy's timed part has neither;
     # it is handed the road's samples and its static state is closed-form): a ride of one sample.
-    setup, _ = timed(lambda: _core.ride(quarter, road, SPEED, times[:1], columns=QUARTER_COLUMNS), CORE_REPEAT)
+    setup, _ = mean_time(lambda: _core.ride(quarter, road, SPEED, times[:1], columns=QUARTER_COLUMNS), 0.5)
     def probe():
-        """The host's speed now (s): the core's default ride of the four columns, best of 3."""
-        return timed(lambda: _core.ride(quarter, road, SPEED, times, columns=QUARTER_COLUMNS), 3)[0]
+        """The host's speed now (s a ride): the core's default ride of the four columns, its mean over 1.5 s."""
+        return mean_time(lambda: _core.ride(quarter, road, SPEED, times, columns=QUARTER_COLUMNS), 1.5)[0]
 
     probes = []
     for rtol in CORE_RTOLS:
         atol = min(RIDE_ATOL, rtol)
         before = probe()
-        seconds, run = timed(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol, columns=QUARTER_COLUMNS), CORE_REPEAT)
+        seconds, run = mean_time(lambda: _core.ride(quarter, road, SPEED, times, rtol=rtol, atol=atol, columns=QUARTER_COLUMNS), 2.0)
         probes.append(0.5 * (before + probe()))
         e_max, e_rms = errors(run["hull_heave_acc"], ref["hull_heave_acc"], skip)
         st = run["meta"]["stats"]
