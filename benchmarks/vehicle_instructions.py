@@ -4,7 +4,8 @@ The cost of a step independent of the machine's state: on a shared virtual machi
 same binary's CPU time for one ride moved 1.8x within minutes, more than the spread
 this measures. Runs crates/hydrogas-core/examples/vehicle_cost (direct-mounted BMR
 units along a 4 m hull, ISO 8608 class D at 30 km/h, 10 s, rtol 3e-4) under
-callgrind with collection inside `ride` only (the road is built outside it), three rides
+callgrind with collection inside the integrator only (`rodas::integrate`: the road, the static
+solve and the recorder's set-up are outside it; `ride` itself is inlined into its callers), three rides
 a count as the example makes them; a ride of one sample (the static solve, the setup)
 is subtracted. Writes benchmarks/vehicle_instructions.json.
 
@@ -29,7 +30,7 @@ RIDES = 3  # the example rides each vehicle three times
 def collected(n: int, seconds: float) -> tuple[int, int]:
     """(instructions inside `ride`, steps of one ride) for n stations over `seconds` of road."""
     with tempfile.TemporaryDirectory() as tmp:
-        out = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cg", "--toggle-collect=*vehicle*ride*",
+        out = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cg", "--toggle-collect=*rodas*integrate*",
                               str(EXAMPLE), str(n), "3e-4", "1e-6", str(seconds)], capture_output=True, text=True, check=True)
     instructions = int(re.search(r"Collected : (\d+)", out.stderr).group(1))
     run = json.loads(out.stdout.strip().splitlines()[-1])
