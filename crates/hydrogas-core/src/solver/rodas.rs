@@ -638,6 +638,29 @@ struct Work<S: Rosenbrock> {
     lu: S::Factor,
 }
 
+/// Every method's first stage: the stage matrix `I/(h gamma) - J` factorised into `w.lu`, and
+/// `k_1` from `f(t, y) + h d_1 f_t`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn first_stage<S: Rosenbrock>(
+    sys: &S,
+    f0: &S::State,
+    jac: &S::Jacobian,
+    dfdt: &S::State,
+    h: f64,
+    tab: &Tableau,
+    stats: &mut SolverStats,
+    w: &mut Work<S>,
+) -> Result<(), String> {
+    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
+        return Err("singular stage matrix".to_string());
+    }
+    stats.decompositions += 1;
+    lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
+    sys.solve_factored(&w.lu, &mut w.k[0]);
+    Ok(())
+}
+
 /// One step of size `h` of the method `tab`: the new state into `w.y_new`, the six stage vectors
 /// into `w.k`; returns the error norm ([`error_norm`] of `k_6`).
 #[allow(clippy::too_many_arguments)]
@@ -656,13 +679,8 @@ fn rodas_step<S: Rosenbrock>(
     atol: &[f64],
     rtol: &S::State,
 ) -> Result<f64, String> {
-    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
-        return Err("singular stage matrix".to_string());
-    }
-    stats.decompositions += 1;
+    first_stage(sys, f0, jac, dfdt, h, tab, stats, w)?;
     let inv_h = 1.0 / h;
-    lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
-    sys.solve_factored(&w.lu, &mut w.k[0]);
     let (a, c) = (&tab.a, &tab.cc);
     let Work { k, yi, fi, y_new, lu, .. } = w;
     let mut st = Stage { sys, lu, t, h, inv_h, y, dfdt, stats, yi, fi };
@@ -810,13 +828,8 @@ fn step4<S: Rosenbrock>(
     atol: &[f64],
     rtol: &S::State,
 ) -> Result<f64, String> {
-    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
-        return Err("singular stage matrix".to_string());
-    }
-    stats.decompositions += 1;
+    first_stage(sys, f0, jac, dfdt, h, tab, stats, w)?;
     let inv_h = 1.0 / h;
-    lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
-    sys.solve_factored(&w.lu, &mut w.k[0]);
     let (a, c, e) = (&tab.a, &tab.cc, &tab.e);
     let Work { k, yi, fi, y_new, err, lu, .. } = w;
     let mut st = Stage { sys, lu, t, h, inv_h, y, dfdt, stats, yi, fi };
