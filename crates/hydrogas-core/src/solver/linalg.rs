@@ -124,45 +124,18 @@ impl<const N: usize> Lu<N> {
 /// The largest [`Lu`] whose factorisation and solve are unrolled step by step.
 const UNROLLED: usize = 8;
 
-/// Step `K` of the elimination of an `N x N` matrix: the pivot in column `K`
-/// below the diagonal, the rows swapped, the multipliers and the update of the
-/// trailing block; false when the pivot is zero or not finite. A `K` past the
-/// matrix does nothing (the unrolled callers name eight steps whatever `N`).
+/// Step `K` of the elimination of an `N x N` matrix, [`eliminate_at`] with the step known to
+/// the compiler (its loops then have constant bounds). A `K` past the matrix does nothing (the
+/// unrolled callers name eight steps whatever `N`).
 #[inline(always)]
 fn eliminate<const N: usize, const K: usize>(a: &mut [[f64; N]; N], perm: &mut [usize; N], inv_diag: &mut [f64; N]) -> bool {
-    if K >= N {
-        return true;
-    }
-    let mut p = K;
-    let mut best = a[K][K].abs();
-    for (i, row) in a.iter().enumerate().skip(K + 1) {
-        if row[K].abs() > best {
-            best = row[K].abs();
-            p = i;
-        }
-    }
-    if !(best > 0.0 && best.is_finite()) {
-        return false;
-    }
-    if p != K {
-        a.swap(K, p);
-        perm.swap(K, p);
-    }
-    let inv = 1.0 / a[K][K];
-    inv_diag[K] = inv;
-    let (head, tail) = a.split_at_mut(K + 1);
-    let pivot = &head[K];
-    for row in tail.iter_mut() {
-        let l = row[K] * inv;
-        row[K] = l;
-        for j in K + 1..N {
-            row[j] -= l * pivot[j];
-        }
-    }
-    true
+    K >= N || eliminate_at(a, perm, inv_diag, K)
 }
 
-/// [`eliminate`] with the step `k` known at run time only (the sizes past [`UNROLLED`]).
+/// Step `k` of the elimination of an `N x N` matrix: the pivot in column `k` below the
+/// diagonal, the rows swapped, the multipliers and the update of the trailing block; false
+/// when the pivot is zero or not finite.
+#[inline(always)]
 fn eliminate_at<const N: usize>(a: &mut [[f64; N]; N], perm: &mut [usize; N], inv_diag: &mut [f64; N], k: usize) -> bool {
     let mut p = k;
     let mut best = a[k][k].abs();
@@ -181,11 +154,13 @@ fn eliminate_at<const N: usize>(a: &mut [[f64; N]; N], perm: &mut [usize; N], in
     }
     let inv = 1.0 / a[k][k];
     inv_diag[k] = inv;
-    for i in k + 1..N {
-        let l = a[i][k] * inv;
-        a[i][k] = l;
+    let (head, tail) = a.split_at_mut(k + 1);
+    let pivot = &head[k];
+    for row in tail.iter_mut() {
+        let l = row[k] * inv;
+        row[k] = l;
         for j in k + 1..N {
-            a[i][j] -= l * a[k][j];
+            row[j] -= l * pivot[j];
         }
     }
     true
