@@ -389,11 +389,8 @@ pub fn integrate<S: Rosenbrock>(
             stats.jacobian_evals += 1;
         }
 
-        let tried = if four {
-            step4(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w, atol, &rtol)
-        } else {
-            rodas_step(sys, t, &y, &f0, &jac, &dfdt, h, opts.method, &mut stats, &mut w, atol, &rtol)
-        };
+        let at = Try { sys, t, y: &y, f0: &f0, jac: &jac, dfdt: &dfdt, h, tab: opts.method, atol, rtol: &rtol };
+        let tried = if four { step4(&at, &mut stats, &mut w) } else { rodas_step(&at, &mut stats, &mut w) };
         let err = match tried {
             Ok(norm) => {
                 if let Some(reason) = sys.domain_error(t + h, &w.y_new) {
@@ -638,48 +635,53 @@ struct Work<S: Rosenbrock> {
     lu: S::Factor,
 }
 
-/// Every method's first stage: the stage matrix `I/(h gamma) - J` factorised into `w.lu`, and
-/// `k_1` from `f(t, y) + h d_1 f_t`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn first_stage<S: Rosenbrock>(
-    sys: &S,
-    f0: &S::State,
-    jac: &S::Jacobian,
-    dfdt: &S::State,
+/// What a try of a step reads: its start `(t, y)` with `f(t, y)`, the Jacobian and `f_t`
+/// there, its size `h`, the method, and the error weights.
+struct Try<'a, S: Rosenbrock> {
+    sys: &'a S,
+    t: f64,
+    y: &'a S::State,
+    f0: &'a S::State,
+    jac: &'a S::Jacobian,
+    dfdt: &'a S::State,
     h: f64,
-    tab: &Tableau,
-    stats: &mut SolverStats,
-    w: &mut Work<S>,
-) -> Result<(), String> {
-    if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
-        return Err("singular stage matrix".to_string());
+    tab: &'a Tableau,
+    atol: &'a [f64],
+    rtol: &'a S::State,
+}
+
+impl<S: Rosenbrock> Try<'_, S> {
+    /// Every method's first stage: the stage matrix `I/(h gamma) - J` factorised into `w.lu`,
+    /// and `k_1` from `f(t, y) + h d_1 f_t`.
+    #[inline(always)]
+    fn first_stage(&self, stats: &mut SolverStats, w: &mut Work<S>) -> Result<(), String> {
+        let &Try { sys, f0, jac, dfdt, h, tab, .. } = self;
+        if !sys.factor(jac, 1.0 / (h * tab.gamma), &mut w.lu) {
+            return Err("singular stage matrix".to_string());
+        }
+        stats.decompositions += 1;
+        lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
+        sys.solve_factored(&w.lu, &mut w.k[0]);
+        Ok(())
     }
-    stats.decompositions += 1;
-    lincomb(w.k[0].as_mut(), Some(f0.as_ref()), [], [], Some((h * tab.d[0], dfdt.as_ref())));
-    sys.solve_factored(&w.lu, &mut w.k[0]);
-    Ok(())
+}
+
+/// A try's error norm, or why it has none.
+#[inline(always)]
+fn finite_norm((finite, norm): (bool, f64)) -> Result<f64, String> {
+    if finite {
+        Ok(norm)
+    } else {
+        Err("non-finite state in a stage".into())
+    }
 }
 
 /// One step of size `h` of the method `tab`: the new state into `w.y_new`, the six stage vectors
 /// into `w.k`; returns the error norm ([`error_norm`] of `k_6`).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn rodas_step<S: Rosenbrock>(
-    sys: &S,
-    t: f64,
-    y: &S::State,
-    f0: &S::State,
-    jac: &S::Jacobian,
-    dfdt: &S::State,
-    h: f64,
-    tab: &Tableau,
-    stats: &mut SolverStats,
-    w: &mut Work<S>,
-    atol: &[f64],
-    rtol: &S::State,
-) -> Result<f64, String> {
-    first_stage(sys, f0, jac, dfdt, h, tab, stats, w)?;
+fn rodas_step<S: Rosenbrock>(at: &Try<S>, stats: &mut SolverStats, w: &mut Work<S>) -> Result<f64, String> {
+    at.first_stage(stats, w)?;
+    let &Try { sys, t, y, dfdt, h, tab, atol, rtol, .. } = at;
     let inv_h = 1.0 / h;
     let (a, c) = (&tab.a, &tab.cc);
     let Work { k, yi, fi, y_new, lu, .. } = w;
@@ -695,11 +697,7 @@ fn rodas_step<S: Rosenbrock>(
     // The new state `y + sum a_5j k_j + k_5 + k_6`: stage 6's point (still in `yi`, its sum
     // in the same order) and k_6, in one pass with the error norm of `k_6`.
     let [.., k6] = &*k;
-    let (finite, norm) = new_state(y_new, yi, k6, k6, y, atol, rtol);
-    if !finite {
-        return Err("non-finite state in a stage".into());
-    }
-    Ok(norm)
+    finite_norm(new_state(y_new, yi, k6, k6, y, atol, rtol))
 }
 
 /// `out = base + sum_j coefs[j] ks[j] (+ e x)`, each state's sum in the order of the terms
@@ -812,23 +810,10 @@ impl<S: Rosenbrock> Stage<'_, S> {
 /// One step of size `h` of a 4-stage method `tab`, as [`rodas_step`]: a stage whose point is
 /// the step's start (`a_21 = c_2 = 0`) takes `f(t, y)`, one whose point is the stage's before
 /// takes its `f`.
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn step4<S: Rosenbrock>(
-    sys: &S,
-    t: f64,
-    y: &S::State,
-    f0: &S::State,
-    jac: &S::Jacobian,
-    dfdt: &S::State,
-    h: f64,
-    tab: &Tableau,
-    stats: &mut SolverStats,
-    w: &mut Work<S>,
-    atol: &[f64],
-    rtol: &S::State,
-) -> Result<f64, String> {
-    first_stage(sys, f0, jac, dfdt, h, tab, stats, w)?;
+fn step4<S: Rosenbrock>(at: &Try<S>, stats: &mut SolverStats, w: &mut Work<S>) -> Result<f64, String> {
+    at.first_stage(stats, w)?;
+    let &Try { sys, t, y, f0, dfdt, h, tab, atol, rtol, .. } = at;
     let inv_h = 1.0 / h;
     let (a, c, e) = (&tab.a, &tab.cc, &tab.e);
     let Work { k, yi, fi, y_new, err, lu, .. } = w;
@@ -853,11 +838,7 @@ fn step4<S: Rosenbrock>(
         lincomb(err.as_mut(), None, *e, first(&k[..]), None);
         &*err
     };
-    let (finite, norm) = new_state(y_new, yi, k4, estimate, y, atol, rtol);
-    if !finite {
-        return Err("non-finite state in a stage".into());
-    }
-    Ok(norm)
+    finite_norm(new_state(y_new, yi, k4, estimate, y, atol, rtol))
 }
 
 /// A 4-stage method's dense output `y(theta) = y0 + sum_j (sum_p M_pj theta^p) k_j`, `p` = 1..3:
