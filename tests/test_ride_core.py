@@ -180,6 +180,14 @@ def test_the_result_as_pandas_xarray_parquet_and_summary(tmp_path):
     # The seat is the hull's point at seat_x: a_seat = heave acc + seat_x pitch acc.
     x = res.vehicle.spec["hull"]["seat_x"]
     np.testing.assert_allclose(res.data["seat_acc"], res.data["hull_heave_acc"] + x * res.data["hull_pitch_acc"], atol=1e-9)
+    # Its repr is the ride in a line, the worst station's figures worked out here from the series.
+    text = repr(res)
+    fs = res.static_tyre_forces
+    dynamic = max(np.sqrt(np.mean((res.data[f"tyre_force_{i}"] - fs[i]) ** 2)) / fs[i] for i in range(6))
+    travel = [res.data[f"wheel_travel_{i}"] for i in range(6)]
+    assert f"dynamic tyre load r.m.s. {dynamic:.3g} of static" in text
+    assert f"travel {min(w.min() for w in travel) * 1e3:.1f} to {max(w.max() for w in travel) * 1e3:.1f} mm" in text
+    assert text.startswith("<RideResult bmr-pitch (unit) on bump") and f"{len(res)} samples" in text and len(text) < 500
 
 
 def test_a_bump_taken_too_fast_lifts_the_wheel_and_lands_it():

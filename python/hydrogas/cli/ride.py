@@ -83,15 +83,10 @@ def cmd_ride(args) -> int:
             bar.update(1)
         written = write_ride(result, out, twin, progress=lambda stem: bar.update(1), series=series)
     for r in [result] + ([twin] if twin is not None else []):
-        m = r.measures
-        print(f"{r.vehicle.name} ({r.vehicle.suspension}) on {r.road.label()} at {r.speed * 3.6:.4g} km/h, {r.distance:.4g} m:")
-        print(f"  seat: a_w {m['seat_weighted_rms']:.3g} m/s^2 ({m['comfort']}), MTVV {m['seat_mtvv']:.3g} m/s^2, "
-              f"VDV {m['seat_vdv']:.3g} m/s^1.75, absorbed power {m['absorbed_power']:.3g} W")
-        print(f"  wheels: travel {m['wheel_travel_min'] * 1e3:.1f} to {m['wheel_travel_max'] * 1e3:.1f} mm, dynamic tyre load "
-              f"up to {m['dynamic_tyre_load_max']:.3g} of static, off the ground {m['lift_off_share_max'] * 100:.3g} % of the time"
-              + (f", {m['stop_contacts']} stop contacts" if "stop_contacts" in m else ""))
-        if not r.valid:
-            print(f"  outside the model's validity: {r.invalid_reason}")
+        head, *rest = r.describe()
+        print(f"{head}:")
+        for line in rest:
+            print(f"  {line}")
     print(f"wrote {len(written)} files to {out}: series.parquet, summary.csv, report.html and the figures")
     return 0
 

@@ -125,6 +125,25 @@ class RideResult:
         return ride_measures(self.data, self.sample_rate, self.n_stations, self.static_tyre_forces, pitch=pitch,
                              settle=self.settle)
 
+    def describe(self) -> list[str]:
+        """The ride in a few lines: what rode where, the seat's measures, the wheels' (each a
+        station's own, at the station where it is largest), and the validity where it is left."""
+        m = self.measures
+        lines = [
+            f"{self.vehicle.name} ({self.vehicle.suspension}) on {self.road.label()} at {self.speed * 3.6:.4g} km/h, {self.distance:.4g} m",
+            f"seat: a_w {m['seat_weighted_rms']:.3g} m/s^2 ({m['comfort']}), MTVV {m['seat_mtvv']:.3g} m/s^2, "
+            f"VDV {m['seat_vdv']:.3g} m/s^1.75, absorbed power {m['absorbed_power']:.3g} W",
+            f"wheels: travel {m['wheel_travel_min'] * 1e3:.1f} to {m['wheel_travel_max'] * 1e3:.1f} mm, dynamic tyre load "
+            f"r.m.s. {m['dynamic_tyre_load_max']:.3g} of static, off the ground {m['lift_off_share_max'] * 100:.3g} % of the time"
+            + (f", {m['stop_contacts']} stop contact{'' if m['stop_contacts'] == 1 else 's'}" if "stop_contacts" in m else ""),
+        ]
+        if not self.valid:
+            lines.append(f"outside the model's validity: {self.invalid_reason}")
+        return lines
+
+    def __repr__(self) -> str:
+        return f"<RideResult {'; '.join(self.describe())}; {len(self)} samples at {self.sample_rate:g} Hz>"
+
     def _settings_row(self) -> dict:
         return {"vehicle": self.vehicle.name, "suspension": self.vehicle.suspension, "road": self.road.label(),
                 "speed": self.speed, "distance": self.distance, "duration": float(self.data["time"][-1]),
