@@ -54,12 +54,12 @@ def test_a_batch_and_a_plan_give_one_warning_naming_the_invalid_points(bmr):
     assert [r.valid for r in results] == [True, False, False]
     assert len(caught) == 1
     text = str(caught[0].message)
-    assert "2 runs" in text and "5 Hz / 50 mm" in text and "4 Hz / 50 mm" in text and "1 Hz / 10 mm" not in text
+    assert f"{sum(not r.valid for r in results)} of {len(results)} runs" in text and "5 Hz / 50 mm" in text and "4 Hz / 50 mm" in text and "1 Hz / 10 mm" not in text
     with pytest.warns(hg.ValidityWarning) as caught:
         plan = hg.run_test_plan(bmr, hg.TestPlan([1, 5], [0.01, 0.05], cycles=2, points_per_cycle=60))
     assert len(caught) == 1
     bad = plan.summary[~plan.summary["valid"]]
-    assert len(bad) == 1 and "1 points of the test plan" in str(caught[0].message) and "5 Hz / 50 mm" in str(caught[0].message)
+    assert len(bad) == 1 and f"{len(bad)} of {len(plan.summary)} points of the test plan" in str(caught[0].message) and "5 Hz / 50 mm" in str(caught[0].message)
     assert not plan.valid and "5 Hz / 50 mm" in plan.invalid_reason
 
 
@@ -94,7 +94,7 @@ def test_the_command_line_names_time_and_quantity_and_strict_exits_4(tmp_path):
     r = run("simulate", "--frequency", "2", "--amplitude", "25mm", "--cycles", "2", "--points-per-cycle", "60", "--output", str(out), "--strict")
     assert r.returncode == 0 and "warning" not in r.stderr
     r = run("test-plan", "--frequencies", "1,5", "--amplitudes", "10,50mm", "--cycles", "2", "--output", str(tmp_path / "plan"), "--strict")
-    assert r.returncode == 4 and "1 points of the test plan outside the model's validity: 5 Hz / 50 mm: the rebound-chamber pressure" in r.stderr
+    assert r.returncode == 4 and "1 of 4 points of the test plan outside the model's validity: 5 Hz / 50 mm: the rebound-chamber pressure" in r.stderr
 
 
 def test_every_place_quotes_the_same_first_instant_and_minimum(bmr, tmp_path):

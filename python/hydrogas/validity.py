@@ -94,11 +94,13 @@ def warn_if_invalid(result_or_reason, where: str = "", *, stacklevel: int = 2) -
 def warn_points(items: Iterable[tuple[str, object]], what: str = "points", *, stacklevel: int = 2) -> int:
     """One `ValidityWarning` naming every invalid item of ``(label, result_or_reason)``
     pairs (a test plan's points, a batch's runs); returns how many were invalid."""
-    bad = [(label, _reason_of(item)) for label, item in items]
-    bad = [(label, text) for label, text in bad if text]
+    every = [(label, _reason_of(item)) for label, item in items]
+    bad = [(label, text) for label, text in every if text]
     if bad:
         listed = "; ".join(f"{label}: {text}" for label, text in bad)
-        warnings.warn(f"{len(bad)} {what} outside the model's validity: {listed}", ValidityWarning, stacklevel=stacklevel + 1)
+        # "1 of 4 points": a count that reads right in the singular too.
+        warnings.warn(f"{len(bad)} of {len(every)} {what} outside the model's validity: {listed}", ValidityWarning,
+                      stacklevel=stacklevel + 1)
     return len(bad)
 
 
