@@ -12,7 +12,7 @@ import pytest
 
 from hydrogas.cli import main
 from hydrogas.errors import OutputError
-from hydrogas.files import check_writable_file, check_writable_folder, remove_empty_planned, write_text_atomic
+from hydrogas.files import check_writable_file, check_writable_folder, remove_empty_planned, staged, together, write_text_atomic
 
 RUN = ["simulate", "--frequency", "2", "--amplitude", "10mm", "--cycles", "1", "--points-per-cycle", "20"]
 HEADER = "time,displacement,velocity,force,damping_force,p1,p2,p_gas,x_float"
@@ -112,6 +112,40 @@ def test_an_output_folder_is_made_on_the_first_write_and_goes_if_left_empty(tmp_
     assert (tmp_path / "c" / "x.txt").read_text() == "1"
     remove_empty_planned()
     assert (tmp_path / "c").is_dir()
+
+
+def test_files_written_together_land_together_or_not_at_all(tmp_path):
+    (tmp_path / "old.txt").write_text("old")
+    with pytest.raises(RuntimeError):
+        with together():
+            write_text_atomic(tmp_path / "a.txt", "a")
+            write_text_atomic(tmp_path / "old.txt", "new")
+            assert not (tmp_path / "a.txt").exists() and (tmp_path / "old.txt").read_text() == "old"
+            assert staged(tmp_path / "a.txt").read_text() == "a"  # what the block wrote, read before it lands
+            raise RuntimeError("a figure failed")
+    assert sorted(os.listdir(tmp_path)) == ["old.txt"] and (tmp_path / "old.txt").read_text() == "old"
+    with together():
+        write_text_atomic(tmp_path / "a.txt", "a")
+        with together():  # an inner block lands with the outer one
+            write_text_atomic(tmp_path / "b.txt", "b")
+        assert not (tmp_path / "b.txt").exists()
+        write_text_atomic(tmp_path / "old.txt", "new")
+    assert sorted(os.listdir(tmp_path)) == ["a.txt", "b.txt", "old.txt"] and (tmp_path / "old.txt").read_text() == "new"
+    assert staged(tmp_path / "a.txt") == tmp_path / "a.txt"
+
+
+def test_a_ride_whose_last_figure_fails_writes_nothing(tmp_path, monkeypatch, capsys):
+    import hydrogas.ride.plots as plots
+
+    def broken(*args, **kwargs):
+        raise ValueError("the figure could not be drawn")
+
+    monkeypatch.setattr(plots, "fig1_curves", broken)
+    out = tmp_path / "ride"
+    code = main(["ride", "--vehicle", "bmr-quarter", "--road", "sine:10mm:5m", "--speed", "20km/h", "--distance", "30m",
+                 "--output", str(out)])
+    assert code != 0 and "the figure could not be drawn" in capsys.readouterr().err
+    assert not out.exists()  # neither the series, the summary, the figures before it, nor a temporary
 
 
 SIGTERM_SCRIPT = """

@@ -7,7 +7,6 @@ reset, a second instance)."""
 
 import json
 import math
-import os
 import shutil
 import subprocess
 import sys

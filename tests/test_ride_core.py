@@ -151,6 +151,21 @@ def test_the_cores_motion_ratio_is_the_python_geometrys():
     assert unit_wheel[mid] == pytest.approx(v.spec["hull"]["mass"] * G / 6, rel=1e-5)
 
 
+def test_fig1_of_a_hull_near_the_units_end_keeps_to_the_stroke_and_meets_the_static_load():
+    # 80 t on the quarter unit stands ~2 mm from the end of its stroke, nearer than the stops.
+    v = hg.load_vehicle("bmr-quarter", overrides={"hull.mass": "80 t"})
+    travel, unit_wheel, bar_wheel = fig1_curves(v, 0)
+    s_min, s_max = v.units[0].stroke()
+    static = v.static_state()["stations"][0]
+    s = static["unit_s"] - travel  # direct mounting
+    assert s.min() > s_min and s.max() < s_max and len(travel) == 161
+    assert static["unit_s"] - s_min < 0.005 and travel.min() < -0.1  # the extension side is left whole
+    # At zero travel both curves carry the station's static load, the hull's weight.
+    at0 = np.interp(0.0, travel, unit_wheel)
+    assert at0 == pytest.approx(80e3 * v.spec["gravity"], rel=1e-4)
+    assert np.interp(0.0, travel, bar_wheel) == pytest.approx(at0, rel=1e-4)
+
+
 def test_a_unit_and_its_twin_see_the_same_road_and_differ_by_the_units_nonlinearity():
     road = hg.road.ISO8608("D", seed=5)
     a = hg.ride("bmr-quarter", road, "30 km/h", "300 m", settle=5.0)

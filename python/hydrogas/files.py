@@ -15,6 +15,10 @@ the user names is written to as the user means it.
 Output folders that a command only means to write into are created on the
 first write (`plan_folder`), and removed again if a failure leaves them empty
 (`remove_empty_planned`), so bad input never leaves an empty folder behind.
+
+The files of one result (a report's tables, figures and page) are written
+`together`: each is made aside as above, and they are renamed into place only
+when the last is made, so a failure half-way writes none of them.
 """
 
 from __future__ import annotations
@@ -25,14 +29,16 @@ import shutil
 import stat
 import sys
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 from .errors import OutputError
 
 STDOUT = "-"
 
 _planned: dict[Path, bool] = {}  # folder -> whether we created it
+_held: list[list[tuple[str, Path]]] = []  # the open `together` blocks' (temporary, target) pairs
 
 
 def _umask() -> int:
@@ -123,13 +129,56 @@ def write_atomic(path: "str | Path", write: Callable[[str], None]) -> Path:
                         pass
             else:
                 os.chmod(tmp, 0o666 & ~_umask())
-            os.replace(tmp, path)
+            if _held:
+                _held[-1].append((tmp, path))
+            else:
+                os.replace(tmp, path)
         except OSError as exc:
             raise _failed(shown, exc) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+@contextmanager
+def together() -> Iterator[None]:
+    """Every `write_atomic` in the block lands when the block ends, or none does: on an
+    exception the files made so far are dropped. A block inside another lands with the outer."""
+    held: list[tuple[str, Path]] = []
+    _held.append(held)
+    try:
+        yield
+    except BaseException:
+        _drop(held)
+        raise
+    finally:
+        _held.pop()  # blocks nest, so this one is the last
+    if _held:
+        _held[-1].extend(held)
+        return
+    for k, (tmp, path) in enumerate(held):
+        try:
+            os.replace(tmp, path)
+        except OSError as exc:
+            _drop(held[k:])
+            raise _failed(path, exc) from None
+
+
+def staged(path: "str | Path") -> Path:
+    """Where ``path``'s newest content is to be read: its temporary while a `together`
+    block still holds it back, else ``path`` itself."""
+    target = resolve(path)
+    for held in reversed(_held):
+        for tmp, p in reversed(held):
+            if p == target:
+                return Path(tmp)
+    return Path(path)
+
+
+def _drop(held: list[tuple[str, Path]]) -> None:
+    for tmp, _ in held:
+        Path(tmp).unlink(missing_ok=True)
 
 
 def _write_through(path: "str | Path", write: Callable[[str], None]) -> None:

@@ -11,7 +11,7 @@ from typing import Callable
 
 
 from . import __version__, tables
-from .files import csv_safe, plan_folder, write_text_atomic
+from .files import csv_safe, plan_folder, staged, together, write_text_atomic
 from .parameters import parameter_table
 from .plotting import plot_characteristic, plot_damping_family, plot_loops, plot_peak_damping, plot_static, save_figure
 from .testplan import PlanResult, linear_spring
@@ -101,20 +101,22 @@ def validity_notes(result: PlanResult) -> list[str]:
 
 
 def write_test_plan(result: PlanResult, directory: "str | Path", progress: Callable[[str], None] | None = None) -> list[Path]:
-    """Writes summary.csv, cycles.csv, the figures and report.html into ``directory``."""
+    """Writes summary.csv, cycles.csv, the figures and report.html into ``directory``,
+    all of them or, on a failure, none."""
     out = plan_folder(Path(directory))  # made on the first write if missing
     written = []
-    write_csv(result.summary, out / "summary.csv")
-    write_csv(result.cycles(), out / "cycles.csv")
-    written += [out / "summary.csv", out / "cycles.csv"]
-    embedded = []
-    for stem, title, caption, make in _figures(result):
-        if progress:
-            progress(stem)
-        paths, item = save_embedded(make(), out, stem, title, caption)
-        written += paths
-        embedded.append(item)
-    write_text_atomic(out / "report.html", _html(result, embedded))
+    with together():
+        write_csv(result.summary, out / "summary.csv")
+        write_csv(result.cycles(), out / "cycles.csv")
+        written += [out / "summary.csv", out / "cycles.csv"]
+        embedded = []
+        for stem, title, caption, make in _figures(result):
+            if progress:
+                progress(stem)
+            paths, item = save_embedded(make(), out, stem, title, caption)
+            written += paths
+            embedded.append(item)
+        write_text_atomic(out / "report.html", _html(result, embedded))
     written.append(out / "report.html")
     return written
 
@@ -124,7 +126,7 @@ def save_embedded(fig, out: Path, stem: str, title: str, caption: str):
     (stem, title, caption, base64 PNG) that `figures_html` embeds."""
     paths = save_figure(fig, out / stem, FIGURE_FORMATS)
     png = next(p for p in paths if p.suffix == ".png")
-    return paths, (stem, title, caption, base64.b64encode(png.read_bytes()).decode("ascii"))
+    return paths, (stem, title, caption, base64.b64encode(staged(png).read_bytes()).decode("ascii"))
 
 
 def figures_html(figures) -> str:

@@ -318,8 +318,6 @@ def run_test_plan(
     """
     import os
 
-    import pandas as pd
-
     plan = plan or TestPlan()
     solver = solver or SolverSettings()
     points = plan.points()

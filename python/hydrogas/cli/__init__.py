@@ -14,9 +14,11 @@ import os
 import platform
 import signal
 import sys
+from contextlib import nullcontext
 
 from .. import __version__
 from ..errors import HydrogasError, SolverError
+from ..files import together
 from . import fmu, fv, gas_spring, params, ride, rig, simulate, sweep, testplan
 from .common import EXIT_INPUT, EXIT_INTERNAL, EXIT_INVALID, EXIT_SOLVER, Parser, ValidityRecorder
 
@@ -65,7 +67,10 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     try:
-        with ValidityRecorder() as recorder:
+        # A command's files land together when it is done, or none does (hydrogas.files); a
+        # sweep's parts land one by one, so that a run cut short resumes.
+        landing = nullcontext() if getattr(args, "incremental", False) else together()
+        with ValidityRecorder() as recorder, landing:
             code = args.run(args)
         if code == 0 and recorder.invalid and getattr(args, "strict", False):
             print("hydrogas: error: --strict: a result left the model's validity (see the warning above)", file=sys.stderr)

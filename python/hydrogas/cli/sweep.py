@@ -81,4 +81,4 @@ def register(sub) -> None:
     where.add_argument("--dask", metavar="local:N", help="start a Dask LocalCluster of N worker processes (default: run here)")
     p.add_argument("--chunk", type=int, help="designs a task (default: about 128 runs a task)")
     p.add_argument("--no-figures", action="store_true", help="write the tables only (off by default: tables and figures)")
-    p.set_defaults(run=cmd_sweep)
+    p.set_defaults(run=cmd_sweep, incremental=True)

@@ -104,8 +104,16 @@ def fig1_curves(vehicle, i: int = 0, n: int = 161):
     if arm is not None:
         a, b = arm.travel_range()
         lo, hi = max(lo, a), min(hi, b)
-    w = np.linspace(lo, hi, n)
-    s = arm.displacement(w, s0) if arm is not None else s0 - w
+    def unit_travel(w):
+        return arm.displacement(w, s0) if arm is not None else s0 - w
+
+    # Within the unit's own stroke too: a heavy hull may sit nearer its end than the stops are.
+    s_min, s_max = unit.stroke()
+    margin = 1e-6 * (s_max - s_min)
+    dense = np.linspace(lo, hi, 8 * n)
+    inside = dense[(unit_travel(dense) > s_min + margin) & (unit_travel(dense) < s_max - margin)]
+    w = np.linspace(inside.min(), inside.max(), n)
+    s = unit_travel(w)
     mr = vehicle.motion_ratio(i, w)
     h = 1e-5
     f0 = float(unit.static_force(s0))

@@ -12,7 +12,7 @@ from typing import Callable
 import pandas as pd
 
 from .. import __version__
-from ..files import write_text_atomic
+from ..files import together, write_text_atomic
 from ..report import figures_html, html_page, save_embedded, write_csv
 from . import plots
 from .result import RideResult
@@ -92,24 +92,26 @@ def figure_columns(n_stations: int) -> list[str]:
 def write_ride(result: RideResult, directory: "str | Path", bar: RideResult | None = None,
                progress: Callable[[str], None] | None = None, series=None) -> list[Path]:
     """Writes series.parquet, summary.csv, the figures and report.html into ``directory``
-    (with ``bar``, the torsion-bar twin's run: its series and its summary row too);
-    ``series`` the series the Parquet files keep (every one the run holds by default)."""
+    (with ``bar``, the torsion-bar twin's run: its series and its summary row too), all of
+    them or, on a failure, none; ``series`` the series the Parquet files keep (every one the
+    run holds by default)."""
     out = Path(directory)
-    written = [result.to_parquet(out / "series.parquet", columns=series)]
-    frames = [result.summary]
-    if bar is not None:
-        written.append(bar.to_parquet(out / "series_torsion_bar.parquet", columns=series))
-        frames.append(bar.summary)
-    write_csv(pd.concat(frames, ignore_index=True), out / "summary.csv")
-    written.append(out / "summary.csv")
-    embedded = []
-    for stem, title, caption, make in ride_figures(result, bar):
-        if progress:
-            progress(stem)
-        paths, item = save_embedded(make(), out, stem, title, caption)
-        written += paths
-        embedded.append(item)
-    write_text_atomic(out / "report.html", _ride_html(result, frames, embedded, bar))
+    with together():
+        written = [result.to_parquet(out / "series.parquet", columns=series)]
+        frames = [result.summary]
+        if bar is not None:
+            written.append(bar.to_parquet(out / "series_torsion_bar.parquet", columns=series))
+            frames.append(bar.summary)
+        write_csv(pd.concat(frames, ignore_index=True), out / "summary.csv")
+        written.append(out / "summary.csv")
+        embedded = []
+        for stem, title, caption, make in ride_figures(result, bar):
+            if progress:
+                progress(stem)
+            paths, item = save_embedded(make(), out, stem, title, caption)
+            written += paths
+            embedded.append(item)
+        write_text_atomic(out / "report.html", _ride_html(result, frames, embedded, bar))
     written.append(out / "report.html")
     return written
 
@@ -150,8 +152,13 @@ every series in <code>series.parquet</code>.</p>
 
 
 def write_ride_limit(limit, directory: "str | Path", progress: Callable[[str], None] | None = None) -> list[Path]:
-    """Writes ride_limit.csv (every class and speed), limit_speeds.csv, the figure and report.html."""
-    out = Path(directory)
+    """Writes ride_limit.csv (every class and speed), limit_speeds.csv, the figure and report.html,
+    all of them or, on a failure, none."""
+    with together():
+        return _write_ride_limit(limit, Path(directory), progress)
+
+
+def _write_ride_limit(limit, out: Path, progress: Callable[[str], None] | None) -> list[Path]:
     write_csv(limit.table, out / "ride_limit.csv")
     write_csv(limit.limits, out / "limit_speeds.csv")
     written = [out / "ride_limit.csv", out / "limit_speeds.csv"]
