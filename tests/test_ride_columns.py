@@ -75,6 +75,22 @@ def test_a_batch_keeps_the_series_asked_for():
     assert with_measures[0].summary["dynamic_tyre_load_max"].iloc[0] > 0
 
 
+def test_a_batch_reports_each_ride_as_it_ends_and_rides_the_same():
+    jobs = [("iso8608:D", "30 km/h", "40 m"), ("iso8608:E", "20 km/h", "40 m"), ("sine:20mm:4m", "15 km/h", "30 m")]
+    calls = []
+    told = hg.ride_batch("bmr-quarter", jobs, columns=["seat_acc"], measures=False, progress=lambda done, total: calls.append((done, total)))
+    assert calls == [(1, 3), (2, 3), (3, 3)]
+    quiet = hg.ride_batch("bmr-quarter", jobs, columns=["seat_acc"], measures=False)
+    for a, b in zip(told, quiet):
+        np.testing.assert_array_equal(a.data["seat_acc"], b.data["seat_acc"])
+
+    def broken(done, total):
+        raise RuntimeError("the bar broke")
+
+    again = hg.ride_batch("bmr-quarter", jobs[:1], columns=["seat_acc"], measures=False, progress=broken)
+    np.testing.assert_array_equal(again[0].data["seat_acc"], quiet[0].data["seat_acc"])  # a broken bar is not the batch's
+
+
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "hydrogas", *args], capture_output=True, text=True)
 

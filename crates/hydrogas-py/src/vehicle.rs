@@ -279,8 +279,9 @@ pub fn ride<'py>(
 
 /// Many rides of one vehicle in parallel over the cores: `jobs` a list of
 /// `(road, speed, times)`; a list of result dicts, or of the exception each failed job raised.
+/// `progress`, a callable, is called with no arguments as each ride ends.
 #[pyfunction]
-#[pyo3(signature = (vehicle, jobs, rtol=None, atol=None, method=None, step_budget=None, columns=None))]
+#[pyo3(signature = (vehicle, jobs, rtol=None, atol=None, method=None, step_budget=None, columns=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn ride_batch<'py>(
     py: Python<'py>,
@@ -291,9 +292,19 @@ pub fn ride_batch<'py>(
     method: Option<&str>,
     step_budget: Option<usize>,
     columns: Option<Vec<String>>,
+    progress: Option<PyObject>,
 ) -> PyResult<Vec<PyObject>> {
     let opts = ride_options(rtol, atol, step_budget, method)?;
     let v = &vehicle.vehicle;
+    // The callback takes the GIL for a moment as a ride ends; what it raises cannot stop the
+    // other rides, so it is dropped (a progress bar's failure is not the batch's).
+    let done = || {
+        if let Some(cb) = &progress {
+            Python::with_gil(|py| {
+                let _ = cb.call0(py);
+            });
+        }
+    };
     let mut built: Vec<Res<(Box<dyn Road>, f64, Vec<f64>)>> = Vec::new();
     for (road, speed, times) in &jobs {
         let times = times.as_slice()?.to_vec();
@@ -301,7 +312,7 @@ pub fn ride_batch<'py>(
     }
     let results = run_released(py, || {
         let ok: Vec<RideJob> = built.iter().filter_map(|b| b.as_ref().ok()).map(|(r, s, t)| RideJob { road: r.as_ref(), speed: *s, times: t.clone() }).collect();
-        let mut runs = vehicle::ride_batch_keeping(v, &ok, &opts, columns.as_deref()).into_iter();
+        let mut runs = vehicle::ride_batch_reporting(v, &ok, &opts, columns.as_deref(), &done).into_iter();
         built.iter().map(|b| match b {
             Ok(_) => runs.next().expect("one run a job"),
             Err(e) => Err(e.clone()),

@@ -122,14 +122,17 @@ def cmd_ride_limit(args) -> int:
     body = weighting(args.absorbed_power)
     Job(vehicle, ISO8608(classes[0]), speeds[-1], d, args.seed, rate).check()
     out = check_output_dir(args.output)
-    with progress_bar(2, "ride-limit") as bar:
+    rides = len(classes) * len(speeds)
+    with progress_bar(rides + 1, "ride-limit") as bar:
         limit = ride_limit(vehicle, classes, speeds, d, seed=args.seed or 0, solver=solver, sample_rate=rate,
-                           settle=settle, progress=lambda what: bar.update(1), body=body)
+                           settle=settle, progress=lambda done, total: bar.update(1), body=body)
         written = write_ride_limit(limit, out, progress=lambda what: bar.update(1))
     print(f"{vehicle.name} ({vehicle.suspension}): absorbed power at {len(speeds)} speeds on {len(classes)} ISO 8608 classes, {d:.4g} m each")
     for _, r in limit.limits.iterrows():
-        where = f"{r['limit_speed'] * 3.6:.3g} km/h" if np.isfinite(r["limit_speed"]) else r["note"]
-        print(f"  class {r['road_class']}: {limit.limit_w:g} W ({limit.weighting} weighting) at {where}")
+        if np.isfinite(r["limit_speed"]):
+            print(f"  class {r['road_class']}: {limit.limit_w:g} W ({limit.weighting} weighting) at {r['limit_speed'] * 3.6:.3g} km/h")
+        else:
+            print(f"  class {r['road_class']}: {r['note']} ({limit.weighting} weighting)")
     bad = limit.table[~limit.table["valid"].astype(bool)]
     if len(bad):
         print(f"  {len(bad)} of {len(limit.table)} runs left the model's validity (marked in ride_limit.csv)")

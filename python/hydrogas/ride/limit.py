@@ -56,12 +56,13 @@ def limit_speed(speeds, power, limit: float = LIMIT_W) -> tuple[float, str]:
 def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E", "F"), speeds=None,
                distance="1 km", seed: int = 0, solver=None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
                suspension: str | None = None, settle: float = 0.0, limit_w: float = LIMIT_W,
-               progress: Callable[[str], None] | None = None, body=DEFAULT_BODY) -> RideLimit:
+               progress: Callable[[int, int], None] | None = None, body=DEFAULT_BODY) -> RideLimit:
     """Absorbed power and seat weighted r.m.s. at every speed on every class (one
     ``ride_batch`` across the cores); the ride-limited speed of each class. ``speeds``
     may carry units (``["10 km/h", "20 km/h"]``; a bare number is m/s); default 5 to 60 km/h
     in steps of 5. ``body``: the absorbed-power weighting the limit is read on (the body
-    model by default, ``"chrono"`` for Project Chrono's filter; docs/vehicle.md section 6.3)."""
+    model by default, ``"chrono"`` for Project Chrono's filter; docs/vehicle.md section 6.3).
+    ``progress(done, total)`` as each ride ends."""
     import pandas as pd
 
     body = weighting(body)
@@ -76,9 +77,7 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
     d = distance_si(distance)
     jobs = [(r, s, d) for r in roads for s in vs]
     results = ride_batch(v, jobs, solver=solver, sample_rate=sample_rate, settle=settle, errors="return",
-                         columns=list(LIMIT_COLUMNS), measures=False)
-    if progress:
-        progress("rides")
+                         columns=list(LIMIT_COLUMNS), measures=False, progress=progress)
     rows = []
     for (road, s, _), res in zip(jobs, results):
         row = {"road_class": road.road_class, "speed": s}

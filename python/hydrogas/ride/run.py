@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -166,11 +166,14 @@ def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: in
 def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None = None,
                solver: SolverSettings | dict | None = None, *, sample_rate: float = DEFAULT_SAMPLE_RATE,
                suspension: str | None = None, settle: float = 0.0, errors: str = "raise",
-               columns: Sequence[str] | None = None, measures: bool = True) -> list:
+               columns: Sequence[str] | None = None, measures: bool = True,
+               progress: Callable[[int, int], None] | None = None) -> list:
     """Every ``(road, speed, distance)`` in ``jobs`` on ``vehicle``, in parallel over the
     cores in the core. ``errors="return"`` puts a failed run's exception in its place.
     ``columns`` as `ride`'s; with ``measures=False`` the core records only ``columns`` and
-    the results' measures are left to what they hold (ride-limit reads the seat's alone)."""
+    the results' measures are left to what they hold (ride-limit reads the seat's alone).
+    ``progress(done, total)`` is called as each ride ends (from the core's threads, one at
+    a time; what it raises is dropped)."""
     from .. import _core
 
     if errors not in ("raise", "return"):
@@ -195,8 +198,15 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
         size += need
     chunks.append(current)
     raw = []
+    ended = [0]
+
+    def one_ended():  # the core calls it holding the GIL: one at a time
+        ended[0] += 1
+        progress(ended[0], len(prepared))
+
     for chunk in chunks:
-        got = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in chunk], rtol, atol, method, budget, recorded)
+        got = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in chunk], rtol, atol, method, budget, recorded,
+                               one_ended if progress else None)
         raw += [item if isinstance(item, BaseException) else _trim(job.result(item, settle), wanted, measures)
                 for job, item in zip(chunk, got)]
     out = []

@@ -28,7 +28,7 @@ mod statics;
 pub mod system;
 
 pub use geometry::{Linkage, Mounting};
-pub use ride::{column_names, ride, ride_batch, ride_batch_keeping, ride_keeping, RideJob, RideOptions, RideResult, RIDE_ATOL, RIDE_METHOD, RIDE_RTOL};
+pub use ride::{column_names, ride, ride_batch, ride_batch_keeping, ride_batch_reporting, ride_keeping, RideJob, RideOptions, RideResult, RIDE_ATOL, RIDE_METHOD, RIDE_RTOL};
 
 use crate::components::end_stop::EndStops;
 use crate::error::Error;

@@ -365,5 +365,23 @@ pub fn ride_batch(vehicle: &Vehicle, jobs: &[RideJob<'_>], opts: &RideOptions) -
 
 /// [`ride_batch`] recording only the columns `keep` names ([`ride_keeping`]).
 pub fn ride_batch_keeping(vehicle: &Vehicle, jobs: &[RideJob<'_>], opts: &RideOptions, keep: Option<&[String]>) -> Vec<Result<RideResult, Error>> {
-    jobs.par_iter().map(|j| ride_keeping(vehicle, j.road, j.speed, &j.times, opts, keep)).collect()
+    ride_batch_reporting(vehicle, jobs, opts, keep, &|| {})
+}
+
+/// [`ride_batch_keeping`] calling `done` as each ride ends (from the thread that ran it, in
+/// the order they end), so that a caller can show a long batch's progress.
+pub fn ride_batch_reporting(
+    vehicle: &Vehicle,
+    jobs: &[RideJob<'_>],
+    opts: &RideOptions,
+    keep: Option<&[String]>,
+    done: &(dyn Fn() + Sync),
+) -> Vec<Result<RideResult, Error>> {
+    jobs.par_iter()
+        .map(|j| {
+            let run = ride_keeping(vehicle, j.road, j.speed, &j.times, opts, keep);
+            done();
+            run
+        })
+        .collect()
 }
