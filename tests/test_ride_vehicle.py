@@ -120,6 +120,18 @@ def test_overrides_by_path(tmp_path):
         load_vehicle(write(tmp_path, GOOD), overrides={"station[5].wheel_mass": "1 kg"})
 
 
+def test_a_units_parameter_by_path_as_the_readme_and_sweeps_spell_it(tmp_path):
+    # Past `set` the rest of the path is the unit's own dotted name, as in the file's set table.
+    every = load_vehicle(write(tmp_path, GOOD), overrides={"station_defaults.set.gas.pressure": "12 MPa"})
+    one = load_vehicle(write(tmp_path, GOOD), overrides={"station[1].set.gas.pressure": "12 MPa"})
+    assert [s["suspension"]["values"]["gas.pressure"] for s in every.spec["stations"]] == [12e6, 12e6]
+    assert [s["suspension"]["values"]["gas.pressure"] for s in one.spec["stations"]] == [1e7, 12e6]
+    pitch = load_vehicle("bmr-pitch", overrides={"station[1].arm.length": "0.55 m"})  # a table's key as before
+    assert [s["mounting"]["arm_length"] for s in pitch.spec["stations"][:3]] == [pytest.approx(x) for x in (0.5, 0.55, 0.5)]
+    with pytest.raises(ParameterError, match="did you mean 'gas.pressure'"):
+        load_vehicle(write(tmp_path, GOOD), overrides={"station[0].set.gas.presure": "12 MPa"})
+
+
 def test_arm_motion_ratio_is_the_derivative_of_the_unit_length():
     arm = TrailingArm(0.5, math.radians(20), (-0.35, 0.35), 0.3)
     for w in (-0.12, -0.05, 0.0, 0.04, 0.1):

@@ -375,6 +375,16 @@ def _core_key_to_file(key: str) -> tuple:
     return parts
 
 
+def _override_path(path: str) -> tuple[list[str], str]:
+    """The tables and the key of a dotted path; past a ``set`` table the rest is one key, a
+    unit parameter's own dotted name (``station_defaults.set.gas.pressure``)."""
+    parts = path.split(".")
+    if "set" in parts[:-1]:
+        at = parts.index("set") + 1
+        return parts[:at], ".".join(parts[at:])
+    return parts[:-1], parts[-1]
+
+
 def _apply_overrides(data: dict, overrides: Mapping[str, Any], n_stations: int) -> dict:
     """Overrides by dotted path: ``hull.mass``, ``suspension``, ``station_defaults.tyre_stiffness``,
     ``station[2].position`` (0-based) or ``station[*].wheel_mass`` (every station)."""
@@ -386,14 +396,14 @@ def _apply_overrides(data: dict, overrides: Mapping[str, Any], n_stations: int) 
             for i in which:
                 if i >= n_stations:
                     raise ParameterError(f"override '{path}': the vehicle has {n_stations} stations (0 to {n_stations - 1})", path)
-                node = data["station"][i]
-                *head, leaf = m.group(2).split(".")
+                station = node = data["station"][i]
+                head, leaf = _override_path(m.group(2))
                 for h in head:
                     node = node.setdefault(h, {})
                 node[leaf] = value
-                node.setdefault("__overridden__", set()).add(m.group(2).split(".")[0])
+                station.setdefault("__overridden__", set()).add(m.group(2).split(".")[0])
             continue
-        *head, leaf = path.split(".")
+        head, leaf = _override_path(path)
         node = data
         for h in head:
             node = node.setdefault(h, {})
