@@ -59,6 +59,8 @@ def test_a_profile_in_any_units(tmp_path):
     q.write_text("0,0\n1,2\n2,1\n3,0\n")
     prof = hg.road.Profile.from_csv(q, units={"distance": "km", "elevation": "cm"})
     assert prof.distance[-1] == pytest.approx(3000.0) and prof.elevation[1] == pytest.approx(0.02)
+    with pytest.raises(ExcitationError, match="units: unknown column 'distanse'"):  # not read as metres in silence
+        hg.road.Profile.from_csv(q, units={"distanse": "ft"})
 
 
 def test_a_profile_whose_distance_goes_back(tmp_path):

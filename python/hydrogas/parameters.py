@@ -387,17 +387,19 @@ def _line_of(text: str, dotted: str) -> int | None:
     return None
 
 
-def _read_file(path: Path, label: str) -> tuple[dict[str, Any], str]:
+def read_toml(path: Path, label: str, what: str = "parameter file") -> tuple[dict[str, Any], str]:
+    """A TOML input file (``what``: a parameter file, a vehicle file) as its table and its
+    text; an unreadable, non-UTF-8 or malformed file is one `ParameterError`."""
     try:
         raw = path.read_bytes()
     except OSError as exc:
-        raise ParameterError(f"{label}: cannot read the parameter file ({exc.strerror})") from None
+        raise ParameterError(f"{label}: cannot read the {what} ({exc.strerror})") from None
     try:
         text = raw.decode("utf-8-sig")  # a byte-order mark (as some editors write) is accepted
     except UnicodeDecodeError as exc:
         line = raw[: exc.start].count(b"\n") + 1
         raise ParameterError(f"{label}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
-                             "save the parameter file as UTF-8") from None
+                             f"save the {what} as UTF-8") from None
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:
@@ -423,7 +425,7 @@ def _read_set(path: Path, label: str, chain: tuple[Path, ...] = ()) -> tuple[dic
     if path.resolve() in chain:
         names = " -> ".join(str(p) for p in chain + (path,))
         raise ParameterError(f"{label}: 'base' goes round in a circle ({names})", "base")
-    data, text = _read_file(path, label)
+    data, text = read_toml(path, label)
 
     def here(key: str) -> str:
         line = _line_of(text, key)

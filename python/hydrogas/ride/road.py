@@ -243,9 +243,15 @@ class Profile(Road):
         or one string for both), else a header such as ``"x [mm]"`` does, else SI."""
         p = Path(path)
         try:
-            text = p.read_text(encoding="utf-8-sig")
+            raw = p.read_bytes()
         except OSError as exc:
             raise ExcitationError(f"profile '{path}': cannot read it ({exc.strerror})") from None
+        try:
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError as exc:
+            line = raw[: exc.start].count(b"\n") + 1
+            raise ExcitationError(f"profile '{path}':{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
+                                  "a profile is a CSV text file") from None
         rows = [r for r in csv.reader(line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#"))]
         if not rows:
             raise ExcitationError(f"profile '{path}': the file is empty")
@@ -257,6 +263,9 @@ class Profile(Road):
         if isinstance(units, str):
             units = {"distance": units, "elevation": units}
         units = dict(units or {})
+        for key in units:
+            if key not in ("distance", "elevation"):
+                raise ExcitationError(f"profile '{path}': units: unknown column '{key}' (give 'distance' and 'elevation')")
 
         def column(which: str, key) -> tuple[int, str]:
             if isinstance(key, (int, np.integer)):

@@ -36,7 +36,6 @@ import copy
 import difflib
 import math
 import re
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -45,7 +44,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..errors import HydrogasError, ParameterError
-from ..parameters import BUILT_IN as UNIT_FILES, Unit, load_unit
+from ..parameters import BUILT_IN as UNIT_FILES, Unit, load_unit, read_toml
 from ..quantities import to_si
 
 BUILT_IN = {"bmr-quarter": "bmr-quarter.toml", "bmr-pitch": "bmr-pitch.toml"}
@@ -434,14 +433,7 @@ def load_vehicle(vehicle: "str | Path | Vehicle" = "bmr-pitch", overrides: Mappi
         if not path.is_file():
             raise ParameterError(f"vehicle '{name}': neither a built-in vehicle ({', '.join(available_vehicles())}) nor a vehicle file")
         label = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParameterError(f"{label}: cannot read the vehicle file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{label}: not a valid TOML file ({exc})") from None
+    data, text = read_toml(path, label, "vehicle file")
     loc = _Locator(text, label)
     stations = data.get("station", [])
     if overrides:
