@@ -258,6 +258,8 @@ def check_writable_file(path: "str | Path", what: str = "output") -> Path:
 def check_writable_folder(path: "str | Path", what: str = "output") -> Path:
     """Fails before any work when ``path`` cannot be an output folder; does not
     create it (the first write does, `plan_folder`)."""
+    if not str(path).strip():
+        raise OutputError(f"{what}: empty; name a folder (. for this one)")
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise OutputError(f"{what} '{path}': exists and is not a folder")

@@ -64,14 +64,14 @@ def cmd_ride(args) -> int:
     from ..ride.run import Job, ride
 
     vehicle, solver, rate, settle = _common(args)
-    job = Job(vehicle, args.road, args.speed, args.distance, args.seed, rate)
+    job = Job(vehicle, args.road, args.speed, args.distance, args.seed, rate, settle=settle)
     # --columns: what series.parquet keeps; the core records those and what the figures and measures read.
     series = select_columns(args.columns, vehicle.n_stations) if args.columns is not None else None
     keep = None if series is None else series + figure_columns(vehicle.n_stations)
     job.check()
-    if settle >= job.times[-1]:
-        raise HydrogasError(f"--settle: {settle:g} s leaves nothing of a {job.times[-1]:.3g} s run")
-    bar_vehicle = vehicle.with_suspension("torsion-bar").check() if args.compare and vehicle.suspension == "unit" else None
+    if args.compare and vehicle.suspension != "unit":
+        raise HydrogasError(f"--compare: the vehicle already rides on {vehicle.suspension}s; it compares a vehicle on units with its torsion-bar twin")
+    bar_vehicle = vehicle.with_suspension("torsion-bar").check() if args.compare else None
     out = check_output_dir(args.output)
     n_figures = 4
     with progress_bar(1 + (bar_vehicle is not None) + n_figures, "ride") as bar:
@@ -113,6 +113,8 @@ def cmd_ride_limit(args) -> int:
     classes = [c.strip() for c in args.classes.split(",")]
     if not all(classes):
         raise HydrogasError(f"--classes {args.classes!r}: an empty item in the list")
+    if len({c.upper() for c in classes}) != len(classes):
+        raise HydrogasError(f"--classes {args.classes!r}: a class is given twice")
     if not (isinstance(args.points, int) and args.points >= 2):
         raise HydrogasError(f"--points: must be at least 2, got {args.points}")
     speeds = sorted(speed_si(s) for s in parse_speeds(args.speeds, args.points))
@@ -120,7 +122,7 @@ def cmd_ride_limit(args) -> int:
     for c in classes:
         ISO8608(c)  # an unknown class fails here, before any work
     body = weighting(args.absorbed_power)
-    Job(vehicle, ISO8608(classes[0]), speeds[-1], d, args.seed, rate).check()
+    Job(vehicle, ISO8608(classes[0]), speeds[-1], d, args.seed, rate, settle=settle).check()  # the shortest run
     out = check_output_dir(args.output)
     rides = len(classes) * len(speeds)
     with progress_bar(rides + 1, "ride-limit") as bar:

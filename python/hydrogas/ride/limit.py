@@ -66,6 +66,8 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
     import pandas as pd
 
     body = weighting(body)
+    if not (isinstance(limit_w, (int, float)) and math.isfinite(limit_w) and limit_w > 0):
+        raise ExcitationError(f"limit_w: must be a positive number of watts, got {limit_w!r}")
     v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
     roads = [ISO8608(c, seed=seed) for c in classes]
     if not roads:

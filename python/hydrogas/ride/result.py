@@ -110,7 +110,9 @@ class RideResult:
         return self.vehicle.n_stations
 
     def station(self, i: int) -> dict:
-        """Station ``i``'s series, without the suffix."""
+        """Station ``i``'s series (0-based, as the columns' suffix), without the suffix."""
+        if not (isinstance(i, (int, np.integer)) and not isinstance(i, bool) and 0 <= i < self.n_stations):
+            raise ParameterError(f"station: {i!r} is not a station of {self.vehicle.name} (0 to {self.n_stations - 1})", "station")
         return {c: self.data[f"{c}_{i}"] for c in STATION_COLUMNS if f"{c}_{i}" in self.data}
 
     @cached_property

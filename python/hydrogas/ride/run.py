@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Callable, Sequence
 
 import numpy as np
@@ -18,6 +19,8 @@ from ..validity import warn_if_invalid, warn_points
 #: Samples a second of the series (Hz): above twice the ISO 2631-1 band limit (100 Hz)
 #: would need more; 200 Hz keeps every weighting's band up to 80 Hz below Nyquist.
 DEFAULT_SAMPLE_RATE = 200.0
+#: The top of the ISO 2631-1 weightings' band (Hz).
+WEIGHTING_BAND = 80.0
 #: Road generated beyond the run (m), so that the rear station never runs off its end.
 ROAD_MARGIN = 10.0
 #: Series a `ride_batch` call holds at once before it hands them over (bytes).
@@ -36,6 +39,26 @@ def distance_si(distance) -> float:
     if not d > 0:
         raise ExcitationError(f"distance: must be positive, got {distance!r}")
     return d
+
+
+def sample_rate_si(rate) -> float:
+    r = to_si(rate, "Hz", "sample_rate")
+    if not (math.isfinite(r) and r > 0):
+        raise ParameterError(f"sample_rate: must be positive, got {rate!r}", "sample_rate")
+    if r < 2 * WEIGHTING_BAND:
+        warnings.warn(f"sample_rate: {r:g} Hz samples the seat below twice ISO 2631-1's {WEIGHTING_BAND:g} Hz band: "
+                      f"its weighted measures miss the band above {r / 2:g} Hz", stacklevel=4)
+    return r
+
+
+def settle_si(settle, duration: float) -> float:
+    """The time the measures leave out (s), checked against the run's ``duration``."""
+    t = to_si(settle, "s", "settle")
+    if not (math.isfinite(t) and t >= 0):
+        raise ParameterError(f"settle: must be zero or positive, got {settle!r}", "settle")
+    if t >= duration:
+        raise ParameterError(f"settle: {t:g} s leaves nothing of a {duration:.4g} s run", "settle")
+    return t
 
 
 def _road(road, seed) -> Road:
@@ -65,24 +88,24 @@ def sample_times(speed: float, distance: float, sample_rate: float) -> np.ndarra
 class Job:
     """One ride, checked and ready for the core: vehicle, road dict, speed, times."""
 
-    def __init__(self, vehicle, road, speed, distance, seed=None, sample_rate=DEFAULT_SAMPLE_RATE, suspension=None):
+    def __init__(self, vehicle, road, speed, distance, seed=None, sample_rate=DEFAULT_SAMPLE_RATE, suspension=None,
+                 settle=0.0):
         self.vehicle = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
         self.road = _road(road, seed)
         self.speed = speed_si(speed)
         self.distance = distance_si(distance)
-        if not (isinstance(sample_rate, (int, float)) and sample_rate > 0):
-            raise ParameterError(f"sample_rate: must be positive, got {sample_rate!r}", "sample_rate")
-        self.sample_rate = float(sample_rate)
+        self.sample_rate = sample_rate_si(sample_rate)
         self.times = sample_times(self.speed, self.distance, self.sample_rate)
+        self.settle = settle_si(settle, float(self.times[-1]))
         self.road_spec = self.road.to_spec(length=self.distance + wheelbase(self.vehicle) + ROAD_MARGIN)
 
     def check(self) -> "Job":
         self.vehicle.check()
         return self
 
-    def result(self, data: dict, settle: float) -> RideResult:
+    def result(self, data: dict) -> RideResult:
         meta = data.pop("meta", {}) or {}
-        return RideResult(data, self.vehicle, self.road, self.speed, self.distance, self.sample_rate, meta, settle)
+        return RideResult(data, self.vehicle, self.road, self.speed, self.distance, self.sample_rate, meta, self.settle)
 
 
 def _settings(solver) -> tuple:
@@ -149,7 +172,7 @@ def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: in
     """
     from .. import _core
 
-    job = Job(vehicle, road, speed, distance, seed, sample_rate, suspension)
+    job = Job(vehicle, road, speed, distance, seed, sample_rate, suspension, settle)
     wanted, recorded = _kept(columns, job.vehicle.n_stations)
     job.check()
     rtol, atol, method, budget = _settings(solver)
@@ -158,9 +181,16 @@ def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: in
         data = _core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, rtol, atol, method, budget, recorded)
     except HydrogasError as exc:
         raise type(exc)(f"{where}: {exc}") from None
-    result = _trim(job.result(data, settle), wanted)
+    result = _trim(job.result(data), wanted)
     warn_if_invalid(result, where)
     return result
+
+
+def _job(item, k: int) -> tuple:
+    """A batch's ``(road, speed, distance)``."""
+    if not (isinstance(item, (tuple, list)) and len(item) == 3):
+        raise ExcitationError(f"jobs[{k}]: expected (road, speed, distance), got {item!r:.80}")
+    return tuple(item)
 
 
 def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None = None,
@@ -181,7 +211,7 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
     if not jobs:
         raise ExcitationError("jobs: the list is empty")
     v = load_vehicle(vehicle, suspension=suspension) if not isinstance(vehicle, Vehicle) or suspension else vehicle
-    prepared = [Job(v, road, speed, distance, seed, sample_rate) for road, speed, distance in jobs]
+    prepared = [Job(v, *_job(item, k), seed=seed, sample_rate=sample_rate, settle=settle) for k, item in enumerate(jobs)]
     wanted, recorded = _kept(columns, v.n_stations, measures)
     v.check()
     rtol, atol, method, budget = _settings(solver)
@@ -207,7 +237,7 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
     for chunk in chunks:
         got = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in chunk], rtol, atol, method, budget, recorded,
                                one_ended if progress else None)
-        raw += [item if isinstance(item, BaseException) else _trim(job.result(item, settle), wanted, measures)
+        raw += [item if isinstance(item, BaseException) else _trim(job.result(item), wanted, measures)
                 for job, item in zip(chunk, got)]
     out = []
     for job, item in zip(prepared, raw):

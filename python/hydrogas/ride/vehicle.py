@@ -436,6 +436,8 @@ def load_vehicle(vehicle: "str | Path | Vehicle" = "bmr-pitch", overrides: Mappi
     data, text = read_toml(path, label, "vehicle file")
     loc = _Locator(text, label)
     stations = data.get("station", [])
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise ParameterError(f"overrides: expected a mapping of path to value ({{'hull.mass': '20 t'}}), got {overrides!r:.80}")
     if overrides:
         data = _apply_overrides(data, overrides, len(stations) if isinstance(stations, list) else 0)
     if suspension is not None:

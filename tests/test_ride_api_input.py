@@ -1,0 +1,59 @@
+"""The ride API's bad input: each one `HydrogasError` naming the argument, before any work
+(the command line's are in tests/corpus/ride.toml)."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+import hydrogas as hg
+from hydrogas.errors import HydrogasError
+
+RUN = ("bmr-quarter", "sine:20mm:4m", "20 km/h", "100 m")  # 18 s of ride
+
+
+@pytest.mark.parametrize("settle, words", [(-2, "settle: must be zero or positive"), (math.nan, "settle: must be a finite number"),
+                                           ("3 kg", "settle"), (18.0, "settle: 18 s leaves nothing of a 18 s run")])
+def test_a_settle_that_is_not_a_time_inside_the_run(settle, words):
+    with pytest.raises(HydrogasError, match=words):
+        hg.ride(*RUN, settle=settle)
+
+
+def test_settle_and_sample_rate_take_units_and_a_settle_leaves_its_seconds_out():
+    a = hg.ride(*RUN, settle="2 s", sample_rate="400 Hz")
+    b = hg.ride(*RUN, settle=2.0, sample_rate=400)
+    assert a.settle == 2.0 and a.sample_rate == 400.0
+    assert a.measures["seat_weighted_rms"] == b.measures["seat_weighted_rms"]
+    # The same ride measured whole differs: the settle really leaves the start out.
+    assert hg.ride(*RUN, sample_rate=400).measures["seat_weighted_rms"] != a.measures["seat_weighted_rms"]
+
+
+def test_a_sample_rate_below_the_weightings_band_is_warned_of():
+    with pytest.warns(UserWarning, match="below twice ISO 2631-1's 80 Hz band"):
+        hg.ride(*RUN, sample_rate=50)
+
+
+def test_a_batch_job_of_the_wrong_shape_is_named_before_any_ride():
+    with pytest.raises(HydrogasError, match=r"jobs\[1\]: expected \(road, speed, distance\)"):
+        hg.ride_batch("bmr-quarter", [RUN[1:], ("sine:20mm:4m", "20 km/h")])
+
+
+def test_overrides_must_be_a_mapping():
+    with pytest.raises(HydrogasError, match="overrides: expected a mapping"):
+        hg.load_vehicle("bmr-quarter", overrides=["hull.mass=5t"])
+
+
+def test_a_bad_power_limit_is_refused_before_the_batch():
+    start = time.process_time()
+    with pytest.raises(HydrogasError, match="limit_w: must be a positive number of watts"):
+        hg.ride_limit("bmr-pitch", ["C", "D", "E", "F"], None, "1 km", limit_w="6 W")
+    assert time.process_time() - start < 5  # 48 rides of 1 km would take far longer
+
+
+def test_station_takes_a_stations_index_only():
+    res = hg.ride("bmr-pitch", "sine:20mm:4m", "20 km/h", "20 m")
+    np.testing.assert_array_equal(res.station(5)["wheel_travel"], res.data["wheel_travel_5"])
+    for bad in (6, -1, 1.0, None, "1"):
+        with pytest.raises(HydrogasError, match="is not a station of bmr-pitch"):
+            res.station(bad)
