@@ -57,3 +57,27 @@ def test_station_takes_a_stations_index_only():
     for bad in (6, -1, 1.0, None, "1"):
         with pytest.raises(HydrogasError, match="is not a station of bmr-pitch"):
             res.station(bad)
+
+
+def test_a_rides_files_and_frames_say_what_ran(tmp_path):
+    from hydrogas.ride.report import write_ride
+
+    res = hg.ride(hg.load_vehicle("bmr-quarter", overrides={"hull.mass": "6 t"}), "iso8608:D", "30 km/h", "60 m", seed=3,
+                  solver={"rtol": 1e-4}, settle="1 s")
+    write_ride(res, tmp_path)
+    summary = hg.load_table(tmp_path / "summary.csv")
+    series = hg.load_table(tmp_path / "series.parquet")
+    for attrs in (summary.attrs, series.attrs, res.to_pandas().attrs):
+        assert attrs["overrides"] == {"hull.mass": "6 t"} and attrs["vehicle"] == "bmr-quarter" and attrs["road_seed"] == 3
+        assert attrs["solver"] == {"method": "RODAS4", "rtol": 1e-4, "atol": 1e-6, "step_budget": 5_000_000}
+        assert attrs["settle"] == 1.0 and attrs["sample_rate"] == 200.0 and attrs["station_units"][0]["model"] == "paper"
+    assert series.attrs["units"]["wheel_travel_0"] == "m" and series.attrs["units"]["seat_acc"] == "m/s^2"
+    assert summary["seat_weighted_rms"].iloc[0] == pytest.approx(res.measures["seat_weighted_rms"], rel=1e-9)
+
+
+def test_ride_limits_table_keeps_its_columns_when_every_ride_fails():
+    limit = hg.ride_limit("bmr-quarter", ["H"], ["20 km/h", "30 km/h"], "200 m")  # the paper model's chamber drains
+    assert limit.table["absorbed_power"].isna().all() and limit.table["invalid_reason"].str.contains("solver stopped").all()
+    full = hg.ride_limit("bmr-quarter", ["C"], ["10 km/h", "20 km/h"], "100 m")
+    assert list(limit.table.columns) == list(full.table.columns)
+    assert limit.table.attrs["classes"] == ["H"] and full.table.attrs["vehicle"] == "bmr-quarter"

@@ -20,7 +20,7 @@ def test_ride_writes_series_summary_figures_and_report(tmp_path):
     for stem in ("seat_acceleration", "histograms", "unit_loops", "fig1_wheel_force"):
         assert {f"{stem}.png", f"{stem}.svg"} <= names
     assert {"series.parquet", "series_torsion_bar.parquet", "summary.csv", "report.html"} <= names
-    summary = pd.read_csv(out / "summary.csv")
+    summary = pd.read_csv(out / "summary.csv", comment="#")
     assert list(summary["suspension"]) == ["unit", "torsion-bar"]
     series = pd.read_parquet(out / "series.parquet")
     assert {"time", "seat_acc", "hull_pitch", "wheel_travel_5", "unit_force_0", "tyre_force_3"} <= set(series.columns)
@@ -34,10 +34,10 @@ def test_ride_limit_writes_the_table_and_the_limit_speeds(tmp_path):
     r = run("ride-limit", "--vehicle", "bmr-quarter", "--classes", "D,F", "--speeds", "10..40km/h", "--points", "3",
             "--distance", "150m", "--output", str(out))
     assert r.returncode == 0, r.stderr
-    table = pd.read_csv(out / "ride_limit.csv")
+    table = pd.read_csv(out / "ride_limit.csv", comment="#")
     assert len(table) == 6 and set(table["road_class"]) == {"D", "F"}
     assert list(table["speed"][:3] * 3.6) == pytest.approx([10, 25, 40])
-    limits = pd.read_csv(out / "limit_speeds.csv")
+    limits = pd.read_csv(out / "limit_speeds.csv", comment="#")
     assert list(limits["road_class"]) == ["D", "F"]
     # Rougher roads absorb more at the same speed.
     d, f = (table[table["road_class"] == c]["absorbed_power"].to_numpy() for c in "DF")
@@ -102,7 +102,7 @@ def test_ride_limit_marks_a_drained_chamber_as_a_failed_point_with_its_reason_an
     r = run("ride-limit", "--vehicle", "bmr-pitch", "--classes", "F", "--speeds", "20..25km/h", "--points", "2",
             "--distance", "1km", "--output", str(out))
     assert r.returncode == 0, r.stderr
-    table = pd.read_csv(out / "ride_limit.csv")
+    table = pd.read_csv(out / "ride_limit.csv", comment="#")
     assert len(table) == 2 and not table["valid"].any() and table["absorbed_power"].isna().all()
     for reason in table["invalid_reason"]:
         assert "solver stopped at t = " in reason and "compression chamber volume went to zero" in reason, reason

@@ -554,5 +554,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nitrogen_range, m)?)?;
     m.add_function(wrap_pyfunction!(solver_methods, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // A ride's solver defaults, for the record of what ran (hydrogas.ride.run).
+    let ride = hydrogas_core::vehicle::RideOptions::default();
+    m.add("RIDE_DEFAULTS", (ride.method.name, ride.rtol, ride.atol, ride.step_budget))?;
     Ok(())
 }

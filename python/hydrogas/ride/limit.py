@@ -10,6 +10,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import ExcitationError
+from ..tables import _plain
 from .absorbed_power import DEFAULT_BODY, LIMIT_W, weighting
 from .road import ISO8608
 from .run import DEFAULT_SAMPLE_RATE, distance_si, ride_batch, speed_si
@@ -98,13 +99,33 @@ def ride_limit(vehicle: "Vehicle | str", classes: Sequence[str] = ("C", "D", "E"
                         "seat_vdv": m["seat_vdv"], "comfort": m["comfort"], "valid": res.valid,
                         "invalid_reason": res.invalid_reason})
         rows.append(row)
-    table = pd.DataFrame(rows)
+    table = pd.DataFrame(rows, columns=LIMIT_TABLE)  # the same columns however many rides failed
+    table.attrs.update(_plain(_limit_record(v, roads, vs, d, seed, sample_rate, settle, limit_w, body, solver)))
     limits = []
     for road in roads:
         part = table[table["road_class"] == road.road_class]
         speed, note = limit_speed(part["speed"].to_numpy(), part["absorbed_power"].to_numpy(), limit_w)
         limits.append({"road_class": road.road_class, "gd0": road.g_d0, "limit_speed": speed, "note": note})
-    return RideLimit(table, pd.DataFrame(limits), v, limit_w, getattr(body, "name", "custom"))
+    limits = pd.DataFrame(limits)
+    limits.attrs.update(table.attrs)
+    return RideLimit(table, limits, v, limit_w, getattr(body, "name", "custom"))
+
+
+#: ride_limit.csv's columns.
+LIMIT_TABLE = ["road_class", "speed", "absorbed_power", "absorbed_power_chrono", "seat_weighted_rms", "seat_vdv", "comfort",
+               "valid", "invalid_reason"]
+
+
+def _limit_record(v, roads, speeds, distance, seed, sample_rate, settle, limit_w, body, solver) -> dict:
+    from .. import __version__
+    from ..quantities import to_si
+    from .run import _settings, _solver_record
+
+    return {"hydrogas_version": __version__, "vehicle": v.name, "vehicle_source": v.source, "overrides": dict(v.overrides),
+            "suspension": v.suspension, "classes": [r.road_class for r in roads], "seed": seed, "speeds": list(speeds),
+            "distance": distance, "sample_rate": to_si(sample_rate, "Hz", "sample_rate"), "settle": to_si(settle, "s", "settle"),
+            "limit_w": limit_w,
+            "weighting": getattr(body, "name", "custom"), "solver": _solver_record(*_settings(solver))}
 
 
 __all__ = ["RideLimit", "limit_speed", "ride_limit"]

@@ -102,7 +102,10 @@ def write_ride(result: RideResult, directory: "str | Path", bar: RideResult | No
         if bar is not None:
             written.append(bar.to_parquet(out / "series_torsion_bar.parquet", columns=series))
             frames.append(bar.summary)
-        write_csv(pd.concat(frames, ignore_index=True), out / "summary.csv")
+        table = pd.concat(frames, ignore_index=True)
+        # The run's record; the twin's row differs from it only in its suspension.
+        table.attrs = {**frames[0].attrs, **({"rows": "the vehicle on its units, then its torsion-bar twin"} if bar is not None else {})}
+        write_csv(table, out / "summary.csv")
         written.append(out / "summary.csv")
         embedded = []
         for stem, title, caption, make in ride_figures(result, bar):

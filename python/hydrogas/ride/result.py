@@ -10,7 +10,7 @@ import numpy as np
 
 from ..columns import RIDE_HULL_SERIES, RIDE_STATION_SERIES
 from ..errors import ParameterError
-from ..files import write_atomic
+from ..tables import _plain, write_parquet, xarray_attrs
 from ..validity import reason
 from .measures import flat, ride_measures
 
@@ -146,6 +146,41 @@ class RideResult:
     def __repr__(self) -> str:
         return f"<RideResult {'; '.join(self.describe())}; {len(self)} samples at {self.sample_rate:g} Hz>"
 
+    def metadata(self) -> dict:
+        """What the ride was: hydrogas version, vehicle (file, overrides, suspension, each
+        station's unit), road, speed, distance, sampling, settle, solver and validity
+        (JSON-safe); the header of its CSV files, its Parquet's and frames' ``attrs``."""
+        from .. import __version__
+
+        v = self.vehicle
+        units = [None if u is None else {"unit": u.name, "model": u.model, "gas_model": u.gas, "source": u.source,
+                                         "overrides": dict(u.overrides)} for u in v.units]
+        return {
+            "hydrogas_version": __version__,
+            "vehicle": v.name,
+            "vehicle_source": v.source,
+            "overrides": dict(getattr(v, "overrides", {})),
+            "suspension": v.suspension,
+            "station_units": units,
+            "road": self.road.label(),
+            "road_seed": getattr(self.road, "seed", None),
+            "speed": self.speed,
+            "distance": self.distance,
+            "sample_rate": self.sample_rate,
+            "settle": self.settle,
+            "solver": self.meta.get("solver", {}),
+            "valid": self.valid,
+            "invalid_reason": self.invalid_reason or None,
+        }
+
+    def units(self) -> dict:
+        """Each series' unit (SI)."""
+        out = {}
+        for c in self.columns():
+            base, _, tail = c.rpartition("_")
+            out[c] = UNITS.get(c, UNITS.get(base, "") if tail.isdigit() else "")
+        return out
+
     def _settings_row(self) -> dict:
         return {"vehicle": self.vehicle.name, "suspension": self.vehicle.suspension, "road": self.road.label(),
                 "speed": self.speed, "distance": self.distance, "duration": float(self.data["time"][-1]),
@@ -156,7 +191,9 @@ class RideResult:
         """A one-row DataFrame: the run's settings and every measure (per station suffixed _i)."""
         import pandas as pd
 
-        return pd.DataFrame([{**self._settings_row(), **flat(self.measures)}])
+        frame = pd.DataFrame([{**self._settings_row(), **flat(self.measures)}])
+        frame.attrs.update(_plain(self.metadata()))
+        return frame
 
     def columns(self) -> list[str]:
         return [k for k, v in self.data.items() if np.ndim(v) == 1]
@@ -165,7 +202,9 @@ class RideResult:
         """A DataFrame of every series (SI; per station suffixed _i)."""
         import pandas as pd
 
-        return pd.DataFrame({k: self.data[k] for k in self.columns()})
+        frame = pd.DataFrame({k: self.data[k] for k in self.columns()})
+        frame.attrs.update(_plain({**self.metadata(), "units": self.units()}))
+        return frame
 
     def to_xarray(self):
         """An xarray Dataset: the hull's series on ``time``, the stations' on ``(time, station)``."""
@@ -185,7 +224,7 @@ class RideResult:
             names = [f"{c}_{i}" for i in range(self.n_stations)]
             if all(n in self.data for n in names):
                 variables[c] = (("time", "station"), np.column_stack([self.data[n] for n in names]), {"units": UNITS.get(c, "")})
-        attrs = {k: (str(v) if not isinstance(v, (int, float)) else v) for k, v in self._settings_row().items()}
+        attrs = xarray_attrs(self.metadata())
         return xr.Dataset(variables, coords=coords, attrs=attrs)
 
     def to_parquet(self, path: "str | Path", columns=None) -> Path:
@@ -193,8 +232,10 @@ class RideResult:
         Parquet file, whole or not at all."""
         frame = self.to_pandas()
         if columns is not None:
+            attrs = frame.attrs
             frame = frame[[c for c in select_columns(columns, self.n_stations) if c in frame.columns]]
-        return write_atomic(path, lambda tmp: frame.to_parquet(tmp, index=False))
+            frame.attrs = {**attrs, "units": {c: attrs["units"][c] for c in frame.columns}}
+        return write_parquet(frame, path)
 
 
 __all__ = ["HULL_COLUMNS", "RideResult", "STATION_COLUMNS", "UNITS", "measure_columns", "select_columns"]

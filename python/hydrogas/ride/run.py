@@ -103,8 +103,8 @@ class Job:
         self.vehicle.check()
         return self
 
-    def result(self, data: dict) -> RideResult:
-        meta = data.pop("meta", {}) or {}
+    def result(self, data: dict, solver: dict | None = None) -> RideResult:
+        meta = dict(data.pop("meta", {}) or {}, solver=solver or {})
         return RideResult(data, self.vehicle, self.road, self.speed, self.distance, self.sample_rate, meta, self.settle)
 
 
@@ -122,6 +122,15 @@ def _settings(solver) -> tuple:
         SolverSettings(**solver)  # the same checks
         return solver.get("rtol"), solver.get("atol"), solver.get("method"), solver.get("step_budget")
     raise HydrogasError(f"solver: expected SolverSettings or a dict of its fields, got {solver!r}")
+
+
+def _solver_record(rtol, atol, method, budget) -> dict:
+    """What the integrator ran with: the settings given, the core's ride defaults for the rest."""
+    from .. import _core
+
+    d_method, d_rtol, d_atol, d_budget = _core.RIDE_DEFAULTS
+    return {"method": method or d_method, "rtol": d_rtol if rtol is None else rtol, "atol": d_atol if atol is None else atol,
+            "step_budget": d_budget if budget is None else budget}
 
 
 def _kept(columns, n_stations: int, measures: bool = True) -> tuple[list[str] | None, list[str] | None]:
@@ -181,7 +190,7 @@ def ride(vehicle: "Vehicle | str", road: "Road | str", speed, distance, seed: in
         data = _core.ride(job.vehicle.core, job.road_spec, job.speed, job.times, rtol, atol, method, budget, recorded)
     except HydrogasError as exc:
         raise type(exc)(f"{where}: {exc}") from None
-    result = _trim(job.result(data), wanted)
+    result = _trim(job.result(data, _solver_record(rtol, atol, method, budget)), wanted)
     warn_if_invalid(result, where)
     return result
 
@@ -227,6 +236,7 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
         current.append(job)
         size += need
     chunks.append(current)
+    record = _solver_record(rtol, atol, method, budget)
     raw = []
     ended = [0]
 
@@ -237,7 +247,7 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
     for chunk in chunks:
         got = _core.ride_batch(v.core, [(j.road_spec, j.speed, j.times) for j in chunk], rtol, atol, method, budget, recorded,
                                one_ended if progress else None)
-        raw += [item if isinstance(item, BaseException) else _trim(job.result(item), wanted, measures)
+        raw += [item if isinstance(item, BaseException) else _trim(job.result(item, record), wanted, measures)
                 for job, item in zip(chunk, got)]
     out = []
     for job, item in zip(prepared, raw):

@@ -180,6 +180,8 @@ class Vehicle:
         self._raw_stations = stations or []
         self._core_vehicle = None
         self._static = None
+        #: The overrides the vehicle was loaded with (path -> value as given), for the record.
+        self.overrides: dict[str, str] = {}
 
     @classmethod
     def from_spec(cls, spec: dict, units: list[Unit | None] | None = None, description: str = "") -> "Vehicle":
@@ -291,8 +293,10 @@ class Vehicle:
         return torsion_bar_vehicle(self)
 
     def _copy(self, spec: dict, suspension: str) -> "Vehicle":
-        return Vehicle(spec, self.units, description=self.description, source=self.source, locator=self._locator,
+        twin = Vehicle(spec, self.units, description=self.description, source=self.source, locator=self._locator,
                        suspension=suspension, torsion=self.torsion, stations=self._raw_stations)
+        twin.overrides = dict(self.overrides)
+        return twin
 
 
 def unit_suspension(unit: Unit) -> dict:
@@ -442,7 +446,9 @@ def load_vehicle(vehicle: "str | Path | Vehicle" = "bmr-pitch", overrides: Mappi
         data = _apply_overrides(data, overrides, len(stations) if isinstance(stations, list) else 0)
     if suspension is not None:
         data["suspension"] = suspension
-    return _build(data, loc, path.parent, label, name if name in BUILT_IN else path.stem)
+    vehicle = _build(data, loc, path.parent, label, name if name in BUILT_IN else path.stem)
+    vehicle.overrides = {k: str(v) for k, v in (overrides or {}).items()}
+    return vehicle
 
 
 def _check_keys(table: dict, known: Mapping[str, Any], path: tuple, loc: _Locator, what: str) -> None:
