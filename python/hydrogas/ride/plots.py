@@ -64,7 +64,7 @@ def plot_histograms(result: RideResult):
     for ax in (aw, at):
         ax.set_ylabel("samples")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper right")  # a fixed place: "best" searches every sample
     aw.set_title("Working space")
     at.set_title("Road holding")
     return fig
@@ -141,7 +141,7 @@ def plot_fig1(result: RideResult, i: int = 0, bar: RideResult | None = None):
     ax.set_ylabel("wheel force [kN] (unit force x motion ratio, up on the hull +)")
     ax.set_title(f"Wheel force against wheel travel, station {name} (the paper's Fig. 1 through the arm)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")  # the curves rise to the right
     return fig
 
 
@@ -175,7 +175,7 @@ def plot_ride_limit(limit):
     for ax in (ap, ar):
         ax.set_xlabel("speed [km/h]")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, loc="upper left")  # both rise with speed
     ap.set_title(f"Absorbed power against speed ({limit.vehicle.name}, {limit.vehicle.suspension})")
     ar.set_title("Weighted r.m.s. against speed")
     return fig
