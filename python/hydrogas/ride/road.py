@@ -58,6 +58,10 @@ class Road:
     def label(self) -> str:
         return self.kind
 
+    def check_reach(self, reach: float) -> None:
+        """Fails (`ExcitationError`) where the road has nothing for a run whose front station
+        covers 0 to ``reach`` (m): an obstacle past it, a profile that ends before it."""
+
     def elevation(self, distance) -> np.ndarray:
         """The road's elevation (m) at ``distance`` (m), computed by the core's own road."""
         from .. import _core
@@ -161,6 +165,11 @@ class _Obstacle(Road):
 
     def to_spec(self, length=None):
         return {"kind": self.kind, "height": self.height, "length": self.length, "start": self.start}
+
+    def check_reach(self, reach):
+        if self.start >= reach:
+            raise ExcitationError(f"{self.kind} start: {self.start:g} m is past the run, whose front station stops at {reach:.4g} m; "
+                                  "start it sooner or ride further")
 
     def label(self):
         return f"{self.kind} {self.height * 1e3:g} mm over {self.length:g} m at {self.start:g} m"
@@ -299,8 +308,15 @@ class Profile(Road):
     def to_spec(self, length=None):
         return {"kind": "profile", "distance": self.distance.tolist(), "elevation": self.elevation.tolist()}
 
+    def check_reach(self, reach):
+        end = float(self.distance[-1])
+        if end < reach:
+            raise ExcitationError(f"{self.source or 'profile'}: it ends at {end:.4g} m, and the run's front station goes on to {reach:.4g} m; "
+                                  "ride a shorter distance or give a longer profile")
+
     def label(self):
-        return f"profile {self.source or ''} ({len(self.distance)} points, {self.distance[-1] - self.distance[0]:g} m)".replace("  ", " ")
+        where = self.source if (self.source or "").startswith("profile") else f"profile {self.source or ''}"
+        return f"{where} ({len(self.distance)} points, {self.distance[-1] - self.distance[0]:g} m)".replace("  ", " ")
 
 
 _FORMS = {

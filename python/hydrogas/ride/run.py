@@ -97,6 +97,7 @@ class Job:
         self.sample_rate = sample_rate_si(sample_rate)
         self.times = sample_times(self.speed, self.distance, self.sample_rate)
         self.settle = settle_si(settle, float(self.times[-1]))
+        self.road.check_reach(self.distance)  # the front station's last point (docs/vehicle.md section 2)
         self.road_spec = self.road.to_spec(length=self.distance + wheelbase(self.vehicle) + ROAD_MARGIN)
 
     def check(self) -> "Job":
