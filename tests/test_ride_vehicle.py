@@ -132,6 +132,15 @@ def test_a_units_parameter_by_path_as_the_readme_and_sweeps_spell_it(tmp_path):
         load_vehicle(write(tmp_path, GOOD), overrides={"station[0].set.gas.presure": "12 MPa"})
 
 
+def test_an_overriding_unit_file_is_found_from_the_working_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mine.toml").write_text('base = "bmr"\n[gas]\npressure = "12 MPa"\n')
+    v = load_vehicle("bmr-quarter", overrides={"station[0].unit": "mine.toml"})  # not the built-in's folder
+    assert v.spec["stations"][0]["suspension"]["values"]["gas.pressure"] == 12e6
+    with pytest.raises(ParameterError, match="did you mean 'bmr'"):
+        load_vehicle("bmr-quarter", overrides={"station[0].unit": "bmrr"})
+
+
 def test_arm_motion_ratio_is_the_derivative_of_the_unit_length():
     arm = TrailingArm(0.5, math.radians(20), (-0.35, 0.35), 0.3)
     for w in (-0.12, -0.05, 0.0, 0.04, 0.1):

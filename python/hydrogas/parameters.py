@@ -413,8 +413,12 @@ def _locate(name: str, relative_to: Path | None = None) -> tuple[Path, str]:
     if relative_to is not None and not path.is_absolute():
         path = relative_to / path
     if not path.is_file():
+        import difflib
+
         known = ", ".join(available_units())
-        raise ParameterError(f"unit '{name}': neither a built-in unit ({known}) nor a parameter file")
+        near = difflib.get_close_matches(Path(name).name, available_units(), n=1)
+        hint = f" (did you mean '{near[0]}'?)" if near else ""
+        raise ParameterError(f"unit '{name}': neither a built-in unit ({known}) nor a parameter file{hint}")
     return path, str(path)
 
 

@@ -378,6 +378,16 @@ def _core_key_to_file(key: str) -> tuple:
     return parts
 
 
+def _from_here(path: str, value):
+    """An overriding unit file is the user's, so it is found from the working folder (a file's
+    own ``unit`` from the vehicle file's folder)."""
+    if path.rsplit(".", 1)[-1] == "unit" and isinstance(value, str) and value not in UNIT_FILES:
+        here = Path(value).expanduser()
+        if here.is_file():
+            return str(here.resolve())
+    return value
+
+
 def _override_path(path: str) -> tuple[list[str], str]:
     """The tables and the key of a dotted path; past a ``set`` table the rest is one key, a
     unit parameter's own dotted name (``station_defaults.set.gas.pressure``)."""
@@ -443,6 +453,7 @@ def load_vehicle(vehicle: "str | Path | Vehicle" = "bmr-pitch", overrides: Mappi
     if overrides is not None and not isinstance(overrides, Mapping):
         raise ParameterError(f"overrides: expected a mapping of path to value ({{'hull.mass': '20 t'}}), got {overrides!r:.80}")
     if overrides:
+        overrides = {k: _from_here(k, v) for k, v in overrides.items()}
         data = _apply_overrides(data, overrides, len(stations) if isinstance(stations, list) else 0)
     if suspension is not None:
         data["suspension"] = suspension
