@@ -74,7 +74,8 @@ def main() -> None:
     print(f"ride-limit, 4 classes x 12 speeds x 1 km on bmr-pitch ({simulated:.0f} s of ride) on {os.cpu_count()} cores: "
           f"{t:.2f} s wall, {CPU[-1]:.1f} s CPU (budget 30 s wall)")
     for _, r in limit.limits.iterrows():
-        print(f"  class {r['road_class']}: 6 W at {r['limit_speed'] * 3.6:.3g} km/h {r['note']}")
+        where = f"at {r['limit_speed'] * 3.6:.3g} km/h" if r["limit_speed"] == r["limit_speed"] else f"not reached: {r['note']}"
+        print(f"  class {r['road_class']}: 6 W {where}")
     # None where 6 W is not reached (the note says why), so that the file is strict JSON
     results["limit_speeds_km_h"] = {r["road_class"]: (r["limit_speed"] * 3.6 if r["limit_speed"] == r["limit_speed"] else None)
                                     for _, r in limit.limits.iterrows()}

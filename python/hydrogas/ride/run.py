@@ -258,8 +258,9 @@ def ride_batch(vehicle: "Vehicle | str", jobs: Sequence[tuple], seed: int | None
             out.append(item)
             continue
         out.append(item)
-    warn_points([(f"{j.road.label()} at {j.speed * 3.6:.3g} km/h", r) for j, r in zip(prepared, out)
-                 if not isinstance(r, BaseException)], f"rides of {v.name} ({v.suspension})")
+    # Counted out of every ride; one that failed is the caller's to report, not a validity warning.
+    warn_points([(f"{j.road.label()} at {j.speed * 3.6:.3g} km/h", None if isinstance(r, BaseException) else r)
+                 for j, r in zip(prepared, out)], f"rides of {v.name} ({v.suspension})")
     return out
 
 
