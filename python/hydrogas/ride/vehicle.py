@@ -574,6 +574,9 @@ def _build(data: dict, loc: _Locator, folder: Path, label: str, default_name: st
             return ("station", i) if key in st["__own__"] else ("station_defaults",)
 
         sname = _string(st, "name", p("name"), loc, default=str(i + 1)) if "name" in st else str(i + 1)
+        if sname in {sp["name"] for sp in specs}:
+            raise ParameterError(f"{loc.where(p('name') + ('name',))}: station[{i}].name: '{sname}' names another station too "
+                                 "(the series and figures tell stations apart by name)", f"station[{i}].name")
         position = _quantity(st, "position", "m", p("position"), loc, default=cg if len(stations) == 1 else None)
         if length > 0 and not 0 <= position <= length:
             raise ParameterError(f"{loc.where(p('position') + ('position',))}: station[{i}].position: {position:g} m behind the front is outside the hull (0 to {length:g} m)", f"station[{i}].position")
