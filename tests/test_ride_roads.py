@@ -98,3 +98,18 @@ def test_a_tyre_contact_length_averages_a_sine_road_by_its_closed_form():
     with pytest.raises(hg.ParameterError) as err:
         hg.load_vehicle("bmr-quarter", overrides={"station_defaults.tyre_contact_length": "-0.1 m"})
     assert "tyre_contact_length: must not be negative" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_profile_too_sparse_for_its_spline_is_warned_of_and_a_dense_one_is_not(tmp_path):
+    import warnings
+
+    sparse = tmp_path / "sparse.csv"
+    sparse.write_text("0,0\n10,0.01\n20,0\n30,0.02\n200,0\n")
+    with pytest.warns(UserWarning, match=r"between its points at 30 and 200 m the road's spline reaches"):
+        hg.ride("bmr-quarter", f"profile:{sparse}", "30 km/h", "150 m", columns=["road_0"])
+    x = np.arange(0.0, 200.0, 0.1)
+    dense = tmp_path / "dense.csv"
+    dense.write_text("".join(f"{a},{0.02 * np.sin(a / 3) + 0.005 * np.sin(2.1 * a)}\n" for a in x))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        hg.ride("bmr-quarter", f"profile:{dense}", "30 km/h", "150 m", columns=["road_0"])

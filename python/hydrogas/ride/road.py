@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
@@ -313,6 +314,25 @@ class Profile(Road):
         if end < reach:
             raise ExcitationError(f"{self.source or 'profile'}: it ends at {end:.4g} m, and the run's front station goes on to {reach:.4g} m; "
                                   "ride a shorter distance or give a longer profile")
+        self._check_spline()
+
+    def _check_spline(self) -> None:
+        """Warns where the core's spline swings well outside the points around it: points too
+        far apart for the road's changes, so that the road between them is the spline's, not the data's."""
+        d, z = self.distance, self.elevation
+        between = (d[:-1, None] + np.array([0.25, 0.5, 0.75]) * np.diff(d)[:, None]).ravel()
+        from .. import _core
+
+        h = np.asarray(_core.road_profile(self.to_spec(), between)["h"])  # `elevation` is the data here
+        lo = np.minimum(z[:-1], z[1:]).repeat(3)
+        hi = np.maximum(z[:-1], z[1:]).repeat(3)
+        span = max(float(np.ptp(z)), 1e-3)
+        out = np.maximum(lo - h, h - hi)
+        k = int(np.argmax(out))
+        if out[k] > 0.1 * span:
+            warnings.warn(f"{self.source or 'profile'}: between its points at {d[k // 3]:.4g} and {d[k // 3 + 1]:.4g} m the road's "
+                          f"spline reaches {h[k]:.4g} m, {out[k]:.3g} m outside them: the points are too far apart for the "
+                          "road's changes (sample it finer)", stacklevel=4)
 
     def label(self):
         where = self.source if (self.source or "").startswith("profile") else f"profile {self.source or ''}"
