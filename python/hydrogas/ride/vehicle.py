@@ -641,6 +641,12 @@ def _build(data: dict, loc: _Locator, folder: Path, label: str, default_name: st
             if stop in st:
                 spec[stop] = _stop(st[stop], p(stop) + (stop,), loc)
         specs.append(spec)
+    if inertia > 0 and not (min(sp["x"] for sp in specs) < 0 < max(sp["x"] for sp in specs)):
+        behind = sorted(cg - sp["x"] for sp in specs)
+        where = loc.where(("hull", "cg")) if "cg" in hull else loc.where(("hull",))
+        raise ParameterError(f"{where}: hull.cg: {cg:g} m behind the front{'' if 'cg' in hull else ' (not given: the front)'} has every "
+                             f"station on one side (stations from {behind[0]:g} to {behind[-1]:g} m behind the front); a hull in "
+                             "pitch needs stations ahead of and behind its CG", "hull.cg")
     spec = {"name": name, "gravity": gravity,
             "hull": {"mass": mass, "pitch_inertia": inertia, "seat_x": cg - seat}, "stations": specs}
     vehicle = Vehicle(spec, units, description=description, source=label, locator=loc, suspension="unit",
