@@ -4,6 +4,7 @@ ride-limited speed over ISO 8608 classes (docs/vehicle.md)."""
 from __future__ import annotations
 
 import re
+import sys
 
 import numpy as np
 
@@ -61,10 +62,15 @@ def _common(args):
 def cmd_ride(args) -> int:
     from ..ride.report import figure_columns, write_ride
     from ..ride.result import select_columns
+    from ..ride.road import ISO8608
     from ..ride.run import Job, ride
 
     vehicle, solver, rate, settle = _common(args)
     job = Job(vehicle, args.road, args.speed, args.distance, args.seed, rate, settle=settle)
+    if args.seed is not None and not isinstance(job.road, ISO8608):
+        print(f"hydrogas: warning: --seed: {job.road.label()} is not random; the seed changes nothing", file=sys.stderr)
+    if args.columns is not None and not args.columns.strip():
+        raise HydrogasError("--columns: empty; name the series to keep (leave the option out to keep every one)")
     # --columns: what series.parquet keeps; the core records those and what the figures and measures read.
     series = select_columns(args.columns, vehicle.n_stations) if args.columns is not None else None
     keep = None if series is None else series + figure_columns(vehicle.n_stations)

@@ -241,7 +241,7 @@ class Profile(Road):
             raise ExcitationError(f"{where}: a distance or elevation is not a finite number")
         if np.any(np.diff(d) <= 0):
             i = int(np.argmax(np.diff(d) <= 0)) + 1
-            raise ExcitationError(f"{where}: distance must increase (row {i + 1} does not)")
+            raise ExcitationError(f"{where}: distance must increase (its point {i + 1} of {len(d)}, at {d[i]:g} m, does not)")
         object.__setattr__(self, "distance", d)
         object.__setattr__(self, "elevation", z)
 
