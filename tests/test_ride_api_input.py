@@ -2,6 +2,7 @@
 (the command line's are in tests/corpus/ride.toml)."""
 
 import math
+import re
 import time
 
 import numpy as np
@@ -81,3 +82,18 @@ def test_ride_limits_table_keeps_its_columns_when_every_ride_fails():
     full = hg.ride_limit("bmr-quarter", ["C"], ["10 km/h", "20 km/h"], "100 m")
     assert list(limit.table.columns) == list(full.table.columns)
     assert limit.table.attrs["classes"] == ["H"] and full.table.attrs["vehicle"] == "bmr-quarter"
+
+
+def test_a_wheel_that_rings_past_the_samples_nyquist_is_warned_of_before_the_ride():
+    import warnings
+
+    from hydrogas.ride.run import Job
+
+    stiff = hg.load_vehicle("bmr-quarter", overrides={"station[*].tyre_stiffness": "1e15 N/m"})
+    ring = math.sqrt(1e15 / stiff.spec["stations"][0]["wheel_mass"]) / (2 * math.pi)
+    with pytest.warns(UserWarning, match=re.escape(f"rings at {ring:.4g} Hz or more, above the 100 Hz that 200 Hz samples show")):
+        Job(stiff, "iso8608:D", "30 km/h", "100 m")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        for name in ("bmr-quarter", "bmr-pitch"):  # their wheels ring near 10 Hz
+            Job(hg.load_vehicle(name), "iso8608:D", "30 km/h", "100 m")

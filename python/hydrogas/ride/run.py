@@ -51,6 +51,19 @@ def sample_rate_si(rate) -> float:
     return r
 
 
+def _warn_if_the_wheels_ring_past_nyquist(vehicle: Vehicle, rate: float) -> None:
+    """A wheel on its tyre rings at least at sqrt(k_t / m_w) / 2 pi; the samples cannot show a
+    ring above half their rate, so the tyre's series (and its measures) would alias it."""
+    for i, st in enumerate(vehicle.spec["stations"]):
+        ring = math.sqrt(st["tyre_stiffness"] / st["wheel_mass"]) / (2 * math.pi)
+        if ring > rate / 2:
+            warnings.warn(f"stations[{i}]: the wheel on its tyre (tyre_stiffness {st['tyre_stiffness']:.4g} N/m, wheel_mass "
+                          f"{st['wheel_mass']:.4g} kg) rings at {ring:.4g} Hz or more, above the {rate / 2:g} Hz that "
+                          f"{rate:g} Hz samples show: the tyre's series and measures alias it (check the tyre, or raise "
+                          "sample_rate)", stacklevel=4)
+            return
+
+
 def settle_si(settle, duration: float) -> float:
     """The time the measures leave out (s), checked against the run's ``duration``."""
     t = to_si(settle, "s", "settle")
@@ -97,6 +110,7 @@ class Job:
         self.sample_rate = sample_rate_si(sample_rate)
         self.times = sample_times(self.speed, self.distance, self.sample_rate)
         self.settle = settle_si(settle, float(self.times[-1]))
+        _warn_if_the_wheels_ring_past_nyquist(self.vehicle, self.sample_rate)
         self.road.check_reach(self.distance)  # the front station's last point (docs/vehicle.md section 2)
         self.road_spec = self.road.to_spec(length=self.distance + wheelbase(self.vehicle) + ROAD_MARGIN)
 

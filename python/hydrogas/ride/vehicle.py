@@ -601,6 +601,9 @@ def _build(data: dict, loc: _Locator, folder: Path, label: str, default_name: st
         units.append(unit)
         mounting_kind = _string(st, "mounting", p("mounting"), loc, MOUNTINGS, default="trailing-arm" if "arm" in st else "direct")
         if mounting_kind == "direct":
+            if "arm" in st["__own__"]:  # an [arm] of its own that direct mounting would leave unread
+                raise ParameterError(f"{loc.where(p('arm') + ('arm',))}: station[{i}].arm: the station is mounted 'direct', "
+                                     "so its arm would be ignored; mount it 'trailing-arm' or leave the arm out", f"station[{i}].arm")
             mounting = {"kind": "direct"}
         else:
             arm = st.get("arm")
