@@ -107,3 +107,16 @@ def test_ride_limit_marks_a_drained_chamber_as_a_failed_point_with_its_reason_an
     for reason in table["invalid_reason"]:
         assert "solver stopped at t = " in reason and "compression chamber volume went to zero" in reason, reason
         assert "state [" not in reason and len(reason) < 200, reason  # one sentence, not the state's tens of values
+
+
+def test_a_speed_range_takes_its_unit_at_either_end_or_both():
+    from hydrogas.cli.ride import parse_speeds
+    from hydrogas.errors import HydrogasError
+    from hydrogas.ride.run import speed_si
+
+    mph = 1609.344 / 3600
+    for text in ("10..20mph", "10mph..20mph", "10 mph .. 20", "1e1..2e1 mph"):
+        assert [speed_si(v) for v in parse_speeds(text, 3)] == pytest.approx([10 * mph, 15 * mph, 20 * mph]), text
+    assert [speed_si(v) for v in parse_speeds("5..60km/h", 12)] == pytest.approx([v / 3.6 for v in range(5, 65, 5)])
+    with pytest.raises(HydrogasError, match="the range's ends in two units"):
+        parse_speeds("10mph..20km/h")

@@ -99,9 +99,14 @@ def cmd_ride(args) -> int:
 
 def parse_speeds(text: str, points: int = 12) -> list[str]:
     """``"5..60km/h"`` -> 12 speeds from 5 to 60 km/h; ``"10,20,30km/h"`` -> those."""
-    m = re.match(r"^\s*([0-9.eE+-]+)\s*\.\.\s*([0-9.eE+-]+)\s*(.*)$", text)
+    m = re.match(r"^\s*([0-9.eE+-]+)\s*([^.\s][^.]*?)?\s*\.\.\s*([0-9.eE+-]+)\s*(.*)$", text)
     if m:
-        lo, hi, unit = float(m.group(1)), float(m.group(2)), m.group(3).strip() or "m/s"
+        lo, hi = float(m.group(1)), float(m.group(3))
+        first, unit = (m.group(2) or "").strip(), m.group(4).strip() or "m/s"
+        if first and first != unit:  # "10mph..20mph" names the unit twice; "10mph..20km/h" is two units
+            if m.group(4).strip():
+                raise HydrogasError(f"--speeds {text!r}: the range's ends in two units ({first}, {unit}); give one")
+            unit = first
         if not hi > lo:
             raise HydrogasError(f"--speeds {text!r}: the range must rise (from {lo:g} to {hi:g})")
         return [f"{v:.10g} {unit}" for v in np.linspace(lo, hi, points)]
