@@ -387,6 +387,16 @@ def _line_of(text: str, dotted: str) -> int | None:
     return None
 
 
+def utf8_text(raw: bytes, label: str, advice: str, error: type = ParameterError) -> str:
+    """An input file's bytes as text (a byte-order mark, as some editors write, accepted); other
+    bytes are one ``error`` naming the file's line and the byte, with ``advice``."""
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise error(f"{label}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); {advice}") from None
+
+
 def read_toml(path: Path, label: str, what: str = "parameter file") -> tuple[dict[str, Any], str]:
     """A TOML input file (``what``: a parameter file, a vehicle file) as its table and its
     text; an unreadable, non-UTF-8 or malformed file is one `ParameterError`."""
@@ -394,12 +404,7 @@ def read_toml(path: Path, label: str, what: str = "parameter file") -> tuple[dic
         raw = path.read_bytes()
     except OSError as exc:
         raise ParameterError(f"{label}: cannot read the {what} ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8-sig")  # a byte-order mark (as some editors write) is accepted
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise ParameterError(f"{label}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
-                             f"save the {what} as UTF-8") from None
+    text = utf8_text(raw, label, f"save the {what} as UTF-8")
     try:
         return tomllib.loads(text), text
     except tomllib.TOMLDecodeError as exc:

@@ -111,7 +111,8 @@ def fig1_curves(vehicle, i: int = 0, n: int = 161):
     s_min, s_max = unit.stroke()
     margin = 1e-6 * (s_max - s_min)
     dense = np.linspace(lo, hi, 8 * n)
-    inside = dense[(unit_travel(dense) > s_min + margin) & (unit_travel(dense) < s_max - margin)]
+    s_dense = unit_travel(dense)
+    inside = dense[(s_dense > s_min + margin) & (s_dense < s_max - margin)]
     w = np.linspace(inside.min(), inside.max(), n)
     s = unit_travel(w)
     mr = vehicle.motion_ratio(i, w)

@@ -159,7 +159,7 @@ class RideResult:
             "hydrogas_version": __version__,
             "vehicle": v.name,
             "vehicle_source": v.source,
-            "overrides": dict(getattr(v, "overrides", {})),
+            "overrides": dict(v.overrides),
             "suspension": v.suspension,
             "station_units": units,
             "road": self.road.label(),

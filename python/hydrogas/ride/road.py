@@ -20,6 +20,7 @@ from typing import Mapping
 import numpy as np
 
 from ..errors import ExcitationError, ParameterError
+from ..parameters import utf8_text
 from ..quantities import to_si
 
 #: ISO 8608's classes by the geometric mean of their band of G_d(n0) (m^3), n0 = 0.1 cycles/m:
@@ -244,6 +245,7 @@ class Profile(Road):
             raise ExcitationError(f"{where}: distance must increase (its point {i + 1} of {len(d)}, at {d[i]:g} m, does not)")
         object.__setattr__(self, "distance", d)
         object.__setattr__(self, "elevation", z)
+        self._check_spline()  # once, by the profile's own data, not again for every run on it
 
     @classmethod
     def from_csv(cls, path, distance: "str | int" = 0, elevation: "str | int" = 1,
@@ -256,12 +258,7 @@ class Profile(Road):
             raw = p.read_bytes()
         except OSError as exc:
             raise ExcitationError(f"profile '{path}': cannot read it ({exc.strerror})") from None
-        try:
-            text = raw.decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            line = raw[: exc.start].count(b"\n") + 1
-            raise ExcitationError(f"profile '{path}':{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); "
-                                  "a profile is a CSV text file") from None
+        text = utf8_text(raw, f"profile '{path}'", "a profile is a CSV text file", ExcitationError)
         rows = [r for r in csv.reader(line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#"))]
         if not rows:
             raise ExcitationError(f"profile '{path}': the file is empty")
@@ -314,7 +311,6 @@ class Profile(Road):
         if end < reach:
             raise ExcitationError(f"{self.source or 'profile'}: it ends at {end:.4g} m, and the run's front station goes on to {reach:.4g} m; "
                                   "ride a shorter distance or give a longer profile")
-        self._check_spline()
 
     def _check_spline(self) -> None:
         """Warns where the core's spline swings well outside the points around it: points too
@@ -332,7 +328,7 @@ class Profile(Road):
         if out[k] > 0.1 * span:
             warnings.warn(f"{self.source or 'profile'}: between its points at {d[k // 3]:.4g} and {d[k // 3 + 1]:.4g} m the road's "
                           f"spline reaches {h[k]:.4g} m, {out[k]:.3g} m outside them: the points are too far apart for the "
-                          "road's changes (sample it finer)", stacklevel=4)
+                          "road's changes (sample it finer)", stacklevel=4)  # past __init__ to its caller
 
     def label(self):
         where = self.source if (self.source or "").startswith("profile") else f"profile {self.source or ''}"
